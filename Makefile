@@ -1,0 +1,40 @@
+# Thin wrapper over CMake. `make demo` runs a paper scenario end to end; `make test` runs the
+# whole suite. Both first install any missing Debian package, then configure and build
+# incrementally in build/.
+BUILD ?= build
+JOBS ?= $(shell nproc)
+CMAKE_FLAGS ?=
+SCENARIO ?= config/scenarios/4_1_side_by_side.yaml
+
+.PHONY: all deps configure build demo test bench robot clean
+
+all: build
+
+deps:
+	@bash scripts/install-deps.sh
+
+$(BUILD)/build.ninja:
+	cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo $(CMAKE_FLAGS)
+
+configure: deps $(BUILD)/build.ninja
+
+build: configure
+	cmake --build $(BUILD) -j $(JOBS)
+
+demo: build
+	@bash scripts/demo.sh $(BUILD) $(SCENARIO)
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 900
+
+bench: build
+	@bash scripts/bench.sh $(BUILD)
+
+# The robot-side processes alone, as on the robot: no Bullet, no OSMesa.
+robot: deps
+	cmake -S . -B $(BUILD)-robot -G Ninja -DSHOAL_BUILD_SIM=OFF -DSHOAL_BUILD_BENCHMARKS=OFF
+	cmake --build $(BUILD)-robot -j $(JOBS)
+	cd $(BUILD)-robot && ctest --output-on-failure -j $(JOBS)
+
+clean:
+	rm -rf $(BUILD) $(BUILD)-robot

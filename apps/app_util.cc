@@ -1,0 +1,110 @@
+#include "app_util.h"
+
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <stdexcept>
+
+#include "shoal/bus.h"
+#include "shoal/config.h"
+
+namespace shoal::app {
+
+Flags::Flags(int argc, char** argv, const std::map<std::string, bool>& spec,
+             const std::string& usage)
+    : usage_(usage) {
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      values_["help"] = "";
+      continue;
+    }
+    if (a.rfind("--", 0) != 0) {
+      positional_.push_back(a);
+      continue;
+    }
+    std::string name = a.substr(2), value;
+    bool has_value = false;
+    if (const auto eq = name.find('='); eq != std::string::npos) {
+      value = name.substr(eq + 1);
+      name = name.substr(0, eq);
+      has_value = true;
+    }
+    const auto it = spec.find(name);
+    if (it == spec.end()) throw UsageError("unknown flag --" + name + "\n" + usage_);
+    if (it->second && !has_value) {
+      if (i + 1 >= argc) throw UsageError("flag --" + name + " needs a value\n" + usage_);
+      value = argv[++i];
+    } else if (!it->second && has_value) {
+      throw UsageError("flag --" + name + " takes no value\n" + usage_);
+    }
+    values_[name] = value;
+  }
+}
+
+std::string Flags::get(const std::string& name, const std::string& fallback) const {
+  const auto it = values_.find(name);
+  return it == values_.end() ? fallback : it->second;
+}
+
+std::string Flags::require(const std::string& name) const {
+  if (!has(name)) throw UsageError("missing required flag --" + name + "\n" + usage_);
+  return get(name);
+}
+
+int Flags::get_int(const std::string& name, int fallback) const {
+  if (!has(name)) return fallback;
+  try {
+    size_t used = 0;
+    const int v = std::stoi(get(name), &used);
+    if (used != get(name).size()) throw std::invalid_argument("trailing characters");
+    return v;
+  } catch (const std::exception&) {
+    throw UsageError("flag --" + name + " expects an integer, got '" + get(name) + "'");
+  }
+}
+
+double Flags::get_double(const std::string& name, double fallback) const {
+  if (!has(name)) return fallback;
+  try {
+    size_t used = 0;
+    const double v = std::stod(get(name), &used);
+    if (used != get(name).size()) throw std::invalid_argument("trailing characters");
+    return v;
+  } catch (const std::exception&) {
+    throw UsageError("flag --" + name + " expects a number, got '" + get(name) + "'");
+  }
+}
+
+int run_main(const char* program, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "%s: %s\n", program, e.what());
+    return 2;
+  } catch (const ConfigError& e) {
+    std::fprintf(stderr, "%s: config error: %s\n", program, e.what());
+    return 1;
+  } catch (const BusError& e) {
+    std::fprintf(stderr, "%s: bus error: %s\n", program, e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: error: %s\n", program, e.what());
+    return 1;
+  }
+}
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+}  // namespace
+
+void install_stop_handlers() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+}
+
+bool stop_requested() { return g_stop != 0; }
+
+}  // namespace shoal::app

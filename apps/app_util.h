@@ -1,0 +1,43 @@
+// Small helpers every executable shares: flag parsing and the error boundary of main().
+#pragma once
+
+#include <functional>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace shoal::app {
+
+// Long flags only: --name VALUE, --name=VALUE, or a bare --switch. Unknown flags are an error.
+class Flags {
+ public:
+  // `spec`: flag name -> true when it takes a value. Throws UsageError on a bad command line.
+  Flags(int argc, char** argv, const std::map<std::string, bool>& spec, const std::string& usage);
+  bool has(const std::string& name) const { return values_.count(name) > 0; }
+  std::string get(const std::string& name, const std::string& fallback = "") const;
+  std::string require(const std::string& name) const;
+  int get_int(const std::string& name, int fallback) const;
+  double get_double(const std::string& name, double fallback) const;
+  const std::vector<std::string>& positional() const { return positional_; }
+  const std::string& usage() const { return usage_; }
+
+ private:
+  std::map<std::string, std::string> values_;
+  std::vector<std::string> positional_;
+  std::string usage_;
+};
+
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Runs body(); prints any exception as "PROGRAM: error: ..." and returns the exit code
+// (2 for usage errors, 1 for other errors). Never lets an exception escape main.
+int run_main(const char* program, const std::function<int()>& body);
+
+// Installs SIGINT/SIGTERM handlers that set the flag returned by stop_requested().
+void install_stop_handlers();
+bool stop_requested();
+
+}  // namespace shoal::app

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages shoal needs, by name. A no-op when all are present.
+# Usage: scripts/install-deps.sh [--robot-only]
+set -euo pipefail
+
+common=(
+  g++ make cmake ninja-build pkg-config git
+  libeigen3-dev libyaml-cpp-dev
+  liblcm-dev liblcm-bin libglib2.0-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # OpenCV: only the modules the vision and the snapshot writer use (libopencv-dev would pull
+  # in VTK, Qt, GDAL and MPI, over 200 packages); cmake/FindShoalOpenCV.cmake finds them.
+  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
+  # multi-process tests: private network namespaces (unshare, ip)
+  iproute2 util-linux
+  # shoal-log plot
+  python3 python3-numpy python3-matplotlib
+)
+sim=(libbullet-dev libosmesa6-dev libgl-dev)
+
+pkgs=("${common[@]}")
+if [[ "${1:-}" != "--robot-only" ]]; then pkgs+=("${sim[@]}"); fi
+
+missing=()
+for p in "${pkgs[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [[ ${#missing[@]} -eq 0 ]]; then exit 0; fi
+
+echo "install-deps: installing ${missing[*]}"
+sudo_cmd=()
+if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -qq
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,111 @@
+// The LCM bus every shoal process uses. Handlers receive decoded messages; a message that does
+// not decode (foreign type, truncated, corrupt) is counted and dropped, and an exception thrown
+// by a handler is counted and reported, never propagated through LCM's C callbacks.
+#pragma once
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace shoal {
+
+class BusError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// The simulator's bus: a port the robots (LCM's default 7667) never use, ttl=0 so that nothing
+// leaves the host, and a receive buffer large enough for bursts of camera images.
+constexpr const char* kSimBusUrl = "udpm://239.255.76.67:7668?ttl=0&recv_buf_size=8388608";
+
+struct BusStats {
+  uint64_t published = 0;
+  uint64_t received = 0;
+  uint64_t decode_errors = 0;   // dropped: did not decode as the subscribed type
+  uint64_t handler_errors = 0;  // a handler threw; the message was dropped
+};
+
+class Bus;
+
+// Owns one subscription; unsubscribes when destroyed.
+class Subscription {
+ public:
+  Subscription() = default;
+  Subscription(Subscription&&) noexcept;
+  Subscription& operator=(Subscription&&) noexcept;
+  Subscription(const Subscription&) = delete;
+  Subscription& operator=(const Subscription&) = delete;
+  ~Subscription();
+
+ private:
+  friend class Bus;
+  struct Handler;
+  Bus* bus_ = nullptr;
+  lcm::Subscription* sub_ = nullptr;
+  std::unique_ptr<Handler> handler_;
+};
+
+class Bus {
+ public:
+  // The URL a process uses: the --lcm-url value if given, else $LCM_DEFAULT_URL, else kSimBusUrl.
+  static std::string resolve_url(const std::string& flag_value);
+
+  // Opens the bus; throws BusError saying why and how to fix it (e.g. no multicast route).
+  explicit Bus(const std::string& url);
+  Bus(const Bus&) = delete;
+  Bus& operator=(const Bus&) = delete;
+
+  const std::string& url() const { return url_; }
+
+  template <class Msg>
+  void publish(const std::string& channel, const Msg& msg) {
+    const int size = msg.getEncodedSize();
+    scratch_.resize(static_cast<size_t>(size));
+    msg.encode(scratch_.data(), 0, size);
+    publish_raw(channel, scratch_.data(), size);
+  }
+  void publish_raw(const std::string& channel, const void* data, int size);
+
+  // Subscribes to a channel (an anchored regular expression) with a typed handler.
+  // queue_capacity: messages LCM buffers before it drops the newest (0 = unlimited).
+  template <class Msg>
+  Subscription subscribe(const std::string& channel,
+                         std::function<void(const std::string& channel, const Msg& msg)> fn,
+                         int queue_capacity = 0) {
+    auto decode = [fn = std::move(fn)](const std::string& ch, const void* data, int size) {
+      Msg msg;
+      if (msg.decode(data, 0, size) != size) return false;
+      fn(ch, msg);
+      return true;
+    };
+    return subscribe_raw(channel, std::move(decode), queue_capacity);
+  }
+
+  // Raw handler: returns false when the bytes are not a valid message (counted as a decode error).
+  using RawHandler = std::function<bool(const std::string& channel, const void* data, int size)>;
+  Subscription subscribe_raw(const std::string& channel, RawHandler fn, int queue_capacity = 0);
+
+  // Dispatches every message already waiting; if none is waiting, waits up to timeout_ms for one.
+  // Returns the number of messages dispatched.
+  int handle(int timeout_ms);
+
+  int fileno() { return lcm_.getFileno(); }
+  const BusStats& stats() const { return stats_; }
+
+ private:
+  friend class Subscription;
+  friend struct Subscription::Handler;
+  void dispatch(Subscription::Handler* h, const lcm::ReceiveBuffer* rbuf, const std::string& ch);
+
+  std::string url_;
+  lcm::LCM lcm_;
+  BusStats stats_;
+  std::vector<uint8_t> scratch_;
+};
+
+}  // namespace shoal

@@ -1,0 +1,23 @@
+// LCM channel names. Per-robot channels carry the robot id: SHOAL_R<id>_<KIND>.
+#pragma once
+
+#include <string>
+
+namespace shoal::channels {
+
+constexpr const char* kTruth = "SHOAL_TRUTH";
+constexpr const char* kTick = "SHOAL_TICK";
+constexpr const char* kHello = "SHOAL_HELLO";
+constexpr const char* kRunInfo = "SHOAL_RUN_INFO";
+
+inline std::string robot(int id, const char* kind) {
+  return "SHOAL_R" + std::to_string(id) + "_" + kind;
+}
+inline std::string cam_left(int id) { return robot(id, "CAM_LEFT"); }
+inline std::string cam_right(int id) { return robot(id, "CAM_RIGHT"); }
+inline std::string camera(int id, int cam) { return cam == 0 ? cam_left(id) : cam_right(id); }
+inline std::string depth(int id) { return robot(id, "DEPTH"); }
+inline std::string leader(int id) { return robot(id, "LEADER"); }
+inline std::string fins(int id) { return robot(id, "FINS"); }
+
+}  // namespace shoal::channels

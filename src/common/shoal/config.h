@@ -1,0 +1,103 @@
+// Typed YAML loading. A ConfigNode wraps one YAML mapping together with the file it came from and
+// its key path, so that every error names the file, the line and the key. Reading a key marks it
+// used; finish() rejects any key that was never read (a typo is an error, not a silent default).
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace shoal {
+
+// Bad input from a config file. what() reads "FILE:LINE: KEY.PATH: problem".
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A closed interval check for a numeric value; both ends optional.
+struct Range {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false;  // true: value must be > lo
+  bool hi_open = false;  // true: value must be < hi
+  static Range positive() { return {0.0, std::numeric_limits<double>::infinity(), true, false}; }
+  static Range non_negative() { return {0.0, std::numeric_limits<double>::infinity()}; }
+  static Range closed(double lo, double hi) { return {lo, hi}; }
+  static Range any() { return {}; }
+  bool contains(double v) const;
+  std::string describe() const;
+};
+
+class ConfigNode {
+ public:
+  // Parses a file; throws ConfigError naming the file and line on a YAML syntax error.
+  static ConfigNode load_file(const std::string& path);
+  // Parses text (tests, or a scenario recorded in a log); `name` stands in for the file name.
+  static ConfigNode load_string(const std::string& text, const std::string& name);
+
+  ConfigNode(YAML::Node node, std::string file, std::string path);
+  ConfigNode() : ConfigNode(YAML::Node(YAML::NodeType::Map), "", "") {}
+
+  bool has(const std::string& key) const;
+
+  // Optional scalar: leaves *out unchanged (the default) when the key is absent.
+  void get(const std::string& key, double* out, Range range = Range::any());
+  void get(const std::string& key, int* out, Range range = Range::any());
+  void get(const std::string& key, int64_t* out, Range range = Range::any());
+  void get(const std::string& key, bool* out);
+  void get(const std::string& key, std::string* out);
+  // A string that must be one of `choices`.
+  void get_enum(const std::string& key, std::string* out, const std::vector<std::string>& choices);
+  // A fixed-length numeric list, e.g. a position [x, y, z].
+  void get_vector(const std::string& key, double* out, int n, Range range = Range::any());
+  // Angles written in degrees in the file, stored in radians.
+  void get_deg(const std::string& key, double* out_rad, Range range_deg = Range::any());
+
+  // Required variants: a missing key is an error.
+  void require(const std::string& key, double* out, Range range = Range::any());
+  void require(const std::string& key, std::string* out);
+
+  // A nested mapping; absent → an empty mapping (all defaults) unless required.
+  ConfigNode child(const std::string& key, bool required = false);
+  // A sequence of mappings.
+  std::vector<ConfigNode> list(const std::string& key, bool required = false);
+
+  // Throws on any key of this mapping that no get/require/child/list asked for. Call once the
+  // struct is filled. Children are checked by their own finish().
+  void finish() const;
+
+  // An error at this node (or at `key` within it), for cross-field validation.
+  [[noreturn]] void fail(const std::string& key, const std::string& problem) const;
+
+  const std::string& file() const { return file_; }
+  const std::string& path() const { return path_; }
+  const YAML::Node& yaml() const { return node_; }
+
+ private:
+  YAML::Node value(const std::string& key, bool required);
+  std::string key_path(const std::string& key) const;
+  int line_of(const YAML::Node& n) const;
+  template <typename T>
+  T scalar(const std::string& key, const YAML::Node& n, const char* type_name) const;
+  void check_range(const std::string& key, const YAML::Node& n, double v, const Range& r) const;
+
+  YAML::Node node_;
+  std::string file_;
+  std::string path_;
+  std::shared_ptr<std::map<std::string, bool>> used_;
+};
+
+// Resolves `path` relative to the directory of `relative_to_file` unless it is absolute.
+std::string resolve_relative(const std::string& relative_to_file, const std::string& path);
+// Whole file as a string; throws ConfigError when it cannot be read.
+std::string read_text_file(const std::string& path);
+
+}  // namespace shoal

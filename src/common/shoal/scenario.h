@@ -1,0 +1,100 @@
+// A scenario file: tank, robots and their roles, perception timing, seed. Blocks that belong to
+// one module (sim physics options, vision options, each robot's controller) are kept as
+// ConfigNodes and parsed by that module, so errors there still name file, line and key.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "shoal/bluebot.h"
+#include "shoal/config.h"
+
+namespace shoal {
+
+struct TankSpec {
+  std::string type = "cylinder";  // "box" or "cylinder"
+  double length_m = 2.2;          // box: along x
+  double width_m = 1.4;           // box: along y
+  double diameter_m = 6.4;        // cylinder
+  double depth_m = 2.4;           // water depth, surface to floor
+};
+
+struct StartSpec {
+  bool random = false;  // draw from the ring below with the scenario seed (BLUEBOT.md, 5.1)
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // world frame, LED1
+  double yaw_rad = 0.0;
+  double ring_min_m = 0.5, ring_max_m = 2.5;   // horizontal distance from the tank centre
+  double depth_min_m = 0.0, depth_max_m = 0.010;
+};
+
+struct LedEvent {
+  double at_s = 0.0;
+  bool on = true;
+};
+
+enum class Role { kLeader, kFollower };
+
+struct RobotSpec {
+  int id = 0;
+  Role role = Role::kFollower;
+  std::string name;
+  StartSpec start;
+  bool leds_on = false;              // at t = 0 (leaders default on, followers off)
+  std::vector<LedEvent> led_events;  // sorted by time
+  ConfigNode controller;             // parsed by the controller library
+};
+
+struct PerceptionSpec {
+  std::string mode = "rendered";  // "rendered" or "analytic"
+  double period_s = 0.2;          // per robot
+  double jitter_frac = 0.0;       // each cycle lasts period * (1 +- jitter), per robot clock
+  bool random_phase = false;      // robots start their clocks at random offsets within a period
+};
+
+struct Scenario {
+  std::string name;
+  std::string section;           // the paper section it reproduces
+  std::string file;              // path it was loaded from
+  std::string text;              // the file's full text (recorded in logs)
+  std::string robot_model_file;
+  std::string robot_model_text;
+  BluebotModel robot;
+  TankSpec tank;
+  PerceptionSpec perception;
+  double duration_s = 60.0;
+  int64_t seed = 1;
+  std::vector<RobotSpec> robots;  // leaders first, then followers, ids 0..n-1
+  ConfigNode sim;                 // physics and rendering options
+  ConfigNode vision;              // vision options (shared by every follower)
+
+  int num_leaders() const;
+  const RobotSpec& robot_by_id(int id) const;  // throws ConfigError for an unknown id
+};
+
+// Loads and validates the common part of a scenario. `seed_override` >= 0 replaces the file's
+// seed. Random starts are drawn here, from the seed, so every process sees the same ones.
+Scenario load_scenario_file(const std::string& path, int64_t seed_override = -1);
+Scenario load_scenario_text(const std::string& text, const std::string& name,
+                            int64_t seed_override = -1);
+
+// Small deterministic generator (splitmix64), identical on every platform and standard library;
+// every random draw in shoal goes through it, seeded from the scenario.
+class Rng {
+ public:
+  explicit Rng(uint64_t seed) : state_(seed) {}
+  uint64_t next_u64();
+  double uniform();                       // [0, 1)
+  double uniform(double lo, double hi);   // [lo, hi)
+  double normal();                        // standard normal (Box-Muller)
+
+ private:
+  uint64_t state_;
+};
+
+// A seed for a named stream derived from the scenario seed, so streams stay independent.
+uint64_t derive_seed(int64_t scenario_seed, uint64_t stream, uint64_t index = 0);
+
+}  // namespace shoal

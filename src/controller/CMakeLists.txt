@@ -1,0 +1,1 @@
+# shoal_controller: filled in by its issue.

@@ -1,0 +1,1 @@
+# shoal_vision: filled in by its issue.

@@ -1,0 +1,5 @@
+shoal_test(messages_test messages_test.cc LIBS shoal::common)
+shoal_test(config_test config_test.cc LIBS shoal::common)
+shoal_test(lens_test lens_test.cc LIBS shoal::common)
+shoal_test(bus_test bus_test.cc LIBS shoal::common)
+shoal_test(scenario_test scenario_test.cc LIBS shoal::common)

@@ -1,0 +1,9 @@
+# One test executable per *_test.cc (physics_test.cc tests physics.cc, ...).
+file(GLOB sim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+if(NOT TARGET shoal_sim)
+  return()
+endif()
+foreach(f ${sim_tests})
+  get_filename_component(name ${f} NAME_WE)
+  shoal_test(sim_${name} ${f} LIBS shoal::sim)
+endforeach()
