@@ -19,5 +19,6 @@ inline std::string camera(int id, int cam) { return cam == 0 ? cam_left(id) : ca
 inline std::string depth(int id) { return robot(id, "DEPTH"); }
 inline std::string leader(int id) { return robot(id, "LEADER"); }
 inline std::string fins(int id) { return robot(id, "FINS"); }
+inline std::string led_rays(int id) { return robot(id, "LED_RAYS"); }
 
 }  // namespace shoal::channels
