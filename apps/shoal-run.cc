@@ -1,0 +1,286 @@
+// shoal-run: one scenario end to end as separate processes: shoal-sim, one shoal-vision per
+// follower and one shoal-controller per robot, on a private bus, recorded to an LCM log.
+#include <fcntl.h>
+#include <sched.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "app_util.h"
+#include "shoal/bus.h"
+#include "shoal/scenario.h"
+
+namespace {
+
+const char* kUsage =
+    "usage: shoal-run --scenario FILE [--seed N] [--duration S] [--perception analytic|rendered]\n"
+    "                 [--realtime [--rate X]] [--log FILE] [--out DIR] [--lcm-url URL]\n"
+    "                 [--metrics] [--quiet]\n"
+    "Starts shoal-sim, one shoal-vision per follower and one shoal-controller per robot, records\n"
+    "the bus to an LCM log (default DIR/<scenario>-seed<N>.lcmlog, DIR = out), stops them all on\n"
+    "exit or Ctrl-C and exits non-zero naming any process that failed. Without --lcm-url the bus\n"
+    "is isolated in a private network namespace when the rights allow it.\n";
+
+struct Child {
+  std::string name;
+  std::string log;  // where its output goes ("" = inherited)
+  pid_t pid = -1;
+  bool done = false;
+  int status = 0;
+};
+
+std::string self_dir() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return ".";
+  buf[n] = 0;
+  std::string p(buf);
+  return p.substr(0, p.find_last_of('/'));
+}
+
+pid_t spawn(const std::vector<std::string>& args, const std::string& log_path) {
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  if (pid == 0) {
+    if (!log_path.empty()) {
+      const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd >= 0) {
+        dup2(fd, 1);
+        dup2(fd, 2);
+        close(fd);
+      }
+    }
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    std::fprintf(stderr, "shoal-run: cannot start %s: %s\n", args[0].c_str(), std::strerror(errno));
+    _exit(127);
+  }
+  return pid;
+}
+
+int run_quiet(const std::vector<std::string>& args) {
+  const pid_t pid = spawn(args, "/dev/null");
+  int st = 0;
+  waitpid(pid, &st, 0);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 1;
+}
+
+std::string find_ip() {
+  for (const char* p : {"/usr/sbin/ip", "/sbin/ip", "/usr/bin/ip", "/bin/ip"}) {
+    if (access(p, X_OK) == 0) return p;
+  }
+  return "";
+}
+
+bool write_file(const char* path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+  return static_cast<bool>(f);
+}
+
+// Moves this process (and so every child) into a private network namespace with multicast routed
+// on loopback. Returns a description of what was done, or "" when it could not.
+std::string isolate_network() {
+  const std::string ip = find_ip();
+  if (ip.empty()) return "";
+  const uid_t uid = getuid();
+  const gid_t gid = getgid();
+  bool ok = unshare(CLONE_NEWNET) == 0;
+  std::string how = "a private network namespace";
+  if (!ok) {
+    // Unprivileged: a user namespace that maps us to root, then the network namespace.
+    if (unshare(CLONE_NEWUSER | CLONE_NEWNET) != 0) return "";
+    write_file("/proc/self/setgroups", "deny");
+    ok = write_file("/proc/self/uid_map", "0 " + std::to_string(uid) + " 1\n") &&
+         write_file("/proc/self/gid_map", "0 " + std::to_string(gid) + " 1\n");
+    if (!ok) return "";
+    how = "a private user and network namespace";
+  }
+  if (run_quiet({ip, "link", "set", "lo", "up"}) != 0) return "";
+  if (run_quiet({ip, "route", "add", "224.0.0.0/4", "dev", "lo"}) != 0) return "";
+  return how;
+}
+
+std::string describe_status(int st) {
+  if (WIFEXITED(st)) return "exited with status " + std::to_string(WEXITSTATUS(st));
+  if (WIFSIGNALED(st)) return std::string("was killed by signal ") + strsignal(WTERMSIG(st));
+  return "stopped";
+}
+
+std::string tail_of(const std::string& path, int lines) {
+  std::ifstream f(path);
+  std::vector<std::string> all;
+  for (std::string l; std::getline(f, l);) all.push_back(l);
+  std::string out;
+  for (size_t i = all.size() > static_cast<size_t>(lines) ? all.size() - lines : 0; i < all.size(); ++i) {
+    out += "    " + all[i] + "\n";
+  }
+  return out;
+}
+
+void reap(std::vector<Child>& kids) {
+  for (Child& c : kids) {
+    if (c.done) continue;
+    int st = 0;
+    if (waitpid(c.pid, &st, WNOHANG) == c.pid) {
+      c.done = true;
+      c.status = st;
+    }
+  }
+}
+
+void stop_all(std::vector<Child>& kids, double grace_s) {
+  using namespace std::chrono;
+  for (int sig : {SIGTERM, SIGKILL}) {
+    for (Child& c : kids) {
+      if (!c.done) kill(c.pid, sig);
+    }
+    const auto t0 = steady_clock::now();
+    while (duration<double>(steady_clock::now() - t0).count() < grace_s) {
+      reap(kids);
+      bool all = true;
+      for (const Child& c : kids) all = all && c.done;
+      if (all) return;
+      std::this_thread::sleep_for(milliseconds(20));
+    }
+  }
+}
+
+int run(int argc, char** argv) {
+  using shoal::app::Flags;
+  const Flags f(argc, argv,
+                {{"scenario", true}, {"seed", true}, {"duration", true}, {"perception", true},
+                 {"realtime", false}, {"rate", true}, {"log", true}, {"out", true},
+                 {"lcm-url", true}, {"metrics", false}, {"quiet", false}},
+                kUsage);
+  if (f.has("help")) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  const std::string scenario_path = f.require("scenario");
+  const shoal::Scenario s = shoal::load_scenario_file(scenario_path, f.get_int("seed", -1));
+  const std::string bin = self_dir();
+  const std::string out_dir = f.get("out", "out");
+  mkdir(out_dir.c_str(), 0755);
+  const std::string tag = s.name + "-seed" + std::to_string(s.seed);
+  const std::string log = f.get("log", out_dir + "/" + tag + ".lcmlog");
+  const std::string proc_dir = out_dir + "/" + tag + ".procs";
+  mkdir(proc_dir.c_str(), 0755);
+
+  std::string url = f.get("lcm-url");
+  if (url.empty()) {
+    const std::string how = isolate_network();
+    url = shoal::kSimBusUrl;
+    if (!how.empty()) {
+      std::printf("shoal-run: bus %s inside %s\n", url.c_str(), how.c_str());
+    } else {
+      std::printf("shoal-run: no rights for a private network namespace; using %s (ttl=0 keeps "
+                  "it on this host, port 7668 is not the robots' port)\n", url.c_str());
+    }
+  } else {
+    std::printf("shoal-run: using the bus %s as it is\n", url.c_str());
+  }
+  setenv("LCM_DEFAULT_URL", url.c_str(), 1);
+
+  std::vector<std::string> sim = {bin + "/shoal-sim", "--scenario", scenario_path, "--lcm-url", url,
+                                  "--log", log, "--seed", std::to_string(s.seed)};
+  if (f.has("realtime")) {
+    sim.push_back("--realtime");
+    if (f.has("rate")) sim.insert(sim.end(), {"--rate", f.get("rate")});
+  } else {
+    sim.push_back("--lockstep");
+  }
+  if (f.has("duration")) sim.insert(sim.end(), {"--duration", f.get("duration")});
+  if (f.has("perception")) sim.insert(sim.end(), {"--perception", f.get("perception")});
+  if (f.has("quiet")) sim.push_back("--quiet");
+
+  shoal::app::install_stop_handlers();
+  std::vector<Child> kids;
+  auto start = [&](const std::string& name, const std::vector<std::string>& args, bool own_log) {
+    Child c;
+    c.name = name;
+    c.log = own_log ? proc_dir + "/" + name + ".log" : "";
+    for (char& ch : c.log) {
+      if (ch == ' ') ch = '_';
+    }
+    c.pid = spawn(args, c.log);
+    kids.push_back(c);
+  };
+  // Robot-side processes first, so that they are listening when the sim announces itself.
+  for (const shoal::RobotSpec& r : s.robots) {
+    const std::string id = std::to_string(r.id);
+    if (r.role == shoal::Role::kFollower) {
+      start("shoal-vision R" + id,
+            {bin + "/shoal-vision", "--robot", id, "--config", scenario_path, "--lcm-url", url}, true);
+    }
+    start("shoal-controller R" + id,
+          {bin + "/shoal-controller", "--robot", id, "--scenario", scenario_path, "--lcm-url", url,
+           "--seed", std::to_string(s.seed)},
+          true);
+  }
+  start("shoal-sim", sim, false);
+  const size_t sim_index = kids.size() - 1;
+
+  bool interrupted = false;
+  while (!kids[sim_index].done) {
+    reap(kids);
+    if (shoal::app::stop_requested()) {
+      interrupted = true;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (interrupted) {
+    std::printf("shoal-run: interrupted; stopping every process\n");
+    stop_all(kids, 2.0);
+  } else {
+    // The robot-side processes leave on the sim's final tick; give them a moment.
+    const auto t0 = std::chrono::steady_clock::now();
+    while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 3.0) {
+      reap(kids);
+      bool all = true;
+      for (const Child& c : kids) all = all && c.done;
+      if (all) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    stop_all(kids, 2.0);
+  }
+
+  int failures = 0;
+  for (const Child& c : kids) {
+    const bool ok = WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0;
+    const bool stopped_by_us = WIFSIGNALED(c.status) && WTERMSIG(c.status) == SIGTERM;
+    if (ok || (stopped_by_us && !interrupted && &c != &kids[sim_index])) continue;
+    if (interrupted) continue;
+    ++failures;
+    std::printf("shoal-run: %s failed: it %s\n", c.name.c_str(), describe_status(c.status).c_str());
+    if (!c.log.empty()) std::printf("  last lines of %s:\n%s", c.log.c_str(), tail_of(c.log, 5).c_str());
+  }
+  std::printf("shoal-run: log %s (lcm-logplayer, lcm-spy, shoal-log); process output in %s/\n",
+              log.c_str(), proc_dir.c_str());
+  if (interrupted) return 130;
+  if (failures == 0 && f.has("metrics") && access((bin + "/shoal-log").c_str(), X_OK) == 0) {
+    const pid_t p = spawn({bin + "/shoal-log", "metrics", log}, "");
+    int st = 0;
+    waitpid(p, &st, 0);
+  }
+  return failures == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return shoal::app::run_main("shoal-run", [&] { return run(argc, argv); });
+}
