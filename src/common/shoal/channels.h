@@ -9,6 +9,7 @@ constexpr const char* kTruth = "SHOAL_TRUTH";
 constexpr const char* kTick = "SHOAL_TICK";
 constexpr const char* kHello = "SHOAL_HELLO";
 constexpr const char* kRunInfo = "SHOAL_RUN_INFO";
+constexpr const char* kRunSummary = "SHOAL_RUN_SUMMARY";
 
 inline std::string robot(int id, const char* kind) {
   return "SHOAL_R" + std::to_string(id) + "_" + kind;
