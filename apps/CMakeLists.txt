@@ -17,6 +17,9 @@ if(SHOAL_BUILD_SIM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/shoal-sim.cc)
   shoal_app(shoal-sim shoal::sim)
 endif()
 shoal_app(shoal-run shoal::common)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/shoal-log.cc)
-  shoal_app(shoal-log shoal::common)
+if(TARGET shoal_analysis)
+  shoal_app(shoal-log shoal::analysis)
+  # The plotting script sits beside the binaries' tree so that shoal-log finds it.
+  configure_file(${PROJECT_SOURCE_DIR}/scripts/shoal_plot.py
+                 ${PROJECT_BINARY_DIR}/share/shoal/shoal_plot.py COPYONLY)
 endif()
