@@ -1,0 +1,26 @@
+# Paper section 5.1 (simulation): a circling leader, one follower on the outside at 200 mm, zones
+# control; random initial conditions drawn from --seed as in the authors' simulator (followers
+# on a ring 0.5 to 2.5 m from the centre, random heading, 0 to 10 mm deep; trial i = seed i).
+# The authors' simulator: cylinder 6 m across and 2 m deep, 500 s per trial, each robot on its
+# own perception clock of 0.5 s +- 10 %. The leader circles at 0.30 m depth (the authors' start
+# is at the surface; shoal keeps it submerged so the LED pair is below the surface).
+name: 5_1_outside_zones
+section: "5.1"
+robot_model: ../bluebot.yaml
+tank: {type: cylinder, diameter_m: 6.0, depth_m: 2.0}
+duration_s: 500
+seed: 1
+perception: {mode: rendered, period_s: 0.5, jitter_frac: 0.1, random_phase: true}
+leaders:
+  - name: leader
+    start: {position_m: [0.6, -1.3, 0.30], yaw_deg: 0}
+    controller: {type: leader, motion: circle, turn: right, depth_m: 0.30}
+followers:
+  - name: outside
+    start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.0, depth_max_m: 0.010}
+    controller:
+      type: follower
+      law: zones
+      slot: {alpha_deg: -90, lateral_m: 0.20}
+      zones: {follow_law: constant, follow_constant_hz: 1.2}   # the authors' simulator: gain 0.4
+      approach: {caudal_hz: 2.4}                              # and 0.8 in approach
