@@ -1,0 +1,229 @@
+// shoal-vision: one robot's vision process. Subscribes to the robot's two camera channels, pairs
+// the images of each perception cycle, runs the vision core and publishes a leader estimate for
+// every cycle (also "not seen"), stamped with the images' utime and tick.
+//
+// --config FILE is either a scenario file (its `vision:` block and robot model are used; the
+// robot id must exist in it) or a YAML file whose only key is a `vision:` mapping. Without it the
+// built-in defaults apply. The robot model: --robot-model FILE, else the scenario's, else
+// config/bluebot.yaml next to the build or install tree, else the built-in defaults.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <set>
+#include <string>
+
+#include "app_util.h"
+#include "shoal/bus.h"
+#include "shoal/channels.h"
+#include "shoal/config.h"
+#include "shoal/convert.h"
+#include "shoal/hello_t.hpp"
+#include "shoal/image_t.hpp"
+#include "shoal/scenario.h"
+#include "shoal/tick_t.hpp"
+#include "shoal/version.h"
+#include "shoal/vision/cycle.h"
+#include "shoal/vision/vision.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kUsage =
+    "usage: shoal-vision --robot ID [--config FILE] [--robot-model FILE] [--lcm-url URL]\n"
+    "  --config FILE       a scenario file, or a YAML file with a `vision:` mapping\n"
+    "  --robot-model FILE  robot model YAML (default: config/bluebot.yaml)";
+
+std::string exe_dir() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+  if (n <= 0) return ".";
+  std::string p(buf, static_cast<size_t>(n));
+  return p.substr(0, p.find_last_of('/'));
+}
+
+std::string find_default_model() {
+  const std::string dir = exe_dir();
+  for (const char* rel : {"/../../config/bluebot.yaml", "/../config/bluebot.yaml",
+                          "/../share/shoal/config/bluebot.yaml"}) {
+    const std::string p = dir + rel;
+    if (FILE* f = std::fopen(p.c_str(), "r")) {
+      std::fclose(f);
+      return p;
+    }
+  }
+  return "";
+}
+
+int run(int argc, char** argv) {
+  using namespace shoal;
+  const app::Flags flags(argc, argv,
+                         {{"robot", true}, {"config", true}, {"robot-model", true},
+                          {"lcm-url", true}},
+                         kUsage);
+  if (flags.has("help")) {
+    std::puts(kUsage);
+    return 0;
+  }
+  const int robot_id = flags.get_int("robot", -1);
+  flags.require("robot");
+  if (robot_id < 0) throw app::UsageError("--robot must be a non-negative id");
+
+  BluebotModel model;
+  bool have_model = false;
+  vision::VisionParams params;
+  if (flags.has("config")) {
+    const std::string path = flags.get("config");
+    ConfigNode root = ConfigNode::load_file(path);
+    if (root.has("robots")) {
+      Scenario sc = load_scenario_file(path);
+      sc.robot_by_id(robot_id);  // throws for an id the scenario does not have
+      params = vision::load_vision_params(sc.vision);
+      model = sc.robot;
+      have_model = true;
+    } else {
+      params = vision::load_vision_params(root.child("vision", true));
+      root.finish();
+    }
+  }
+  if (flags.has("robot-model")) {
+    model = load_bluebot_file(flags.get("robot-model"));
+  } else if (!have_model) {
+    const std::string p = find_default_model();
+    if (!p.empty()) {
+      model = load_bluebot_file(p);
+    } else {
+      std::fprintf(stderr, "shoal-vision: config/bluebot.yaml not found; built-in robot model\n");
+    }
+  }
+
+  vision::Vision vision(model, params);
+  vision.set_robot_id(robot_id);
+  Bus bus(Bus::resolve_url(flags.get("lcm-url")));
+  const std::string leader_channel = channels::leader(robot_id);
+
+  leader_estimate_t out_msg;
+  out_msg.leaders.reserve(static_cast<size_t>(params.max_leaders));
+  uint64_t cycles = 0, seen = 0;
+  double total_ms = 0.0;
+  auto on_cycle = [&](const vision::Cycle& c) {
+    const LeaderEstimate& e = vision.process(c.left, c.right, c.utime, c.tick);
+    to_message(e, &out_msg);
+    bus.publish(leader_channel, out_msg);
+    ++cycles;
+    seen += e.seen ? 1 : 0;
+    total_ms += e.processing_ms;
+  };
+  const int image_bytes = model.lens.width_px * model.lens.height_px;
+  // Hardware frames (tick = -1) of one cycle lie within half a perception period.
+  vision::CyclePairer pairer(image_bytes,
+                             static_cast<int64_t>(0.5e6 * model.perception_period_s), on_cycle);
+
+  uint64_t bad_images[8] = {};
+  uint64_t bad_total = 0;
+  Clock::time_point pending_since = Clock::now();
+  // Images decode into kept messages (no per-image allocation); the bus counts decode failures.
+  image_t img_msg[2];
+  std::vector<Subscription> subs;
+  for (int cam = 0; cam < 2; ++cam) {
+    subs.push_back(bus.subscribe_raw(
+        channels::camera(robot_id, cam),
+        [&, cam](const std::string&, const void* data, int size) {
+          image_t& m = img_msg[cam];
+          if (m.decode(data, 0, size) != size) return false;
+          const vision::ImageError err = vision::check_image(m, model.lens, robot_id);
+          if (err == vision::ImageError::kNone && m.camera != cam) {
+            ++bad_images[static_cast<int>(vision::ImageError::kCamera)];
+            ++bad_total;
+            return true;
+          }
+          if (err != vision::ImageError::kNone) {
+            ++bad_images[static_cast<int>(err)];
+            ++bad_total;
+            return true;
+          }
+          if (!pairer.pending()) pending_since = Clock::now();
+          pairer.add(cam, m.utime, m.tick, m.data.data());
+          return true;
+        }));
+  }
+
+  hello_t hello;
+  hello.role = hello_t::ROLE_VISION;
+  hello.robot_id = robot_id;
+  hello.pid = static_cast<int32_t>(getpid());
+  hello.version = kVersion;
+  std::set<std::string> sim_runs;
+  bool stop = false;
+  subs.push_back(bus.subscribe<hello_t>(channels::kHello, [&](const std::string&, const hello_t& h) {
+    if (h.role != hello_t::ROLE_SIM || sim_runs.count(h.run_id)) return;
+    sim_runs.insert(h.run_id);
+    hello.run_id = h.run_id;
+    hello.utime = h.utime;
+    bus.publish(channels::kHello, hello);
+  }));
+  subs.push_back(bus.subscribe<tick_t>(channels::kTick, [&](const std::string&, const tick_t& t) {
+    pairer.flush_through_tick(t.tick);  // the sim sends a tick after all of its images
+    if (t.final_tick) stop = true;
+  }));
+
+  app::install_stop_handlers();
+  bus.publish(channels::kHello, hello);
+  auto last_hello = Clock::now(), last_report = Clock::now();
+  uint64_t reported = 0;
+  while (!stop && !app::stop_requested()) {
+    bus.handle(100);
+    const auto now = Clock::now();
+    // Hardware frames: a half-cycle nobody completes is processed alone after one period.
+    if (pairer.pending() &&
+        now - pending_since > std::chrono::duration<double>(model.perception_period_s)) {
+      pairer.flush();
+    }
+    if (now - last_hello >= std::chrono::milliseconds(500)) {
+      bus.publish(channels::kHello, hello);
+      last_hello = now;
+    }
+    if (now - last_report >= std::chrono::seconds(10)) {
+      last_report = now;
+      const BusStats& bs = bus.stats();
+      const uint64_t problems = bad_total + pairer.stats().incomplete + pairer.stats().stale +
+                                bs.decode_errors + bs.handler_errors;
+      if (problems != reported) {
+        reported = problems;
+        std::fprintf(stderr,
+                     "shoal-vision: robot %d: bad images %llu (format %llu, size %llu, length "
+                     "%llu, camera %llu, robot %llu), one-camera cycles %llu, stale %llu, decode "
+                     "errors %llu, handler errors %llu\n",
+                     robot_id, static_cast<unsigned long long>(bad_total),
+                     static_cast<unsigned long long>(bad_images[1]),
+                     static_cast<unsigned long long>(bad_images[2]),
+                     static_cast<unsigned long long>(bad_images[3]),
+                     static_cast<unsigned long long>(bad_images[4]),
+                     static_cast<unsigned long long>(bad_images[5]),
+                     static_cast<unsigned long long>(pairer.stats().incomplete),
+                     static_cast<unsigned long long>(pairer.stats().stale),
+                     static_cast<unsigned long long>(bs.decode_errors),
+                     static_cast<unsigned long long>(bs.handler_errors));
+      }
+    }
+  }
+  pairer.flush();
+  std::printf(
+      "shoal-vision: robot %d: %llu cycles, seen %.3f, mean %.3f ms/cycle, %llu one-camera, "
+      "%llu bad images, %llu decode errors\n",
+      robot_id, static_cast<unsigned long long>(cycles),
+      cycles ? static_cast<double>(seen) / static_cast<double>(cycles) : 0.0,
+      cycles ? total_ms / static_cast<double>(cycles) : 0.0,
+      static_cast<unsigned long long>(pairer.stats().incomplete),
+      static_cast<unsigned long long>(bad_total),
+      static_cast<unsigned long long>(bus.stats().decode_errors));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return shoal::app::run_main("shoal-vision", [&] { return run(argc, argv); });
+}

@@ -1,0 +1,55 @@
+// Stage 1 of the vision: threshold an 8-bit image and group bright pixels into blobs.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace shoal::vision {
+
+struct Blob {
+  double u_px = 0.0;  // centroid column, weighted by (value - threshold); pixel centres at integers
+  double v_px = 0.0;  // centroid row
+  int pixels = 0;     // pixels above the threshold
+};
+
+// Hand-written pass: a word-at-a-time scan that skips dark runs, then a breadth-first fill of each
+// 8-connected group. Buffers are sized at construction; detect() never allocates.
+class BlobDetector {
+ public:
+  BlobDetector(int width_px, int height_px, int max_blobs);
+
+  // Finds blobs of pixels > threshold whose size lies in [min_px, max_px]; keeps the first
+  // max_blobs in raster order of their first pixel. Returns the number kept.
+  int detect(const uint8_t* image, int threshold, int min_px, int max_px);
+
+  const Blob* blobs() const { return blobs_.data(); }
+  int count() const { return count_; }
+  int overflow() const { return overflow_; }  // blobs of the right size that did not fit
+
+ private:
+  int width_, height_, max_blobs_;
+  std::vector<uint8_t> visited_;
+  std::vector<int32_t> queue_;  // every bright pixel of the frame, blob after blob
+  std::vector<Blob> blobs_;
+  int count_ = 0;
+  int overflow_ = 0;
+};
+
+// The same stage done with OpenCV (cv::threshold + cv::connectedComponentsWithStats), kept as the
+// reference the hand-written pass is tested and benchmarked against. Centroids are unweighted.
+// It allocates inside OpenCV on every call, which is one reason the robot path does not use it.
+class OpenCvBlobDetector {
+ public:
+  OpenCvBlobDetector(int width_px, int height_px);
+  ~OpenCvBlobDetector();
+  int detect(const uint8_t* image, int threshold, int min_px, int max_px,
+             std::vector<Blob>* out);
+
+ private:
+  struct Mats;
+  int width_, height_;
+  std::unique_ptr<Mats> mats_;
+};
+
+}  // namespace shoal::vision

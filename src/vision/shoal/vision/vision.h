@@ -1,0 +1,134 @@
+// The vision core: two camera images (or LED directions) in, the leaders' bearing, pitch, distance,
+// position and heading out. Pure: no bus, no files, no clocks (processing_ms is informational).
+//
+// Pipeline per cycle: threshold and blob pass per camera -> centroids back-projected through the
+// shared lens into robot-frame rays -> duplicates from the front overlap merged -> LED parsing
+// (lowest blobs form the vertical LED1/LED2 pair, reflections above are rejected, LED3 matches the
+// pair's pitch) -> distance from the vertical pair, heading from LED3 -> nearest first ->
+// optional moving average on distance.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "shoal/bluebot.h"
+#include "shoal/config.h"
+#include "shoal/lens.h"
+#include "shoal/perception.h"
+#include "shoal/vision/blobs.h"
+
+namespace shoal::vision {
+
+struct VisionParams {
+  // Blob pass.
+  int threshold = 40;              // 0..254: a pixel is bright when its value exceeds this
+  int min_blob_px = 1;             // blobs with fewer pixels are noise
+  int max_blob_px = 1500;          // larger blobs are lamps or glare, not LEDs
+  int max_blobs_per_camera = 32;   // storage; further blobs are counted as overflow and ignored
+  // Rays and LED parsing.
+  double duplicate_tol_rad = 0.0262;     // 1.5 deg: a left and a right ray closer than this are one LED
+  double pair_azimuth_tol_rad = 0.0873;  // 5 deg: LED1 and LED2 azimuths agree within this
+  double led3_pitch_tol_rad = 0.1047;    // 6 deg: LED3's pitch matches LED1's within this (paper)
+  double led3_max_residual_rad = 0.0349; // 2 deg: LED3's ray must pass this close to where an
+                                         // LED 86 mm from LED1 (at some heading) would be seen
+  double heading_margin_rad = 0.0052;    // 0.3 deg: the front/back heading candidates must differ
+                                         // this much in fit, else the heading is ambiguous
+  double heading_agree_rad = 0.1745;     // 10 deg: ambiguous candidates this close count as one
+  double min_distance_m = 0.05;          // pairs solving to a range outside [min, max] are rejected
+  double max_distance_m = 5.0;
+  double reflection_range_tol = 0.2;     // a pair above a leader at the same azimuth and within
+                                         // this fraction of its horizontal range is its reflection
+  // Output.
+  double smoothing_alpha = 0.3;  // EMA weight of the new distance (robots: 0.3); 0 = off
+  int max_leaders = 4;           // leaders reported per cycle, nearest first
+
+  // Empty when valid, else "field: problem" for the first violated bound.
+  std::string check() const;
+};
+
+// Reads a `vision:` mapping (angles in degrees: *_deg keys); calls node.finish(). Throws
+// ConfigError naming file, line and key.
+VisionParams load_vision_params(ConfigNode node);
+
+// Per-cycle counters the shell reports.
+struct VisionStats {
+  int blobs_left = 0, blobs_right = 0;  // after size filtering
+  int duplicates = 0;                   // merged across cameras
+  int overflow = 0;                     // blobs that did not fit in storage
+  int reflections = 0;                  // pairs rejected as reflections
+};
+
+class Vision {
+ public:
+  // Precomputes everything; throws std::invalid_argument on invalid params or a model the
+  // parsing cannot handle (LED2 not directly below LED1). No allocation after construction.
+  Vision(const BluebotModel& robot, const VisionParams& p);
+
+  // Full pipeline. left/right: width*height 8-bit grayscale, row-major (nullptr = that camera
+  // missing this cycle).
+  const LeaderEstimate& process(const uint8_t* left, const uint8_t* right, int64_t utime,
+                                int64_t tick);
+  // Stages 3-6 only: LED directions in the robot frame (unit vectors from the cameras' point),
+  // each LED once (no merging is done here). At most 2 * max_blobs_per_camera are used.
+  const LeaderEstimate& process_rays(const Eigen::Vector3d* rays_robot, int n, int64_t utime,
+                                     int64_t tick);
+  void reset();  // clears the smoothing state
+
+  void set_robot_id(int id) { estimate_.robot_id = id; }
+  const LeaderEstimate& estimate() const { return estimate_; }
+  const VisionStats& stats() const { return stats_; }
+  const VisionParams& params() const { return p_; }
+  const FisheyeLens& lens() const { return lens_; }
+
+ private:
+  struct Ray {
+    Eigen::Vector3d dir;  // unit, robot frame
+    double azimuth, pitch;
+    int pixels;
+  };
+  int rays_from_camera(int cam, const uint8_t* image, Ray* out);
+  void parse(int64_t utime, int64_t tick);
+  // Best heading for LED3 seen along `ray` given LED1 at p1; false when no heading fits.
+  bool fit_led3(const Eigen::Vector3d& p1, const Eigen::Vector3d& ray, double* heading,
+                double* residual, bool* ambiguous) const;
+
+  VisionParams p_;
+  BluebotModel model_;
+  FisheyeLens lens_;
+  std::array<Eigen::Matrix3d, 2> cam_to_robot_;
+  Eigen::Vector3d cam_origin_;  // the cameras' common point in the robot frame
+  double led2_drop_m_;          // LED2 below LED1
+  Eigen::Vector3d led3_offset_; // LED3 - LED1 in the leader's frame
+  BlobDetector detector_;
+  std::vector<Ray> rays_, cam_rays_[2];
+  std::vector<int> order_;
+  std::vector<uint8_t> used_;
+  struct Candidate {
+    double horizontal_m;       // horizontal range of the pair from the cameras' point
+    double azimuth;            // of the pair, for the reflection test
+    double led1_pitch;         // for the reflection test
+    double heading;
+    bool heading_valid;
+    int blobs;
+    Eigen::Vector3d position;  // LED1, robot frame
+  };
+  struct Hypothesis {
+    int led1 = -1, led2 = -1, led3 = -1;  // ray indices; led1 < 0 = no leader
+    bool reflection = false;
+    double score = 1e30;                  // LED3 fit residual, rad (lower is better)
+    Candidate cand{};
+  };
+  bool partner_above(int lower, int upper) const;
+  Hypothesis evaluate_pair(int led1, int led2, int led3_only, int num_candidates) const;
+  std::vector<Candidate> candidates_;
+  std::vector<double> smoothed_;  // per slot (nearest first); < 0 = no history
+  LeaderEstimate estimate_;
+  VisionStats stats_;
+  int num_rays_ = 0;
+};
+
+}  // namespace shoal::vision

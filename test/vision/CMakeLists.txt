@@ -1,0 +1,3 @@
+shoal_test(vision_params_test params_test.cc LIBS shoal::vision)
+shoal_test(vision_test vision_test.cc LIBS shoal::vision)
+shoal_test(vision_alloc_test alloc_test.cc LIBS shoal::vision)

@@ -1,0 +1,119 @@
+// Test images made from the lens model alone: each LED centre is projected into each camera with
+// ray_to_pixel and drawn as a soft disc. The truth comes from the same poses, never from the vision.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "shoal/bluebot.h"
+#include "shoal/frames.h"
+#include "shoal/lens.h"
+
+namespace shoal::vision::test {
+
+// A leader relative to the observer: LED1 at distance, bearing and pitch; yaw relative to the
+// observer's x axis.
+struct RelPose {
+  double distance_m, bearing_rad, pitch_rad, yaw_rad;
+  Eigen::Vector3d led1() const {
+    return distance_m * Eigen::Vector3d(std::cos(pitch_rad) * std::cos(bearing_rad),
+                                        std::cos(pitch_rad) * std::sin(bearing_rad),
+                                        std::sin(pitch_rad));
+  }
+};
+
+// The three LED positions in the observer's frame.
+inline std::array<Eigen::Vector3d, 3> led_points(const BluebotModel& m, const RelPose& pose) {
+  std::array<Eigen::Vector3d, 3> pts;
+  const Eigen::Matrix3d r = rot_z(pose.yaw_rad);
+  for (int i = 0; i < 3; ++i) pts[i] = pose.led1() + r * (m.leds_m[i] - m.leds_m[0]);
+  return pts;
+}
+
+// Mirror image of a point in the water surface, for an observer whose LED1 is `observer_depth_m`
+// below the surface (no roll or pitch, so the observer's z is the world's depth axis).
+inline Eigen::Vector3d mirrored(const Eigen::Vector3d& p, double observer_depth_m) {
+  return Eigen::Vector3d(p.x(), p.y(), -2.0 * observer_depth_m - p.z());
+}
+
+class Synth {
+ public:
+  explicit Synth(const BluebotModel& m)
+      : model_(m), lens_(m.lens), w_(m.lens.width_px), h_(m.lens.height_px) {
+    for (auto& img : images_) img.assign(static_cast<size_t>(w_ * h_), 0);
+  }
+  void clear() {
+    for (auto& img : images_) std::fill(img.begin(), img.end(), 0);
+  }
+  // Draws an LED at p (observer's robot frame) into every camera that sees it: a Gaussian spot
+  // whose width shrinks with distance (an LED and its glow, about 1 cm across) down to the blur
+  // of the optics, half a pixel.
+  void draw_led(const Eigen::Vector3d& p) {
+    const double sigma = std::max(0.5, 0.2 / p.norm());
+    for (int cam = 0; cam < 2; ++cam) {
+      double u, v;
+      if (project(cam, p, &u, &v)) draw_spot(cam, u, v, sigma, 255.0);
+    }
+  }
+  bool project(int cam, const Eigen::Vector3d& p, double* u, double* v) const {
+    const Eigen::Matrix3d c2r = camera_to_robot(model_.cameras[cam].azimuth_rad);
+    return lens_.ray_to_pixel(c2r.transpose() * (p - model_.cameras[cam].position_m), u, v);
+  }
+  // Light adds up, and saturates at 255.
+  void draw_spot(int cam, double u, double v, double sigma_px, double peak) {
+    auto& img = images_[static_cast<size_t>(cam)];
+    const int r = static_cast<int>(std::ceil(4.0 * sigma_px));
+    const int u0 = static_cast<int>(std::lround(u)), v0 = static_cast<int>(std::lround(v));
+    for (int y = v0 - r; y <= v0 + r; ++y) {
+      for (int x = u0 - r; x <= u0 + r; ++x) {
+        if (x < 0 || y < 0 || x >= w_ || y >= h_) continue;
+        const double d2 = (x - u) * (x - u) + (y - v) * (y - v);
+        uint8_t& px = img[static_cast<size_t>(y * w_ + x)];
+        const double val = px + peak * std::exp(-0.5 * d2 / (sigma_px * sigma_px));
+        px = static_cast<uint8_t>(std::min(255L, std::lround(val)));
+      }
+    }
+  }
+  // Draws a point as a disc of `radius_px` (a lamp, or glare) into every camera that sees it.
+  void draw_point(const Eigen::Vector3d& p, double radius_px = 1.5, int peak = 255) {
+    for (int cam = 0; cam < 2; ++cam) {
+      const Eigen::Matrix3d c2r = camera_to_robot(model_.cameras[cam].azimuth_rad);
+      const Eigen::Vector3d ray = c2r.transpose() * (p - model_.cameras[cam].position_m);
+      double u, v;
+      if (!lens_.ray_to_pixel(ray, &u, &v)) continue;
+      draw_disc(cam, u, v, radius_px, peak);
+    }
+  }
+  void draw_disc(int cam, double u, double v, double radius_px, int peak) {
+    auto& img = images_[static_cast<size_t>(cam)];
+    const int r = static_cast<int>(std::ceil(radius_px + 1.0));
+    for (int y = static_cast<int>(std::floor(v)) - r; y <= static_cast<int>(std::ceil(v)) + r; ++y) {
+      for (int x = static_cast<int>(std::floor(u)) - r; x <= static_cast<int>(std::ceil(u)) + r; ++x) {
+        if (x < 0 || y < 0 || x >= w_ || y >= h_) continue;
+        const double d = std::hypot(x - u, y - v);
+        const double cover = std::clamp(radius_px + 0.5 - d, 0.0, 1.0);  // soft edge, 1 px wide
+        const int val = static_cast<int>(std::lround(peak * cover));
+        uint8_t& px = img[static_cast<size_t>(y * w_ + x)];
+        px = static_cast<uint8_t>(std::max<int>(px, val));
+      }
+    }
+  }
+  void draw_leader(const RelPose& pose) {
+    for (const auto& p : led_points(model_, pose)) draw_led(p);
+  }
+  const uint8_t* left() const { return images_[0].data(); }
+  const uint8_t* right() const { return images_[1].data(); }
+
+ private:
+  BluebotModel model_;
+  FisheyeLens lens_;
+  int w_, h_;
+  std::array<std::vector<uint8_t>, 2> images_;
+};
+
+}  // namespace shoal::vision::test
