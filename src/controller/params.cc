@@ -1,0 +1,211 @@
+// Loading and validating the `controller:` block (keys documented in controller.h).
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "shoal/controller/controller.h"
+
+namespace shoal::controller {
+namespace {
+
+Range hz_range(const BluebotModel& robot, Fin fin) {
+  return Range::closed(0.0, robot.fins[fin].max_hz);
+}
+
+void get_opt(ConfigNode& n, const char* key, std::optional<double>* out, Range r) {
+  if (!n.has(key)) {
+    double ignored = 0.0;
+    n.get(key, &ignored, r);  // marks a null value as read
+    return;
+  }
+  double v = 0.0;
+  n.get(key, &v, r);
+  *out = v;
+}
+
+void check_role(ConfigNode& block, Role role) {
+  std::string type = role == Role::kLeader ? "leader" : "follower";
+  block.get_enum("type", &type, {"leader", "follower"});
+  const bool leader = type == "leader";
+  if (leader != (role == Role::kLeader)) {
+    block.fail("type", std::string("the robot is listed under '") +
+                           (role == Role::kLeader ? "leaders" : "followers") +
+                           "' but its controller says type: " + type);
+  }
+}
+
+LeaderParams load_leader(ConfigNode& b, const BluebotModel& robot) {
+  LeaderParams p;
+  std::string motion = "straight";
+  b.get_enum("motion", &motion, {"straight", "circle"});
+  std::string turn = "right";
+  if (motion == "circle") {
+    p.motion = LeaderMotion::kCircle;
+    b.get_enum("turn", &turn, {"right", "left"});
+    p.caudal_hz = 0.3;
+    (turn == "right" ? p.pectoral_left_hz : p.pectoral_right_hz) = 1.0;
+  } else if (b.has("turn")) {
+    b.fail("turn", "only a circling leader turns: set motion: circle");
+  }
+  b.get("caudal_hz", &p.caudal_hz, hz_range(robot, kCaudal));
+  b.get("pectoral_left_hz", &p.pectoral_left_hz, hz_range(robot, kPectoralLeft));
+  b.get("pectoral_right_hz", &p.pectoral_right_hz, hz_range(robot, kPectoralRight));
+  get_opt(b, "depth_m", &p.depth_m, Range::non_negative());
+  b.get("depth_band_m", &p.depth_band_m, Range::non_negative());
+  b.get("dorsal_hz", &p.dorsal_hz, hz_range(robot, kDorsal));
+  for (ConfigNode e : b.list("script")) {
+    ScriptEntry s;
+    e.require("at_s", &s.at_s, Range::non_negative());
+    get_opt(e, "caudal_hz", &s.caudal_hz, hz_range(robot, kCaudal));
+    get_opt(e, "pectoral_left_hz", &s.pectoral_left_hz, hz_range(robot, kPectoralLeft));
+    get_opt(e, "pectoral_right_hz", &s.pectoral_right_hz, hz_range(robot, kPectoralRight));
+    get_opt(e, "dorsal_hz", &s.dorsal_hz, hz_range(robot, kDorsal));
+    get_opt(e, "depth_m", &s.depth_m, Range::non_negative());
+    e.finish();
+    p.script.push_back(s);
+  }
+  std::stable_sort(p.script.begin(), p.script.end(),
+                   [](const ScriptEntry& a, const ScriptEntry& c) { return a.at_s < c.at_s; });
+  return p;
+}
+
+FollowerParams load_follower(ConfigNode& b, const BluebotModel& robot) {
+  FollowerParams p;
+  std::string s;
+
+  s = "zones";
+  b.get_enum("law", &s, {"zones", "tanh"});
+  p.law = s == "tanh" ? FollowLaw::kTanh : FollowLaw::kZones;
+
+  {
+    ConfigNode n = b.child("slot");
+    n.get_deg("alpha_deg", &p.alpha_rad, Range::closed(-180.0, 180.0));
+    n.get("lateral_m", &p.lateral_m, Range::non_negative());
+    n.finish();
+  }
+  {
+    ConfigNode n = b.child("zones");
+    n.get("dead_m", &p.dead_m, Range::positive());
+    n.get("approach_m", &p.approach_m, Range::positive());
+    if (p.approach_m <= p.dead_m) {
+      n.fail(n.has("approach_m") ? "approach_m" : "dead_m",
+             "approach_m (" + std::to_string(p.approach_m) + ") must exceed dead_m (" +
+                 std::to_string(p.dead_m) + ")");
+    }
+    s = "linear";
+    n.get_enum("follow_law", &s, {"linear", "constant"});
+    p.follow_law = s == "constant" ? FollowSpeed::kConstant : FollowSpeed::kLinear;
+    n.get("follow_max_hz", &p.follow_max_hz, hz_range(robot, kCaudal));
+    n.get("follow_min_hz", &p.follow_min_hz, hz_range(robot, kCaudal));
+    if (p.follow_min_hz > p.follow_max_hz) {
+      n.fail(n.has("follow_min_hz") ? "follow_min_hz" : "follow_max_hz",
+             "follow_min_hz must not exceed follow_max_hz");
+    }
+    n.get("follow_constant_hz", &p.follow_constant_hz, hz_range(robot, kCaudal));
+    s = "stop";
+    n.get_enum("dead", &s, {"stop", "back_up"});
+    p.dead = s == "back_up" ? DeadAction::kBackUp : DeadAction::kStop;
+    n.get("back_up_hz", &p.back_up_hz,
+          Range::closed(0.0, std::min(robot.fins[kPectoralLeft].max_hz,
+                                      robot.fins[kPectoralRight].max_hz)));
+    n.finish();
+  }
+  {
+    ConfigNode n = b.child("approach");
+    s = "leader";
+    n.get_enum("target", &s, {"leader", "in_line"});
+    p.approach_target = s == "in_line" ? ApproachTarget::kInLine : ApproachTarget::kLeader;
+    p.in_line_m = p.lateral_m;
+    n.get("in_line_m", &p.in_line_m, Range::non_negative());
+    n.get("caudal_hz", &p.approach_caudal_hz, hz_range(robot, kCaudal));
+    n.finish();
+  }
+  {
+    ConfigNode n = b.child("tanh");
+    n.get("scale_m", &p.tanh_scale_m, Range::positive());
+    n.get("caudal_max_hz", &p.tanh_caudal_max_hz, hz_range(robot, kCaudal));
+    n.finish();
+  }
+  {
+    ConfigNode n = b.child("steering");
+    const Range deg = Range::closed(0.0, 180.0);
+    n.get_deg("straight_deg", &p.straight_rad, deg);
+    n.get_deg("caudal_below_deg", &p.caudal_below_rad, deg);
+    n.get_deg("spot_turn_deg", &p.spot_turn_rad, deg);
+    if (p.caudal_below_rad < p.straight_rad) {
+      n.fail("caudal_below_deg", "must not be below straight_deg");
+    }
+    if (p.spot_turn_rad < p.caudal_below_rad) {
+      n.fail("spot_turn_deg", "must not be below caudal_below_deg");
+    }
+    const double pect_max =
+        std::min(robot.fins[kPectoralLeft].max_hz, robot.fins[kPectoralRight].max_hz);
+    p.pectoral_max_hz = std::min(p.pectoral_max_hz, pect_max);
+    p.pectoral_min_hz = std::min(p.pectoral_min_hz, p.pectoral_max_hz);
+    n.get("pectoral_min_hz", &p.pectoral_min_hz, Range::closed(0.0, pect_max));
+    n.get("pectoral_max_hz", &p.pectoral_max_hz, Range::closed(0.0, pect_max));
+    if (p.pectoral_min_hz > p.pectoral_max_hz) {
+      n.fail("pectoral_min_hz", "must not exceed pectoral_max_hz");
+    }
+    n.get_deg("pectoral_full_deg", &p.pectoral_full_rad, Range{0.0, 180.0, true, false});
+    n.get("damping_s", &p.damping_s, Range::closed(0.0, 10.0));
+    n.finish();
+  }
+  {
+    ConfigNode n = b.child("depth");
+    double range[2] = {rad2deg(p.pitch_lo_rad), rad2deg(p.pitch_hi_rad)};
+    n.get_vector("pitch_range_deg", range, 2, Range::closed(-90.0, 90.0));
+    if (range[0] > range[1]) {
+      n.fail("pitch_range_deg", "inverted range [" + std::to_string(range[0]) + ", " +
+                                    std::to_string(range[1]) +
+                                    "]: write the lower bound first, e.g. [-45, -40]");
+    }
+    p.pitch_lo_rad = deg2rad(range[0]);
+    p.pitch_hi_rad = deg2rad(range[1]);
+    n.get("dorsal_hz", &p.dorsal_hz, hz_range(robot, kDorsal));
+    s = "off";
+    n.get_enum("in_range", &s, {"off", "hold"});
+    p.in_range = s == "hold" ? InRange::kHold : InRange::kOff;
+    n.finish();
+  }
+  {
+    ConfigNode n = b.child("lost");
+    n.get("hold_s", &p.hold_s, Range::non_negative());
+    s = "turn";
+    n.get_enum("search", &s, {"turn", "stop"});
+    p.search = s == "stop" ? SearchAction::kStop : SearchAction::kTurn;
+    n.get("search_pectoral_hz", &p.search_pectoral_hz,
+          Range::closed(0.0, std::min(robot.fins[kPectoralLeft].max_hz,
+                                      robot.fins[kPectoralRight].max_hz)));
+    n.get("search_caudal_hz", &p.search_caudal_hz, hz_range(robot, kCaudal));
+    n.get("stale_s", &p.stale_s, Range::positive());
+    s = "standoff";
+    n.get_enum("heading_invalid", &s, {"standoff", "leader", "lost"});
+    p.heading_invalid = s == "leader" ? HeadingInvalid::kLeader
+                        : s == "lost" ? HeadingInvalid::kLost
+                                      : HeadingInvalid::kStandoff;
+    s = "bearing";
+    n.get_enum("distance_invalid", &s, {"bearing", "lost"});
+    p.distance_invalid = s == "lost" ? DistanceInvalid::kLost : DistanceInvalid::kBearing;
+    n.get("bearing_caudal_hz", &p.bearing_caudal_hz, hz_range(robot, kCaudal));
+    n.finish();
+  }
+  return p;
+}
+
+}  // namespace
+
+ControllerParams load_controller_params(ConfigNode block, const BluebotModel& robot, Role role) {
+  ControllerParams p;
+  p.role = role;
+  check_role(block, role);
+  if (role == Role::kLeader) {
+    p.leader = load_leader(block, robot);
+  } else {
+    p.follower = load_follower(block, robot);
+  }
+  block.finish();
+  return p;
+}
+
+}  // namespace shoal::controller

@@ -1,0 +1,287 @@
+// The Bluebot controller: an open-loop leader and a vision-driven follower (zones or tanh),
+// as a pure core over plain structs. No clock, no bus, no files: time is the inputs' utime.
+//
+// ---------------------------------------------------------------------------------------------
+// YAML: the robot's `controller:` block in a scenario. Every key is optional; `{}` is valid.
+// Frequencies are Hz of that fin (0 = off) and must lie in [0, max_hz] of the robot model;
+// angles are degrees in the file, radians inside; distances metres; times seconds.
+//
+// Leader (the robot is listed under `leaders:`):
+//   type: leader                   optional; must match the list the robot is in
+//   motion: straight               straight | circle (only changes the fin defaults below)
+//   turn: right                    circle only: right (yaw grows, toward +y; left pectoral on)
+//                                  or left (right pectoral on)
+//   caudal_hz: 1.2                 straight default (gain 0.4, about 0.10 m/s);
+//                                  circle default 0.3 (gain 0.1, the authors' simulator)
+//   pectoral_left_hz: 0            circle + turn right: default 1.0 (gain 0.1; radius ~0.97 m)
+//   pectoral_right_hz: 0           circle + turn left: default 1.0
+//   depth_m: (absent)              depth to hold with the pressure sensor, positive down;
+//                                  absent: hold the depth of the first reading
+//   depth_band_m: 0.02             bang-bang dorsal: on below depth_m - band/2 (too shallow),
+//                                  off beyond depth_m + band/2, unchanged in between
+//   dorsal_hz: 0.6                 dorsal frequency when on (gain 0.1, the authors' simulator;
+//                                  2 mN down against 1 mN buoyancy; the hardware flaps 6 Hz)
+//   script:                        changes at simulation time at_s (utime / 1e6; on hardware the
+//     - {at_s: 60, pectoral_left_hz: 5}   shell sets the origin to the first input). Each entry
+//     - {at_s: 65, pectoral_left_hz: 0}   sets only the keys it names, from then on:
+//                                  caudal_hz, pectoral_left_hz, pectoral_right_hz, dorsal_hz,
+//                                  depth_m. Entries are applied in time order.
+//   (LED switching is the simulator's, from the robot's `leds:` block.)
+//
+// Follower (the robot is listed under `followers:`):
+//   type: follower
+//   law: zones                     zones (the paper, 3.1) | tanh (the paper, 5.1)
+//   slot: {alpha_deg: 90,          x_goal = x_leader + lateral_m * Rz(alpha) * h;
+//          lateral_m: 0.2}         alpha in [-180, 180] (+90 = leader's right), lateral_m >= 0
+//   zones:
+//     dead_m: 0.1                  distance to the target below which the follower is in the
+//                                  dead zone (> 0)
+//     approach_m: 1.0              distance to the slot beyond which it is in the approach
+//                                  zone (> dead_m). Section 4.1: 0.5 with approach.target in_line
+//     follow_law: linear           linear: caudal from follow_max_hz at approach_m down to
+//                                  follow_min_hz at dead_m (the paper) | constant: follow_constant_hz
+//                                  (the authors' simulator)
+//     follow_max_hz: 3.0           caudal at the outer edge of the follow zone
+//     follow_min_hz: 1.2           caudal at the inner edge (set near the leader's cruise caudal:
+//                                  below it the follower settles behind its slot); <= follow_max_hz
+//     follow_constant_hz: 1.2      constant law (gain 0.4 in the authors' simulator)
+//     dead: stop                   stop: all fins off but the dorsal | back_up: both pectorals
+//     back_up_hz: 1.0              pectoral frequency for back_up (gain 0.1: about 0.02 m/s back)
+//   approach:
+//     target: leader               leader: head for the leader itself | in_line: for the point
+//                                  in_line_m behind the leader (section 4.1)
+//     in_line_m: (slot.lateral_m)  >= 0
+//     caudal_hz: 3.0               full speed (the paper; the authors' simulator: 2.4)
+//   tanh:                          law tanh: caudal = caudal_max_hz * tanh(d / scale_m), d the
+//     scale_m: 0.6                 distance to the slot; no zones (the target is always the slot)
+//     caudal_max_hz: 3.0
+//   steering:                      b = bearing of the target, positive to the right
+//     straight_deg: 2              |b| < straight_deg: caudal only
+//     caudal_below_deg: 20         caudal stays on while |b| < caudal_below_deg
+//     spot_turn_deg: 155           |b| > spot_turn_deg (target behind): turn on the spot, caudal
+//                                  off, pectoral at pectoral_max_hz, keeping the turn direction
+//                                  it had (no flip-flop across 180 degrees)
+//     pectoral_min_hz: 5           otherwise the pectoral on the far side (target right: left
+//     pectoral_max_hz: 10          pectoral) at min + (max - min) * min(|b| / pectoral_full_deg, 1)
+//     pectoral_full_deg: 180       (the robots' code: 5 + 5 |b| / 180 Hz)
+//     damping_s: 1.0               steer on b + damping_s * (rate of the leader's relative
+//                                  heading), a yaw-rate damping without a gyro: the robot's yaw
+//                                  drag is small at low rates and steering on b alone weaves
+//                                  (+-20 deg, trailing the slot by ~0.5 m in the closed-loop
+//                                  test). shoal's addition; 0 = the paper's rule. Not applied to
+//                                  spot turns, nor when the heading is invalid or jumps
+//                                  Order: 0 <= straight_deg <= caudal_below_deg <= spot_turn_deg <= 180
+//   depth:                         pitch of the leader, positive = leader below
+//     pitch_range_deg: [-1, 1]     [lo, hi], lo <= hi, within [-90, 90]. Section 4.2: [-45, -40]
+//     dorsal_hz: 0.6               pitch > hi (leader too low): dorsal on; pitch < lo: off
+//     in_range: off                inside [lo, hi]: off (the authors' simulator) | hold (keep
+//                                  the last state: hysteresis)
+//   lost:                          no estimate this cycle, nothing seen, or nothing usable
+//     hold_s: 2.0                  repeat the last command computed from a seen leader this long
+//     search: turn                 then turn (toward the side the target was last seen, right if
+//                                  never seen) with the dorsal off | stop: all fins off
+//     search_pectoral_hz: 5.0
+//     search_caudal_hz: 0.0
+//     stale_s: 1.0                 an estimate older than this (utime) counts as no estimate
+//     heading_invalid: standoff    leader seen at a known distance but without heading:
+//                                  standoff: steer at the leader, zone distance = distance to
+//                                  the leader - lateral_m | leader: target the leader itself |
+//                                  lost: the lost policy
+//     distance_invalid: bearing    bearing known, distance not: bearing: steer at the leader
+//                                  with caudal bearing_caudal_hz | lost: the lost policy
+//     bearing_caudal_hz: 1.2
+//   The leader followed is the nearest usable observation (valid distance first, then the
+//   vision's order). Observations with non-finite numbers are never used.
+//
+// Example: {type: follower, slot: {alpha_deg: 90, lateral_m: 0.2}}
+// ---------------------------------------------------------------------------------------------
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "shoal/bluebot.h"
+#include "shoal/config.h"
+#include "shoal/frames.h"
+#include "shoal/perception.h"
+#include "shoal/scenario.h"
+
+namespace shoal::controller {
+
+enum class LeaderMotion { kStraight, kCircle };
+enum class FollowLaw { kZones, kTanh };
+enum class FollowSpeed { kLinear, kConstant };
+enum class DeadAction { kStop, kBackUp };
+enum class ApproachTarget { kLeader, kInLine };
+enum class InRange { kOff, kHold };
+enum class SearchAction { kTurn, kStop };
+enum class HeadingInvalid { kStandoff, kLeader, kLost };
+enum class DistanceInvalid { kBearing, kLost };
+
+struct ScriptEntry {
+  double at_s = 0.0;  // simulation seconds
+  std::optional<double> caudal_hz, pectoral_left_hz, pectoral_right_hz, dorsal_hz, depth_m;
+};
+
+struct LeaderParams {
+  LeaderMotion motion = LeaderMotion::kStraight;
+  double caudal_hz = 1.2;
+  double pectoral_left_hz = 0.0;
+  double pectoral_right_hz = 0.0;
+  std::optional<double> depth_m;  // metres, positive down; empty: hold the first reading
+  double depth_band_m = 0.02;
+  double dorsal_hz = 0.6;
+  std::vector<ScriptEntry> script;  // sorted by at_s
+};
+
+struct FollowerParams {
+  FollowLaw law = FollowLaw::kZones;
+  double alpha_rad = deg2rad(90.0);  // slot angle from the leader's heading, positive to the right
+  double lateral_m = 0.2;      // slot distance from the leader (horizontal)
+  // Zones.
+  double dead_m = 0.1;
+  double approach_m = 1.0;
+  FollowSpeed follow_law = FollowSpeed::kLinear;
+  double follow_max_hz = 3.0;
+  double follow_min_hz = 1.2;
+  double follow_constant_hz = 1.2;
+  DeadAction dead = DeadAction::kStop;
+  double back_up_hz = 1.0;
+  ApproachTarget approach_target = ApproachTarget::kLeader;
+  double in_line_m = 0.2;
+  double approach_caudal_hz = 3.0;
+  // Tanh.
+  double tanh_scale_m = 0.6;
+  double tanh_caudal_max_hz = 3.0;
+  // Steering.
+  double straight_rad = deg2rad(2.0);
+  double caudal_below_rad = deg2rad(20.0);
+  double spot_turn_rad = deg2rad(155.0);
+  double pectoral_min_hz = 5.0;
+  double pectoral_max_hz = 10.0;
+  double pectoral_full_rad = deg2rad(180.0);
+  double damping_s = 1.0;  // bearing used = b + damping_s * d(leader's relative heading)/dt
+  double max_heading_rate_rad_s = deg2rad(90.0);  // faster changes are glitches: no damping
+  // Depth by the leader's pitch.
+  double pitch_lo_rad = -deg2rad(1.0);
+  double pitch_hi_rad = deg2rad(1.0);
+  double dorsal_hz = 0.6;
+  InRange in_range = InRange::kOff;
+  // Lost leader.
+  double hold_s = 2.0;
+  SearchAction search = SearchAction::kTurn;
+  double search_pectoral_hz = 5.0;
+  double search_caudal_hz = 0.0;
+  double stale_s = 1.0;
+  HeadingInvalid heading_invalid = HeadingInvalid::kStandoff;
+  DistanceInvalid distance_invalid = DistanceInvalid::kBearing;
+  double bearing_caudal_hz = 1.2;
+};
+
+struct ControllerParams {
+  Role role = Role::kFollower;
+  LeaderParams leader;      // used when role == kLeader
+  FollowerParams follower;  // used when role == kFollower
+};
+
+// Reads a robot's `controller:` block (keys in the comment above) and calls block.finish().
+// Throws ConfigError "FILE:LINE: KEY.PATH: problem" for unknown keys, wrong types, out-of-range
+// values (also frequencies beyond the robot's max_hz) and inconsistent pairs.
+ControllerParams load_controller_params(ConfigNode block, const BluebotModel& robot, Role role);
+
+struct ControllerInputs {
+  int64_t utime = 0;                        // simulation (or robot) time of the inputs, us
+  const LeaderEstimate* estimate = nullptr;  // nullptr when no new estimate (leaders: always)
+  bool has_depth = false;
+  double depth_m = 0.0;  // pressure sensor, positive down
+};
+
+// What the controller did on the last step.
+enum class Mode {
+  kIdle,         // not stepped yet
+  kLeader,       // open-loop leader
+  kApproach,     // zones: far from the slot, full speed at the leader / in-line point
+  kFollow,       // zones: heading for the slot, speed by distance
+  kDead,         // zones: too close, fins off but the dorsal (or backing up)
+  kTanh,         // tanh law
+  kBearingOnly,  // leader's distance unknown: steering at its bearing
+  kHold,         // leader lost: repeating the last command
+  kSearch,       // leader lost for longer than hold_s: searching
+};
+const char* mode_name(Mode m);
+
+enum class Steer { kNone, kStraight, kTurn, kSpotTurn };
+const char* steer_name(Steer s);
+
+struct ControllerStats {
+  uint64_t cycles = 0;
+  uint64_t lost_cycles = 0;  // kHold or kSearch
+  uint64_t clamps = 0;       // outputs pulled into [0, max_hz] (or a non-finite value zeroed)
+};
+
+class Controller {
+ public:
+  Controller(const ControllerParams& p, const BluebotModel& robot);
+  // Parses s.robot_by_id(robot_id).controller for that robot's role.
+  static Controller from_scenario(const Scenario& s, int robot_id);
+
+  // One control cycle. No allocation; deterministic; time only from in.utime.
+  const FinCommand& step(const ControllerInputs& in);
+
+  // Script times are utime - origin (default 0: simulation time). The shell sets the first
+  // input's utime on hardware, where utime is the wall clock.
+  void set_time_origin(int64_t utime) { time_origin_utime_ = utime; }
+
+  const FinCommand& command() const { return cmd_; }
+  Mode mode() const { return mode_; }
+  const char* mode_name() const { return controller::mode_name(mode_); }
+  Steer steer() const { return steer_; }
+  // Last target in the robot frame (x, y), metres, and its distance used for the zones.
+  const Eigen::Vector2d& target_m() const { return target_m_; }
+  double zone_distance_m() const { return zone_distance_m_; }
+  // Index into estimate->leaders of the leader followed on the last step (-1: none).
+  int followed_index() const { return followed_; }
+  const ControllerStats& stats() const { return stats_; }
+  const ControllerParams& params() const { return p_; }
+
+ private:
+  void step_leader(const ControllerInputs& in);
+  void step_follower(const ControllerInputs& in);
+  bool follow_observation(const LeaderObservation& o, int64_t utime);  // false: use the lost policy
+  void lost(const ControllerInputs& in);
+  void steer_to(double bearing_rad, double caudal_hz);
+  void depth_by_pitch(double pitch_rad);
+  void clamp_output();
+
+  ControllerParams p_;
+  std::array<double, kNumFins> max_hz_{};
+  FinCommand cmd_;
+  Mode mode_ = Mode::kIdle;
+  Steer steer_ = Steer::kNone;
+  ControllerStats stats_;
+  int64_t time_origin_utime_ = 0;
+  // Leader state.
+  LeaderParams live_;  // the leader's current settings after script entries
+  size_t next_script_ = 0;
+  bool have_depth_ = false;
+  double last_depth_m_ = 0.0;
+  bool dorsal_on_ = false;
+  // Follower state.
+  bool stepped_ = false;
+  int64_t last_seen_utime_ = 0;
+  FinCommand last_seen_cmd_;
+  double last_bearing_rad_ = 0.0;  // of the target, when last seen
+  bool have_heading_ = false;      // the previous step saw a valid heading
+  double last_heading_rad_ = 0.0;
+  int64_t last_heading_utime_ = 0;
+  double heading_rate_rad_s_ = 0.0;  // leader yaw rate minus own, from successive headings
+  int turn_sign_ = 0;              // +1 right, -1 left, 0 none yet (spot-turn hysteresis)
+  Eigen::Vector2d target_m_ = Eigen::Vector2d::Zero();
+  double zone_distance_m_ = 0.0;
+  int followed_ = -1;
+};
+
+}  // namespace shoal::controller
