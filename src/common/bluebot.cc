@@ -18,7 +18,7 @@ BluebotModel::BluebotModel() {
   fins[kCaudal] = {0.020, 3.0, 3.0, 1.4};
   fins[kPectoralLeft] = {0.006, 10.0, 10.0, 2.5};
   fins[kPectoralRight] = {0.006, 10.0, 10.0, 2.5};
-  fins[kDorsal] = {0.020, 6.0, 6.0, 6.0};
+  fins[kDorsal] = {0.020, 6.0, 6.0, 0.0};
   cameras[0].azimuth_rad = deg2rad(-80.0);
   cameras[1].azimuth_rad = deg2rad(80.0);
 }
