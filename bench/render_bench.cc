@@ -1,0 +1,70 @@
+// Camera images per second for the scene: 1 leader and 6 followers in a hexagon 0.5 m
+// round it (the paper's section 5.2) in the large cylindrical tank. Each iteration renders one
+// camera image, cycling over every robot's two cameras. Run with --benchmark_repetitions=9 and
+// read the median; LP_NUM_THREADS in the environment overrides the renderer's choice.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "shoal/frames.h"
+#include "shoal/sim/renderer.h"
+
+namespace shoal::sim {
+namespace {
+
+std::vector<RobotPose> hexagon_scene() {
+  std::vector<RobotPose> s{{0, Eigen::Vector3d(0.6, -1.3, 0.3), 0.0, true}};
+  for (int i = 0; i < 6; ++i) {
+    const double a = deg2rad(60.0 * i);
+    s.push_back({i + 1,
+                 Eigen::Vector3d(0.6 + 0.5 * std::cos(a), -1.3 + 0.5 * std::sin(a), 0.3 + 0.02 * i),
+                 a + 1.5, false});
+  }
+  return s;
+}
+
+void run(benchmark::State& state, const RenderParams& p) {
+  const BluebotModel m = load_bluebot_file(SHOAL_SOURCE_DIR "/config/bluebot.yaml");
+  Renderer r(m, TankSpec{}, p, 1);
+  std::vector<RobotPose> scene = hexagon_scene();
+  r.set_scene(scene);
+  std::vector<uint8_t> img(static_cast<size_t>(r.width() * r.height()));
+  for (int k = 0; k < 14; ++k) r.render(k / 2, k % 2, img.data());  // warm up shader variants
+  const RenderStats before = r.stats();
+  int k = 0;
+  for (auto _ : state) {
+    if (k % 14 == 0) {  // the swarm moves between perception cycles
+      for (RobotPose& rp : scene) rp.position_m.x() += 1e-3;
+      r.set_scene(scene);
+    }
+    r.render(k % 14 / 2, k % 2, img.data());
+    benchmark::DoNotOptimize(img.data());
+    ++k;
+  }
+  const RenderStats& s = r.stats();
+  const double n = static_cast<double>(s.images - before.images);
+  state.counters["gl_ms"] = 1e3 * (s.gl_s - before.gl_s) / n;
+  state.counters["compose_ms"] = 1e3 * (s.compose_s - before.compose_s) / n;
+  state.SetItemsProcessed(state.iterations());
+}
+
+void BM_RenderCamera(benchmark::State& state) {
+  RenderParams p;
+  p.face_px = static_cast<int>(state.range(0));
+  run(state, p);
+}
+BENCHMARK(BM_RenderCamera)->Arg(64)->Arg(96)->Arg(128)->Unit(benchmark::kMicrosecond);
+
+void BM_RenderCameraWithNoiseAndLamps(benchmark::State& state) {
+  RenderParams p;
+  p.noise_std = 2.0;
+  p.lamps.push_back({Eigen::Vector3d(0.0, 0.0, -1.5), 0.15, 600.0});
+  p.lamps.push_back({Eigen::Vector3d(1.5, -1.0, -1.5), 0.15, 600.0});
+  run(state, p);
+}
+BENCHMARK(BM_RenderCameraWithNoiseAndLamps)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace shoal::sim

@@ -1,0 +1,89 @@
+#include "shoal/sim/render_gl.h"
+
+#include <GL/osmesa.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+
+namespace shoal::sim::gl {
+namespace {
+
+struct Context {
+  OSMesaContext ctx = nullptr;
+  unsigned char dummy[4] = {0, 0, 0, 0};  // the default framebuffer; rendering goes to FBOs
+  Api api;
+  std::string renderer;
+};
+
+Context* create() {
+  auto owned = std::make_unique<Context>();  // lives for the process, shared by every Renderer
+  Context* c = owned.get();
+  // llvmpipe's worker threads cost more in synchronisation than they gain on images this small
+  // (bench/render_bench.cc measures both); an explicit LP_NUM_THREADS in the environment wins.
+  setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
+  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0,
+                         OSMESA_PROFILE, OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+  c->ctx = OSMesaCreateContextAttribs(attribs, nullptr);
+  if (c->ctx == nullptr) {
+    throw std::runtime_error(
+        "renderer: OSMesa could not create an OpenGL 3.3 core context (is Mesa's libOSMesa "
+        "with llvmpipe installed?)");
+  }
+  if (!OSMesaMakeCurrent(c->ctx, c->dummy, GL_UNSIGNED_BYTE, 1, 1)) {
+    throw std::runtime_error("renderer: OSMesaMakeCurrent failed");
+  }
+  bool missing = false;
+#define SHOAL_GL_LOAD(name)                                                                      \
+  c->api.name = reinterpret_cast<decltype(&::name)>(OSMesaGetProcAddress(#name));               \
+  if (c->api.name == nullptr) {                                                                 \
+    std::fprintf(stderr, "shoal renderer: OpenGL entry point %s missing\n", #name);             \
+    missing = true;                                                                             \
+  }
+  SHOAL_GL_FUNCTIONS(SHOAL_GL_LOAD)
+#undef SHOAL_GL_LOAD
+  if (missing) throw std::runtime_error("renderer: OSMesa lacks OpenGL entry points (see above)");
+  const auto* r = reinterpret_cast<const char*>(c->api.glGetString(GL_RENDERER));
+  const auto* v = reinterpret_cast<const char*>(c->api.glGetString(GL_VERSION));
+  c->renderer = std::string(r ? r : "?") + ", OpenGL " + (v ? v : "?");
+  std::fprintf(stderr, "shoal renderer: GL_RENDERER %s\n", c->renderer.c_str());
+  return owned.release();
+}
+
+std::mutex g_mutex;
+Context* g_context = nullptr;
+
+}  // namespace
+
+const Api& context() {
+  Context* c;
+  {
+    std::lock_guard<std::mutex> lock(g_mutex);
+    if (g_context == nullptr) g_context = create();
+    c = g_context;
+  }
+  if (OSMesaGetCurrentContext() != c->ctx &&
+      !OSMesaMakeCurrent(c->ctx, c->dummy, GL_UNSIGNED_BYTE, 1, 1)) {
+    throw std::runtime_error("renderer: OSMesaMakeCurrent failed on this thread");
+  }
+  return c->api;
+}
+
+std::string renderer_string() {
+  std::lock_guard<std::mutex> lock(g_mutex);
+  return g_context ? g_context->renderer : std::string();
+}
+
+void check(const Api& g, const char* what) {
+  const GLenum e = g.glGetError();
+  if (e != GL_NO_ERROR) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "renderer: OpenGL error 0x%04x in %s", e, what);
+    throw std::runtime_error(buf);
+  }
+}
+
+}  // namespace shoal::sim::gl

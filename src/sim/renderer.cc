@@ -1,0 +1,708 @@
+#include "shoal/sim/renderer.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "shoal/frames.h"
+#include "shoal/lens.h"
+#include "shoal/sim/render_cube.h"
+#include "shoal/sim/render_gl.h"
+
+namespace shoal::sim {
+
+RenderParams load_render_params(ConfigNode n) {
+  RenderParams p;
+  n.get("face_px", &p.face_px, Range::closed(16, 1024));
+  const Range level = Range::closed(0.0, 255.0);
+  n.get("water_level", &p.water_level, level);
+  n.get("wall_level", &p.wall_level, level);
+  n.get("floor_level", &p.floor_level, level);
+  n.get("hull_level", &p.hull_level, level);
+  n.get("window_level", &p.window_level, level);
+  n.get("visibility_m", &p.visibility_m, Range::positive());
+  n.get("led_level", &p.led_level, Range::closed(0.0, 1e5));
+  n.get("led_radius_m", &p.led_radius_m, Range::closed(0.0, 0.05));
+  n.get("led_blur_deg", &p.led_blur_deg, Range::closed(0.1, 10.0));
+  n.get("led_full_range_m", &p.led_full_range_m, Range::positive());
+  n.get("reflection_factor", &p.reflection_factor, Range::closed(0.0, 1.0));
+  n.get("refractive_index", &p.refractive_index, Range::closed(1.0, 3.0));
+  n.get("noise_std", &p.noise_std, Range::closed(0.0, 30.0));
+  n.get("exposure", &p.exposure, Range::closed(0.0, 100.0));
+  std::vector<ConfigNode> lamps = n.list("lamps");
+  if (static_cast<int>(lamps.size()) > RenderParams::kMaxLamps) {
+    n.fail("lamps", "at most " + std::to_string(RenderParams::kMaxLamps) + " lamps");
+  }
+  for (ConfigNode& l : lamps) {
+    Lamp lamp;
+    l.get_vector("position_m", lamp.position_m.data(), 3);
+    l.get("radius_m", &lamp.radius_m, Range::positive());
+    l.get("level", &lamp.level, Range::closed(0.0, 1e5));
+    if (!(lamp.position_m.z() < 0.0)) {
+      l.fail("position_m", "a lamp hangs above the water: z must be < 0 (z is depth, down)");
+    }
+    l.finish();
+    p.lamps.push_back(lamp);
+  }
+  n.finish();
+  return p;
+}
+
+namespace {
+
+constexpr int kFloats = 4;  // per vertex: x, y, z (world), material code
+constexpr float kMinCameraDepth = 1e-3f;  // the mirror needs the camera below the surface
+constexpr double kFadeStep_m = 0.002;     // resolution of the distance fade table
+
+// Material codes written by the rasteriser; the brightness is computed per fisheye pixel.
+enum Material : uint8_t { kNothing = 0, kWall = 1, kFloor = 2, kHull = 3, kMirrored = 4 };
+
+// The rasteriser only decides what each texel shows (material and depth): llvmpipe's cost goes
+// with fragment-shader work, and a flat shader is several times cheaper than shading the fade,
+// Snell's window and lamps per fragment (bench/render_bench.cc).
+const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in float a_code;
+uniform mat4 u_view_proj;
+flat out float v_code;
+void main() {
+  v_code = a_code;
+  gl_Position = u_view_proj * vec4(a_pos, 1.0);
+}
+)";
+
+const char* kFragmentShader = R"(#version 330 core
+flat in float v_code;
+out vec4 o_color;
+void main() { o_color = vec4(v_code / 255.0, 0.0, 0.0, 1.0); }
+)";
+
+void push_vertex(std::vector<float>* v, const Eigen::Vector3d& p, double level) {
+  v->push_back(static_cast<float>(p.x()));
+  v->push_back(static_cast<float>(p.y()));
+  v->push_back(static_cast<float>(p.z()));
+  v->push_back(static_cast<float>(level));
+}
+
+// A triangle wound so that it faces `toward` (counter-clockwise seen from there): back faces
+// are culled, which halves what llvmpipe rasterises.
+void push_triangle(std::vector<float>* v, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                   const Eigen::Vector3d& c, const Eigen::Vector3d& toward, double level) {
+  const bool flip = (b - a).cross(c - a).dot(toward - a) < 0.0;
+  push_vertex(v, a, level);
+  push_vertex(v, flip ? c : b, level);
+  push_vertex(v, flip ? b : c, level);
+}
+
+void push_quad(std::vector<float>* v, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+               const Eigen::Vector3d& c, const Eigen::Vector3d& d, const Eigen::Vector3d& toward,
+               double level) {
+  push_triangle(v, a, b, c, toward, level);
+  push_triangle(v, a, c, d, toward, level);
+}
+
+// The tank as triangles facing inward: walls from the mirrored floor (z = -depth) to the floor,
+// the floor and the mirrored floor. The mirror image of the walls is the walls' continuation
+// upward. A cylinder's floors are single quads: beyond the wall they are never the nearest.
+// Few large triangles matter: llvmpipe's cost goes with triangles and partly covered blocks.
+constexpr int kCylinderSegments = 48;  // sagitta 0.2 % of the radius
+// A wall panel below the surface and its mirror image above it.
+void push_wall(std::vector<float>* v, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+               double depth) {
+  for (double z : {-depth, depth}) {
+    push_quad(v, {a.x(), a.y(), 0.0}, {b.x(), b.y(), 0.0}, {b.x(), b.y(), z}, {a.x(), a.y(), z},
+              Eigen::Vector3d(0, 0, 0.5 * z), z < 0 ? kWall | kMirrored : kWall);
+  }
+}
+
+std::vector<float> tank_triangles(const TankSpec& t) {
+  std::vector<float> v;
+  const double z0 = -t.depth_m, z1 = t.depth_m;
+  double hx, hy;
+  if (t.type == "box") {
+    hx = 0.5 * t.length_m, hy = 0.5 * t.width_m;
+    const Eigen::Vector3d c[4] = {{hx, hy, 0}, {-hx, hy, 0}, {-hx, -hy, 0}, {hx, -hy, 0}};
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Vector3d& a = c[i];
+      const Eigen::Vector3d& b = c[(i + 1) % 4];
+      push_wall(&v, a.head<2>(), b.head<2>(), t.depth_m);
+    }
+  } else if (t.type == "cylinder") {
+    const double r = 0.5 * t.diameter_m;
+    hx = hy = r * 1.01;
+    for (int i = 0; i < kCylinderSegments; ++i) {
+      const double a0 = 2.0 * kPi * i / kCylinderSegments;
+      const double a1 = 2.0 * kPi * (i + 1) / kCylinderSegments;
+      const Eigen::Vector2d p0(r * std::cos(a0), r * std::sin(a0));
+      const Eigen::Vector2d p1(r * std::cos(a1), r * std::sin(a1));
+      push_wall(&v, p0, p1, t.depth_m);
+    }
+  } else {
+    throw std::invalid_argument("renderer: unknown tank type '" + t.type +
+                                "' (use box or cylinder)");
+  }
+  for (double z : {z0, z1}) {
+    push_quad(&v, {hx, hy, z}, {-hx, hy, z}, {-hx, -hy, z}, {hx, -hy, z},
+              Eigen::Vector3d::Zero(), z < 0 ? kFloor | kMirrored : kFloor);
+  }
+  return v;
+}
+
+// The hull: an ellipsoid of hull_length x hull_width x hull_height at hull_center_m, robot
+// frame, its triangles facing outward.
+constexpr int kHullSlices = 12, kHullStacks = 6;
+void hull_mesh(const BluebotModel& m, std::vector<Eigen::Vector3d>* verts,
+               std::vector<uint32_t>* idx) {
+  const Eigen::Vector3d half(0.5 * m.hull_length_m, 0.5 * m.hull_width_m, 0.5 * m.hull_height_m);
+  verts->push_back(m.hull_center_m + Eigen::Vector3d(half.x(), 0, 0));
+  for (int s = 1; s < kHullStacks; ++s) {
+    const double th = kPi * s / kHullStacks;
+    for (int k = 0; k < kHullSlices; ++k) {
+      const double ph = 2.0 * kPi * k / kHullSlices;
+      verts->push_back(m.hull_center_m +
+                       Eigen::Vector3d(half.x() * std::cos(th),
+                                       half.y() * std::sin(th) * std::cos(ph),
+                                       half.z() * std::sin(th) * std::sin(ph)));
+    }
+  }
+  verts->push_back(m.hull_center_m - Eigen::Vector3d(half.x(), 0, 0));
+  const uint32_t last = static_cast<uint32_t>(verts->size() - 1);
+  auto ring = [](int s, int k) {
+    return static_cast<uint32_t>(1 + (s - 1) * kHullSlices + (k % kHullSlices));
+  };
+  auto tri = [&](uint32_t a, uint32_t b, uint32_t c) {
+    const Eigen::Vector3d& pa = (*verts)[a];
+    const Eigen::Vector3d n = ((*verts)[b] - pa).cross((*verts)[c] - pa);
+    if (n.dot(pa - m.hull_center_m) < 0.0) std::swap(b, c);
+    idx->insert(idx->end(), {a, b, c});
+  };
+  for (int k = 0; k < kHullSlices; ++k) {
+    tri(0, ring(1, k), ring(1, k + 1));
+    tri(last, ring(kHullStacks - 1, k + 1), ring(kHullStacks - 1, k));
+    for (int s = 1; s + 1 < kHullStacks; ++s) {
+      tri(ring(s, k), ring(s + 1, k), ring(s + 1, k + 1));
+      tri(ring(s, k), ring(s + 1, k + 1), ring(s, k + 1));
+    }
+  }
+}
+
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+}  // namespace
+
+struct Renderer::Impl {
+  struct Robot {
+    RobotPose pose;
+    Eigen::Matrix3d rot;                       // robot -> world
+    std::array<Eigen::Vector3d, 3> leds;       // world
+    Eigen::Vector3d hull_center;               // world
+  };
+
+  BluebotModel model;
+  TankSpec tank;
+  RenderParams p;
+  uint64_t seed;
+  FisheyeLens lens;
+  CubeLayout cube;
+  double near_m = 0.002, far_m = 20.0;
+  double cos_critical = 0.0;
+  Eigen::Vector3d hull_half;
+
+  const gl::Api* g = nullptr;
+  GLuint program = 0, fbo = 0, rb_color = 0, rb_depth = 0;
+  GLuint vao_tank = 0, vbo_tank = 0, vao_hull = 0, vbo_hull = 0, ebo_hull = 0;
+  GLsizei tank_vertices = 0;
+  GLint loc_view_proj = -1;
+
+  std::vector<Eigen::Vector3d> hull_verts;   // robot frame, one hull
+  std::vector<uint32_t> hull_idx;            // one hull
+  std::vector<float> hull_scratch;           // world-frame vertices of every hull and its mirror
+  std::vector<Robot> robots;
+  std::vector<Eigen::Vector3d> hull_cam;     // per hull and mirror hull, camera frame (scratch)
+  std::vector<uint64_t> frames;              // images rendered, per (robot id, camera)
+  std::vector<int16_t> noise_table;          // 65536 normal draws * noise_std * 256
+  std::vector<uint8_t> atlas;                // material per texel
+  std::vector<float> depth;                  // window depth per texel, [0, 1]
+  std::vector<float> inv_up;                 // per pixel: 1 / upward cosine inside the critical
+                                             // cone, 0 elsewhere (camera y is world z)
+  std::vector<float> fade;                   // exp(-distance / visibility) per kFadeStep
+  std::array<float, 4> level{};              // gray level per material (index: code & 3)
+  RenderStats stats;
+
+  Impl(const BluebotModel& m, const TankSpec& t, const RenderParams& params, uint64_t s)
+      : model(m), tank(t), p(params), seed(s), lens(m.lens) {
+    if (p.face_px < 16 || p.face_px > 1024) {
+      throw std::invalid_argument("renderer: face_px must be in [16, 1024]");
+    }
+    if (static_cast<int>(p.lamps.size()) > RenderParams::kMaxLamps) {
+      throw std::invalid_argument("renderer: at most 8 lamps");
+    }
+    if (!(p.visibility_m > 0.0) || !(p.refractive_index >= 1.0) || !(p.led_blur_deg > 0.0)) {
+      throw std::invalid_argument(
+          "renderer: visibility_m and led_blur_deg must be > 0, refractive_index >= 1");
+    }
+    cube = build_cube_layout(lens, p.face_px);
+    cos_critical = std::sqrt(1.0 - 1.0 / (p.refractive_index * p.refractive_index));
+    hull_half = Eigen::Vector3d(0.5 * m.hull_length_m, 0.5 * m.hull_width_m, 0.5 * m.hull_height_m);
+    const double span = t.type == "box" ? std::hypot(t.length_m, t.width_m) : t.diameter_m;
+    far_m = 1.5 * std::hypot(span, 2.0 * t.depth_m) + 1.0;
+    hull_mesh(m, &hull_verts, &hull_idx);
+    atlas.resize(static_cast<size_t>(cube.atlas_width) * cube.atlas_height);
+    depth.resize(atlas.size());
+    inv_up.assign(cube.rays.size(), 0.0f);
+    for (size_t k = 0; k < cube.rays.size(); ++k) {
+      const double up = -cube.rays[k].y();
+      if (cube.lut[k].index >= 0 && up > cos_critical) inv_up[k] = static_cast<float>(1.0 / up);
+    }
+    fade.resize(static_cast<size_t>(std::ceil(far_m / kFadeStep_m)) + 2);
+    for (size_t i = 0; i < fade.size(); ++i) {
+      fade[i] = static_cast<float>(std::exp(-(static_cast<double>(i) * kFadeStep_m) / p.visibility_m));
+    }
+    if (p.noise_std > 0.0) {
+      Rng rng(derive_seed(static_cast<int64_t>(seed), /*stream=*/0xffff));
+      noise_table.resize(65536);
+      for (int16_t& v : noise_table) {
+        v = static_cast<int16_t>(std::clamp(std::lround(rng.normal() * p.noise_std * 256.0),
+                                            -32767L, 32767L));
+      }
+    }
+    level = {static_cast<float>(p.water_level), static_cast<float>(p.wall_level),
+             static_cast<float>(p.floor_level), static_cast<float>(p.hull_level)};
+    init_gl();
+  }
+
+  ~Impl() {
+    if (g == nullptr) return;
+    g->glDeleteProgram(program);
+    g->glDeleteFramebuffers(1, &fbo);
+    const GLuint rbs[2] = {rb_color, rb_depth};
+    g->glDeleteRenderbuffers(2, rbs);
+    const GLuint vaos[2] = {vao_tank, vao_hull};
+    g->glDeleteVertexArrays(2, vaos);
+    const GLuint bufs[3] = {vbo_tank, vbo_hull, ebo_hull};
+    g->glDeleteBuffers(3, bufs);
+  }
+
+  GLuint compile(GLenum type, const char* src) {
+    const GLuint s = g->glCreateShader(type);
+    g->glShaderSource(s, 1, &src, nullptr);
+    g->glCompileShader(s);
+    GLint ok = 0;
+    g->glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+      char log[2048];
+      g->glGetShaderInfoLog(s, sizeof log, nullptr, log);
+      throw std::runtime_error(std::string("renderer: shader does not compile: ") + log);
+    }
+    return s;
+  }
+
+  void init_gl() {
+    g = &gl::context();
+    const GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader);
+    const GLuint fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
+    program = g->glCreateProgram();
+    g->glAttachShader(program, vs);
+    g->glAttachShader(program, fs);
+    g->glLinkProgram(program);
+    g->glDeleteShader(vs);
+    g->glDeleteShader(fs);
+    GLint ok = 0;
+    g->glGetProgramiv(program, GL_LINK_STATUS, &ok);
+    if (!ok) {
+      char log[2048];
+      g->glGetProgramInfoLog(program, sizeof log, nullptr, log);
+      throw std::runtime_error(std::string("renderer: shader program does not link: ") + log);
+    }
+    g->glUseProgram(program);
+    loc_view_proj = g->glGetUniformLocation(program, "u_view_proj");
+
+    g->glGenFramebuffers(1, &fbo);
+    g->glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    g->glGenRenderbuffers(1, &rb_color);
+    g->glBindRenderbuffer(GL_RENDERBUFFER, rb_color);
+    g->glRenderbufferStorage(GL_RENDERBUFFER, GL_R8, cube.atlas_width, cube.atlas_height);
+    g->glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb_color);
+    g->glGenRenderbuffers(1, &rb_depth);
+    g->glBindRenderbuffer(GL_RENDERBUFFER, rb_depth);
+    g->glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, cube.atlas_width,
+                             cube.atlas_height);
+    g->glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb_depth);
+    if (g->glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      throw std::runtime_error("renderer: the cube-map render target is incomplete");
+    }
+
+    const std::vector<float> tank_v = tank_triangles(tank);
+    tank_vertices = static_cast<GLsizei>(tank_v.size() / kFloats);
+    g->glGenVertexArrays(1, &vao_tank);
+    g->glBindVertexArray(vao_tank);
+    g->glGenBuffers(1, &vbo_tank);
+    g->glBindBuffer(GL_ARRAY_BUFFER, vbo_tank);
+    g->glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(tank_v.size() * sizeof(float)),
+                    tank_v.data(), GL_STATIC_DRAW);
+    set_attributes();
+
+    g->glGenVertexArrays(1, &vao_hull);
+    g->glBindVertexArray(vao_hull);
+    g->glGenBuffers(1, &vbo_hull);
+    g->glBindBuffer(GL_ARRAY_BUFFER, vbo_hull);
+    g->glGenBuffers(1, &ebo_hull);
+    g->glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo_hull);
+    set_attributes();
+    g->glBindVertexArray(0);
+    gl::check(*g, "renderer set-up");
+  }
+
+  void set_attributes() {
+    const GLsizei stride = kFloats * sizeof(float);
+    g->glEnableVertexAttribArray(0);
+    g->glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, nullptr);
+    g->glEnableVertexAttribArray(1);
+    g->glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, stride,
+                             reinterpret_cast<const void*>(3 * sizeof(float)));
+  }
+
+  void set_scene(const std::vector<RobotPose>& poses) {
+    const bool resized = poses.size() != robots.size();
+    robots.resize(poses.size());
+    hull_cam.resize(2 * poses.size());
+    int max_id = -1;
+    for (size_t i = 0; i < poses.size(); ++i) {
+      if (poses[i].id < 0) {
+        throw std::invalid_argument("renderer: robot ids must be >= 0, not " +
+                                    std::to_string(poses[i].id));
+      }
+      Robot& r = robots[i];
+      r.pose = poses[i];
+      r.rot = rot_z(poses[i].yaw_rad);
+      for (int k = 0; k < 3; ++k) r.leds[k] = r.pose.position_m + r.rot * model.leds_m[k];
+      r.hull_center = r.pose.position_m + r.rot * model.hull_center_m;
+      max_id = std::max(max_id, poses[i].id);
+    }
+    if (frames.size() < static_cast<size_t>(2 * (max_id + 1))) frames.resize(2 * (max_id + 1), 0);
+
+    // Each robot's block: its hull, then the hull's mirror image in the surface.
+    const size_t nv = hull_verts.size();
+    hull_scratch.resize(poses.size() * 2 * nv * kFloats);
+    float* out = hull_scratch.data();
+    for (const Robot& r : robots) {
+      for (int mirror = 0; mirror < 2; ++mirror) {
+        for (const Eigen::Vector3d& v : hull_verts) {
+          const Eigen::Vector3d w = r.pose.position_m + r.rot * v;
+          *out++ = static_cast<float>(w.x());
+          *out++ = static_cast<float>(w.y());
+          *out++ = static_cast<float>(mirror ? -w.z() : w.z());
+          *out++ = mirror ? kHull | kMirrored : kHull;
+        }
+      }
+    }
+    g = &gl::context();
+    g->glBindVertexArray(vao_hull);  // holds the index buffer binding; the vertex buffer
+    g->glBindBuffer(GL_ARRAY_BUFFER, vbo_hull);  // binding is context state: bind it here
+    const auto bytes = static_cast<GLsizeiptr>(hull_scratch.size() * sizeof(float));
+    if (resized) {
+      std::vector<uint32_t> idx;
+      idx.reserve(poses.size() * 2 * hull_idx.size());
+      for (size_t b = 0; b < 2 * poses.size(); ++b) {
+        const bool mirror = b % 2 == 1;  // a reflection reverses the winding
+        for (size_t t = 0; t < hull_idx.size(); t += 3) {
+          for (int c : {0, mirror ? 2 : 1, mirror ? 1 : 2}) {
+            idx.push_back(static_cast<uint32_t>(b * nv + hull_idx[t + c]));
+          }
+        }
+      }
+      g->glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+                      static_cast<GLsizeiptr>(idx.size() * sizeof(uint32_t)), idx.data(),
+                      GL_STATIC_DRAW);
+      g->glBufferData(GL_ARRAY_BUFFER, bytes, hull_scratch.data(), GL_DYNAMIC_DRAW);
+    } else if (bytes > 0) {
+      g->glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, hull_scratch.data());
+    }
+    g->glBindVertexArray(0);
+  }
+
+  int slot_of(int robot_id) const {
+    for (size_t i = 0; i < robots.size(); ++i) {
+      if (robots[i].pose.id == robot_id) return static_cast<int>(i);
+    }
+    throw std::invalid_argument("renderer: robot " + std::to_string(robot_id) +
+                                " is not in the scene (call set_scene first)");
+  }
+
+  // The segment a -> b passes through robot r's hull (an ellipsoid).
+  bool hull_blocks(const Robot& r, const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+    const Eigen::Vector3d pa = (r.rot.transpose() * (a - r.hull_center)).cwiseQuotient(hull_half);
+    const Eigen::Vector3d d = (r.rot.transpose() * (b - a)).cwiseQuotient(hull_half);
+    const double qa = d.squaredNorm(), qb = 2.0 * pa.dot(d), qc = pa.squaredNorm() - 1.0;
+    const double disc = qb * qb - 4.0 * qa * qc;
+    if (!(qa > 0.0) || disc <= 0.0) return false;
+    const double sq = std::sqrt(disc);
+    const double t0 = (-qb - sq) / (2.0 * qa), t1 = (-qb + sq) / (2.0 * qa);
+    return t0 < 1.0 && t1 > 0.0;
+  }
+
+  bool blocked(int observer, int owner, const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+    for (size_t j = 0; j < robots.size(); ++j) {
+      if (static_cast<int>(j) == observer || static_cast<int>(j) == owner) continue;
+      if (hull_blocks(robots[j], a, b)) return true;
+    }
+    return false;
+  }
+
+  // Adds an emitter blob centred on the lens projection of `dir` (camera frame): a disc of the
+  // LED's angular radius with a Gaussian halo, measured in angle from the LED's direction.
+  void draw_blob(const Eigen::Vector3d& dir, double dist, double peak, uint8_t* out) const {
+    double u0, v0;
+    if (!(peak > 0.0) || !lens.ray_to_pixel(dir, &u0, &v0)) return;
+    const Eigen::Vector3f d = dir.normalized().cast<float>();
+    const float alpha = static_cast<float>(std::asin(std::min(1.0, p.led_radius_m / dist)));
+    const float sigma = static_cast<float>(deg2rad(p.led_blur_deg));
+    const float reach = alpha + 4.0f * sigma;
+    const int radius = static_cast<int>(std::ceil(reach * cube.max_px_per_rad)) + 1;
+    const int w = cube.image_width, h = cube.image_height;
+    const int uc = static_cast<int>(std::lround(u0)), vc = static_cast<int>(std::lround(v0));
+    const float inv_sigma = 1.0f / sigma, fpeak = static_cast<float>(peak);
+    for (int v = std::max(0, vc - radius); v <= std::min(h - 1, vc + radius); ++v) {
+      for (int u = std::max(0, uc - radius); u <= std::min(w - 1, uc + radius); ++u) {
+        const int k = v * w + u;
+        if (cube.lut[k].index < 0) continue;
+        const float chord = (cube.rays[k] - d).norm();
+        const float theta = 2.0f * std::asin(std::min(1.0f, 0.5f * chord));
+        const float x = std::max(0.0f, theta - alpha) * inv_sigma;
+        if (x > 4.0f) continue;
+        const float value = out[k] + fpeak * std::exp(-0.5f * x * x);
+        out[k] = static_cast<uint8_t>(std::min(255.0f, value + 0.5f));
+      }
+    }
+  }
+
+  double led_peak(double dist) const {
+    const double f = std::min(1.0, p.led_full_range_m / dist);
+    return p.led_level * p.exposure * f * f;
+  }
+
+  void draw_leds(int observer, const Eigen::Vector3d& cam, const Eigen::Matrix3d& world_to_cam,
+                 uint8_t* out) const {
+    for (size_t j = 0; j < robots.size(); ++j) {
+      const Robot& r = robots[j];
+      if (static_cast<int>(j) == observer || !r.pose.leds_on) continue;
+      const int owner = static_cast<int>(j);
+      for (const Eigen::Vector3d& led : r.leds) {
+        const Eigen::Vector3d d = led - cam;
+        const double dist = d.norm();
+        if (dist > 1e-6 && !blocked(observer, owner, cam, led)) {
+          draw_blob(world_to_cam * d, dist, led_peak(dist), out);
+        }
+        // The mirror image of the LED in the surface, seen where the surface reflects totally.
+        if (!(led.z() > 0.0)) continue;
+        const Eigen::Vector3d m = Eigen::Vector3d(led.x(), led.y(), -led.z()) - cam;
+        const double md = m.norm();
+        if (-m.z() >= cos_critical * md) continue;
+        const Eigen::Vector3d s = cam + m * (cam.z() / -m.z());
+        if (blocked(observer, owner, cam, s) || blocked(observer, owner, s, led)) continue;
+        draw_blob(world_to_cam * m, md, led_peak(md) * p.reflection_factor, out);
+      }
+    }
+  }
+
+  // Sensor noise: per pixel, a sample of a table of normal draws (1/256 gray level units)
+  // picked by 16 random bits, four pixels per 64-bit draw of the image's own stream.
+  void add_noise(int robot_id, int camera, uint8_t* out) {
+    uint64_t& frame = frames[static_cast<size_t>(2 * robot_id + camera)];
+    Rng rng(derive_seed(static_cast<int64_t>(seed), static_cast<uint64_t>(2 * robot_id + camera),
+                        frame++));
+    const int n = cube.image_width * cube.image_height;
+    const int16_t* table = noise_table.data();
+    uint64_t bits = 0;
+    for (int k = 0; k < n; ++k) {
+      if ((k & 3) == 0) bits = rng.next_u64();
+      const int v = ((out[k] << 8) + table[bits & 0xffff] + 128) >> 8;
+      bits >>= 16;
+      out[k] = static_cast<uint8_t>(std::clamp(v, 0, 255));
+    }
+  }
+
+  void render(int robot_id, int camera, uint8_t* out) {
+    if (camera != 0 && camera != 1) {
+      throw std::invalid_argument("renderer: camera must be 0 (left) or 1 (right), not " +
+                                  std::to_string(camera));
+    }
+    const int slot = slot_of(robot_id);
+    const Robot& r = robots[slot];
+    const CameraParams& cp = model.cameras[camera];
+    Eigen::Vector3d cam = r.pose.position_m + r.rot * cp.position_m;
+    cam.z() = std::max<double>(cam.z(), kMinCameraDepth);
+    const Eigen::Matrix3d cam_to_world = r.rot * camera_to_robot(cp.azimuth_rad);
+
+    const Clock::time_point t0 = Clock::now();
+    draw_cube(slot, cam, cam_to_world);
+    const Clock::time_point t1 = Clock::now();
+    compose(cam, cam_to_world, out);
+    draw_leds(slot, cam, cam_to_world.transpose(), out);
+    if (p.noise_std > 0.0) add_noise(robot_id, camera, out);
+    const Clock::time_point t2 = Clock::now();
+    stats.images++;
+    stats.gl_s += seconds(t0, t1);
+    stats.compose_s += seconds(t1, t2);
+  }
+
+  void draw_cube(int slot, const Eigen::Vector3d& cam, const Eigen::Matrix3d& cam_to_world) {
+    g = &gl::context();
+    g->glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    g->glUseProgram(program);
+    g->glEnable(GL_DEPTH_TEST);
+    g->glDepthFunc(GL_LESS);
+    g->glEnable(GL_CULL_FACE);
+    g->glDisable(GL_SCISSOR_TEST);
+    g->glViewport(0, 0, cube.atlas_width, cube.atlas_height);
+    g->glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
+    g->glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    g->glEnable(GL_SCISSOR_TEST);
+
+    const GLsizei per_hull = static_cast<GLsizei>(hull_idx.size());
+    const double n = near_m, f = far_m;
+    const Eigen::Matrix3d world_to_cam = cam_to_world.transpose();
+    // Hull and mirror-hull centres in the camera frame, for culling against each face.
+    for (size_t j = 0; j < robots.size(); ++j) {
+      const Eigen::Vector3d& hc = robots[j].hull_center;
+      hull_cam[2 * j] = world_to_cam * (hc - cam);
+      hull_cam[2 * j + 1] = world_to_cam * (Eigen::Vector3d(hc.x(), hc.y(), -hc.z()) - cam);
+    }
+    const double radius = hull_half.maxCoeff();
+    for (const CubeFace& face : cube.faces) {
+      // View: rows right, up, -forward of the face in the world; translation to the camera.
+      Eigen::Matrix4d view = Eigen::Matrix4d::Identity();
+      Eigen::Matrix3d rw;
+      rw.row(0) = (cam_to_world * face.r).transpose();
+      rw.row(1) = (cam_to_world * face.u).transpose();
+      rw.row(2) = -(cam_to_world * face.f).transpose();
+      view.topLeftCorner<3, 3>() = rw;
+      view.topRightCorner<3, 1>() = -rw * cam;
+      const double a1 = face.a0 + face.w * face.step, b1 = face.b0 + face.h * face.step;
+      const double l = face.a0 * n, rt = a1 * n, b = face.b0 * n, t = b1 * n;
+      Eigen::Matrix4d proj = Eigen::Matrix4d::Zero();
+      proj(0, 0) = 2.0 * n / (rt - l);
+      proj(0, 2) = (rt + l) / (rt - l);
+      proj(1, 1) = 2.0 * n / (t - b);
+      proj(1, 2) = (t + b) / (t - b);
+      proj(2, 2) = -(f + n) / (f - n);
+      proj(2, 3) = -2.0 * f * n / (f - n);
+      proj(3, 2) = -1.0;
+      const Eigen::Matrix4f vp = (proj * view).cast<float>();  // column-major, as GL wants
+      g->glUniformMatrix4fv(loc_view_proj, 1, GL_FALSE, vp.data());
+      g->glViewport(face.x0, face.y0, face.w, face.h);
+      g->glScissor(face.x0, face.y0, face.w, face.h);
+      g->glBindVertexArray(vao_hull);
+      // Side planes of the face's frustum, normals inward (camera frame).
+      const Eigen::Vector3d planes[4] = {
+          (face.r - face.a0 * face.f).normalized(), (a1 * face.f - face.r).normalized(),
+          (face.u - face.b0 * face.f).normalized(), (b1 * face.f - face.u).normalized()};
+      for (size_t h = 0; h < hull_cam.size(); ++h) {
+        if (static_cast<int>(h / 2) == slot) continue;  // the camera's own hull
+        const Eigen::Vector3d& c = hull_cam[h];
+        bool inside = c.dot(face.f) > -radius;
+        for (const Eigen::Vector3d& pl : planes) inside = inside && pl.dot(c) > -radius;
+        if (!inside) continue;
+        g->glDrawElements(GL_TRIANGLES, per_hull, GL_UNSIGNED_INT,
+                          reinterpret_cast<const void*>(sizeof(uint32_t) * per_hull * h));
+      }
+      g->glBindVertexArray(vao_tank);
+      g->glDrawArrays(GL_TRIANGLES, 0, tank_vertices);
+    }
+    g->glBindVertexArray(0);
+    g->glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    g->glReadPixels(0, 0, cube.atlas_width, cube.atlas_height, GL_RED, GL_UNSIGNED_BYTE,
+                    atlas.data());
+    g->glReadPixels(0, 0, cube.atlas_width, cube.atlas_height, GL_DEPTH_COMPONENT, GL_FLOAT,
+                    depth.data());
+  }
+
+  // Brightness per fisheye pixel from what the rasteriser saw along its ray: the material's
+  // level fading into the water with the distance; through the surface inside the critical
+  // cone, the room (and lamps) fading over the underwater part of the ray.
+  void compose(const Eigen::Vector3d& cam, const Eigen::Matrix3d& cam_to_world,
+               uint8_t* out) const {
+    const int n = cube.image_width * cube.image_height;
+    const float fn = static_cast<float>(far_m * near_m), f = static_cast<float>(far_m);
+    const float fmn = static_cast<float>(far_m - near_m);
+    const float inv_step = static_cast<float>(1.0 / kFadeStep_m);
+    const float cam_z = static_cast<float>(cam.z());
+    const float water = level[0], gain = static_cast<float>(p.exposure);
+    const int last = static_cast<int>(fade.size()) - 1;
+    for (int k = 0; k < n; ++k) {
+      const LutEntry e = cube.lut[k];
+      if (e.index < 0) {
+        out[k] = 0;
+        continue;
+      }
+      const uint8_t code = atlas[e.index];
+      float lv, dist;
+      if ((code & kMirrored) && inv_up[k] > 0.0f) {
+        lv = static_cast<float>(p.window_level);
+        dist = cam_z * inv_up[k];
+        if (!p.lamps.empty()) lv += lamp_light(k, cam, cam_to_world);
+      } else {
+        lv = level[code & 3];
+        dist = fn / (f - depth[e.index] * fmn) * e.depth_to_range;
+      }
+      const int bin = std::min(last, static_cast<int>(dist * inv_step + 0.5f));
+      const float v = (water + (lv - water) * fade[bin]) * gain;
+      out[k] = static_cast<uint8_t>(std::min(255.0f, std::max(0.0f, v + 0.5f)));
+    }
+  }
+
+  // Lamp light along pixel k's ray refracted out through the surface (Snell's law).
+  float lamp_light(int k, const Eigen::Vector3d& cam, const Eigen::Matrix3d& cam_to_world) const {
+    const Eigen::Vector3d d = cam_to_world * cube.rays[k].cast<double>();
+    const Eigen::Vector3d s = cam + d * (cam.z() / -d.z());
+    const double horiz = std::hypot(d.x(), d.y());
+    const double sin_air = std::min(1.0, p.refractive_index * horiz);
+    Eigen::Vector3d air(0.0, 0.0, -1.0);
+    if (horiz > 0.0) {
+      air = Eigen::Vector3d(d.x() / horiz * sin_air, d.y() / horiz * sin_air,
+                            -std::sqrt(1.0 - sin_air * sin_air));
+    }
+    float light = 0.0f;
+    for (const Lamp& lamp : p.lamps) {
+      const Eigen::Vector3d l = lamp.position_m - s;
+      const double along = l.dot(air);
+      if (along > 0.0 && l.squaredNorm() - along * along < lamp.radius_m * lamp.radius_m) {
+        light += static_cast<float>(lamp.level);
+      }
+    }
+    return light;
+  }
+};
+
+Renderer::Renderer(const BluebotModel& robot, const TankSpec& tank, const RenderParams& p,
+                   uint64_t seed)
+    : impl_(std::make_unique<Impl>(robot, tank, p, seed)) {}
+
+Renderer Renderer::from_scenario(const Scenario& s) {
+  ConfigNode sim = s.sim;
+  const RenderParams p = load_render_params(sim.child("render"));
+  return Renderer(s.robot, s.tank, p, derive_seed(s.seed, /*stream=*/4));
+}
+
+Renderer::Renderer(Renderer&&) noexcept = default;
+Renderer& Renderer::operator=(Renderer&&) noexcept = default;
+Renderer::~Renderer() = default;
+
+void Renderer::set_scene(const std::vector<RobotPose>& robots) { impl_->set_scene(robots); }
+void Renderer::render(int robot_id, int camera, uint8_t* out) {
+  impl_->render(robot_id, camera, out);
+}
+int Renderer::width() const { return impl_->cube.image_width; }
+int Renderer::height() const { return impl_->cube.image_height; }
+std::string Renderer::gl_renderer() const { return gl::renderer_string(); }
+const RenderParams& Renderer::params() const { return impl_->p; }
+const RenderStats& Renderer::stats() const { return impl_->stats; }
+
+}  // namespace shoal::sim

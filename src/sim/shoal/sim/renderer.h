@@ -1,0 +1,112 @@
+// The cameras: each robot's two fisheye views, rendered offscreen with OSMesa.
+//
+// Method: the tank, the floor, the other robots' hulls and their mirror images in the water
+// surface are rasterised into the faces of a cube map centred on the camera (only the faces and
+// the parts of faces the lens sees), then resampled into the fisheye image through a lookup
+// table precomputed from the shared lens model (FisheyeLens::pixel_to_ray). The LEDs and their
+// surface reflections are not rasterised: each is projected with FisheyeLens::ray_to_pixel,
+// tested for occlusion against the hulls analytically, and drawn as a blob in the fisheye image,
+// so a blob's centroid is the lens model's projection of the LED.
+//
+// Brightness is in gray levels of the 8-bit image at exposure 1 (emitters may exceed 255: they
+// saturate). World frame: origin at the tank centre on the water surface, z = depth (down).
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "shoal/bluebot.h"
+#include "shoal/config.h"
+#include "shoal/scenario.h"
+
+namespace shoal::sim {
+
+// A lamp above the water (the paper's lab lights): a bright sphere seen only through Snell's
+// window, refracted by the surface.
+struct Lamp {
+  Eigen::Vector3d position_m = Eigen::Vector3d(0.0, 0.0, -1.5);  // world frame, z < 0 (above)
+  double radius_m = 0.10;
+  double level = 600.0;  // gray levels added inside the lamp's disc
+};
+
+struct RenderParams {
+  int face_px = 96;              // cube-map face resolution, texels across 90 degrees
+  double water_level = 4.0;      // open water: what distant geometry fades into
+  double wall_level = 16.0;      // tank walls (dim)
+  double floor_level = 22.0;     // tank floor (dim)
+  double hull_level = 1.0;       // robot hulls (dark occluders)
+  double window_level = 10.0;    // Snell's window: the room above the water, lamps off
+  double visibility_m = 4.0;     // contrast against the water falls as exp(-distance / this)
+  double led_level = 800.0;      // LED blob peak within led_full_range_m
+  double led_radius_m = 0.0025;  // 5 mm LEDs
+  double led_blur_deg = 0.8;     // standard deviation of the blob's halo (lens blur, bloom)
+  double led_full_range_m = 1.0;  // beyond this the peak falls as 1 / distance^2
+  double reflection_factor = 0.3;  // surface reflection peak relative to the LED's
+  double refractive_index = 1.333;  // water; the critical angle is asin(1 / n) = 48.6 degrees
+  std::vector<Lamp> lamps;       // at most kMaxLamps; none by default
+  double noise_std = 0.0;        // sensor noise, gray levels (Gaussian, seeded), <= 30; 0 = off
+  double exposure = 1.0;         // gain on every brightness before the 8-bit clamp
+
+  static constexpr int kMaxLamps = 8;
+};
+
+// Reads the scenario's `sim: render:` mapping (every key optional) and calls its finish().
+// Throws ConfigError naming file, line and key.
+RenderParams load_render_params(ConfigNode render_block);
+
+// One robot in the scene. position_m is LED1 (the robot's reference point), world frame.
+struct RobotPose {
+  int id = 0;
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  double yaw_rad = 0.0;
+  bool leds_on = false;
+};
+
+// Cumulative wall time spent, for benchmarks and logs.
+struct RenderStats {
+  uint64_t images = 0;
+  double gl_s = 0.0;       // drawing the cube faces and reading them back
+  double compose_s = 0.0;  // lookup-table resampling, LEDs, reflections, noise
+};
+
+class Renderer {
+ public:
+  // The first Renderer of the process creates the one OSMesa context and logs GL_RENDERER to
+  // stderr; later Renderers share it. Use from one thread at a time. Throws std::runtime_error
+  // when no OpenGL 3.3 context can be created, std::invalid_argument on bad parameters.
+  Renderer(const BluebotModel& robot, const TankSpec& tank, const RenderParams& p, uint64_t seed);
+  // Parses s.sim's `render` child (not s.sim itself); the noise seed derives from s.seed.
+  static Renderer from_scenario(const Scenario& s);
+
+  Renderer(Renderer&&) noexcept;
+  Renderer& operator=(Renderer&&) noexcept;
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+  ~Renderer();
+
+  // Sets every robot's pose and LED state. No allocation after the first call with a count.
+  void set_scene(const std::vector<RobotPose>& robots);
+  // Renders camera 0 (left) or 1 (right) of robot `robot_id` of the current scene into
+  // out[row * width() + col]. Throws std::invalid_argument for an unknown robot or camera.
+  void render(int robot_id, int camera, uint8_t* out);
+
+  int width() const;
+  int height() const;
+  std::string gl_renderer() const;
+  const RenderParams& params() const;
+  const RenderStats& stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Sets the scene to `robots` and writes DIR/R<id>_left.png and DIR/R<id>_right.png for each,
+// creating DIR if needed. Throws std::runtime_error when a file cannot be written.
+void write_snapshots(Renderer& r, const std::vector<RobotPose>& robots, const std::string& dir);
+
+}  // namespace shoal::sim

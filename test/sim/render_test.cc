@@ -1,0 +1,431 @@
+// The renderer: LED blobs land on the lens model's projection, the blind cone and other hulls
+// hide LEDs, the surface mirrors them beyond the critical angle, the background brightness is
+// the closed-form fade of the surface it shows, and identical scenes give identical bytes.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <new>
+#include <string>
+#include <vector>
+
+#include "shoal/frames.h"
+#include "shoal/lens.h"
+#include "shoal/sim/render_cube.h"
+#include "shoal/sim/renderer.h"
+
+// Counts heap allocations, to show that a frame allocates nothing.
+static std::atomic<long> g_allocations{0};
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace shoal::sim {
+namespace {
+
+constexpr int kThreshold = 40;  // the vision's threshold (BLUEBOT.md)
+
+BluebotModel model() { return load_bluebot_file(SHOAL_SOURCE_DIR "/config/bluebot.yaml"); }
+
+// All three LEDs at LED1: one blob per robot, so a centroid measures one LED.
+BluebotModel single_led_model() {
+  BluebotModel m = model();
+  m.leds_m = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  return m;
+}
+
+TankSpec deep_tank() {
+  TankSpec t;
+  t.type = "cylinder";
+  t.diameter_m = 8.0;
+  t.depth_m = 5.0;
+  return t;
+}
+
+// Camera position and camera-from-world rotation of robot pose `r`, camera `cam`.
+void camera_pose(const BluebotModel& m, const RobotPose& r, int cam, Eigen::Vector3d* pos,
+                 Eigen::Matrix3d* cam_from_world) {
+  *pos = r.position_m + rot_z(r.yaw_rad) * m.cameras[cam].position_m;
+  *cam_from_world = (rot_z(r.yaw_rad) * camera_to_robot(m.cameras[cam].azimuth_rad)).transpose();
+}
+
+struct Blob {
+  bool found = false;
+  double u = 0, v = 0;
+  int pixels = 0;
+};
+
+// Intensity-weighted centroid of the pixels above threshold within `radius` of (u0, v0).
+Blob blob_near(const std::vector<uint8_t>& img, int w, int h, double u0, double v0, int radius) {
+  Blob b;
+  double su = 0, sv = 0, s = 0;
+  for (int v = std::max(0, static_cast<int>(v0) - radius);
+       v <= std::min(h - 1, static_cast<int>(v0) + radius); ++v) {
+    for (int u = std::max(0, static_cast<int>(u0) - radius);
+         u <= std::min(w - 1, static_cast<int>(u0) + radius); ++u) {
+      const int value = img[v * w + u];
+      if (value <= kThreshold) continue;
+      su += value * u;
+      sv += value * v;
+      s += value;
+      b.pixels++;
+    }
+  }
+  if (s > 0) b = {true, su / s, sv / s, b.pixels};
+  return b;
+}
+
+int max_pixel(const std::vector<uint8_t>& img) {
+  int m = 0;
+  for (uint8_t v : img) m = std::max<int>(m, v);
+  return m;
+}
+
+TEST(Render, LedBlobCentroidIsTheLensProjectionAcrossTheFieldOfView) {
+  const BluebotModel m = single_led_model();
+  RenderParams p;
+  p.reflection_factor = 0.0;  // only the direct blob
+  Renderer r(m, deep_tank(), p, 1);
+  const FisheyeLens lens(m.lens);
+  const RobotPose observer{0, Eigen::Vector3d(0.1, -0.2, 2.5), 0.3, false};
+  std::vector<uint8_t> img(r.width() * r.height());
+  double worst = 0.0, sum = 0.0;
+  int count = 0;
+  for (int cam = 0; cam < 2; ++cam) {
+    Eigen::Vector3d c;
+    Eigen::Matrix3d cw;
+    camera_pose(m, observer, cam, &c, &cw);
+    for (double off_deg : {0.0, 20.0, 40.0, 60.0, 75.0, 88.0}) {
+      for (double roll_deg = 0.0; roll_deg < 360.0; roll_deg += (off_deg == 0.0 ? 360.0 : 45.0)) {
+        for (double range : {0.2, 0.5, 1.0, 2.0}) {
+          const double off = deg2rad(off_deg), roll = deg2rad(roll_deg);
+          const Eigen::Vector3d dir_cam(std::sin(off) * std::cos(roll),
+                                        std::sin(off) * std::sin(roll), std::cos(off));
+          const Eigen::Vector3d led = c + range * (cw.transpose() * dir_cam);
+          r.set_scene({observer, {1, led, 1.0, true}});
+          r.render(0, cam, img.data());
+          double u0, v0;
+          ASSERT_TRUE(lens.ray_to_pixel(cw * (led - c), &u0, &v0));
+          const Blob b = blob_near(img, r.width(), r.height(), u0, v0, 6);
+          ASSERT_TRUE(b.found) << "off " << off_deg << " roll " << roll_deg << " range " << range;
+          const double err = std::hypot(b.u - u0, b.v - v0);
+          EXPECT_LT(err, 1.0) << "off " << off_deg << " roll " << roll_deg << " range " << range;
+          worst = std::max(worst, err);
+          sum += err;
+          ++count;
+        }
+      }
+    }
+  }
+  std::printf("LED centroid error over %d placements: mean %.3f px, max %.3f px\n", count,
+              sum / count, worst);
+}
+
+TEST(Render, LedInTheBlindConeMakesNoBlob) {
+  const BluebotModel m = single_led_model();
+  Renderer r(m, deep_tank(), RenderParams{}, 1);
+  std::vector<uint8_t> img(r.width() * r.height());
+  const RobotPose observer{0, Eigen::Vector3d(0, 0, 2.5), 0.0, false};
+  // Straight behind (azimuth 180 degrees: 100 degrees off both optical axes), then beside.
+  r.set_scene({observer, {1, Eigen::Vector3d(-0.5, 0, 2.5), 0.0, true}});
+  for (int cam = 0; cam < 2; ++cam) {
+    r.render(0, cam, img.data());
+    EXPECT_LE(max_pixel(img), kThreshold) << "camera " << cam;
+  }
+  r.set_scene({observer, {1, Eigen::Vector3d(0, 0.5, 2.5), 0.0, true}});
+  r.render(0, 1, img.data());
+  EXPECT_EQ(max_pixel(img), 255);
+}
+
+TEST(Render, LedBehindAnotherHullMakesNoBlob) {
+  const BluebotModel m = single_led_model();
+  RenderParams p;
+  p.reflection_factor = 0.0;
+  Renderer r(m, deep_tank(), p, 1);
+  std::vector<uint8_t> img(r.width() * r.height());
+  const RobotPose observer{0, Eigen::Vector3d(0, 0, 2.5), 0.0, false};
+  const RobotPose leader{1, Eigen::Vector3d(0, 1.0, 2.5), 0.0, true};
+  // A third robot whose hull centre sits on the line of sight, halfway.
+  const RobotPose blocker{2, Eigen::Vector3d(0, 0.5, 2.5) - m.hull_center_m, 0.0, false};
+  r.set_scene({observer, leader});
+  r.render(0, 1, img.data());
+  EXPECT_EQ(max_pixel(img), 255);
+  r.set_scene({observer, leader, blocker});
+  r.render(0, 1, img.data());
+  EXPECT_LE(max_pixel(img), kThreshold);
+}
+
+TEST(Render, SurfaceReflectionAppearsWhereTheMirrorPutsIt) {
+  const BluebotModel m = single_led_model();
+  Renderer r(m, deep_tank(), RenderParams{}, 1);
+  const FisheyeLens lens(m.lens);
+  std::vector<uint8_t> img(r.width() * r.height());
+  const RobotPose observer{0, Eigen::Vector3d(0, 0, 0.3), 0.0, false};
+  Eigen::Vector3d c;
+  Eigen::Matrix3d cw;
+  camera_pose(m, observer, 1, &c, &cw);
+
+  // 1 m to the side at the same depth: the mirror image is 59 degrees from the vertical, beyond
+  // the critical angle (48.6 degrees): a dimmer blob above the LED.
+  const Eigen::Vector3d led(0, 1.0, 0.3);
+  r.set_scene({observer, {1, led, 0.0, true}});
+  r.render(0, 1, img.data());
+  double u, v, um, vm;
+  ASSERT_TRUE(lens.ray_to_pixel(cw * (led - c), &u, &v));
+  ASSERT_TRUE(lens.ray_to_pixel(cw * (Eigen::Vector3d(led.x(), led.y(), -led.z()) - c), &um, &vm));
+  ASSERT_LT(vm, v - 10.0);  // above the LED in the image
+  const Blob direct = blob_near(img, r.width(), r.height(), u, v, 5);
+  const Blob mirror = blob_near(img, r.width(), r.height(), um, vm, 5);
+  ASSERT_TRUE(direct.found);
+  ASSERT_TRUE(mirror.found);
+  EXPECT_LT(std::hypot(mirror.u - um, mirror.v - vm), 1.0);
+  EXPECT_LT(mirror.pixels, direct.pixels);  // dimmer: a smaller blob above threshold
+  std::printf("reflection centroid error %.3f px (%d pixels; direct blob %d pixels)\n",
+              std::hypot(mirror.u - um, mirror.v - vm), mirror.pixels, direct.pixels);
+
+  // 0.3 m to the side: the mirror image is 27 degrees from the vertical, inside Snell's window,
+  // where the surface transmits: no reflection.
+  const Eigen::Vector3d near_led(0, 0.3, 0.3);
+  r.set_scene({observer, {1, near_led, 0.0, true}});
+  r.render(0, 1, img.data());
+  ASSERT_TRUE(lens.ray_to_pixel(cw * (Eigen::Vector3d(0, 0.3, -0.3) - c), &um, &vm));
+  EXPECT_FALSE(blob_near(img, r.width(), r.height(), um, vm, 5).found);
+}
+
+// Brightness where a ray from the camera meets a surface at `dist` metres (the shader's fade).
+int faded(const RenderParams& p, double level, double dist) {
+  return static_cast<int>(
+      std::lround(p.water_level + (level - p.water_level) * std::exp(-dist / p.visibility_m)));
+}
+
+TEST(Render, BackgroundShowsFloorWallHullAndSnellsWindow) {
+  const BluebotModel m = model();
+  TankSpec box;
+  box.type = "box";
+  box.length_m = 2.2;
+  box.width_m = 1.4;
+  box.depth_m = 2.4;
+  RenderParams p;
+  Renderer r(m, box, p, 1);
+  const FisheyeLens lens(m.lens);
+  std::vector<uint8_t> img(r.width() * r.height());
+  // Right camera (azimuth +80 degrees) turned to look along world +x, 0.3 m deep at the centre.
+  const RobotPose observer{0, Eigen::Vector3d(0, 0, 0.3), -m.cameras[1].azimuth_rad, false};
+  r.set_scene({observer});
+  r.render(0, 1, img.data());
+  auto at = [&](const Eigen::Vector3d& ray_cam) {
+    double u, v;
+    EXPECT_TRUE(lens.ray_to_pixel(ray_cam, &u, &v));
+    return static_cast<int>(img[std::lround(v) * r.width() + std::lround(u)]);
+  };
+  // Camera frame: z forward (world +x), x right (world +y), y down (world +z).
+  EXPECT_NEAR(at({0, 0, 1}), faded(p, p.wall_level, 1.1), 1);     // end wall, 1.1 m ahead
+  // Straight down passes through the observer's own hull, which never hides its own view.
+  EXPECT_NEAR(at({0, 1, 0}), faded(p, p.floor_level, 2.1), 1);    // floor, 2.1 m below
+  EXPECT_NEAR(at({0, -1, 0}), faded(p, p.window_level, 0.3), 1);  // straight up: Snell's window
+  // 60 degrees from the vertical, beyond the critical angle: the ray meets the surface 0.52 m
+  // ahead and the mirror shows the end wall, 1.1 / sin(60 degrees) away along the folded ray.
+  const Eigen::Vector3d up60(0, -std::cos(deg2rad(60)), std::sin(deg2rad(60)));
+  EXPECT_NEAR(at(up60), faded(p, p.wall_level, 1.1 / std::sin(deg2rad(60))), 1);
+  // 40 degrees from the vertical, inside the window.
+  const Eigen::Vector3d up40(0, -std::cos(deg2rad(40)), std::sin(deg2rad(40)));
+  EXPECT_NEAR(at(up40), faded(p, p.window_level, 0.3 / std::cos(deg2rad(40))), 1);
+  // Another robot's hull 0.3 m ahead (its centre on the axis) hides the wall.
+  const RobotPose blocker{1, Eigen::Vector3d(0.3, 0, 0.3) - m.hull_center_m, 0.0, false};
+  r.set_scene({observer, blocker});
+  r.render(0, 1, img.data());
+  EXPECT_NEAR(at({0, 0, 1}), faded(p, p.hull_level, 0.3 - 0.5 * m.hull_length_m), 1);
+}
+
+TEST(Render, LampsShowOnlyThroughSnellsWindow) {
+  const BluebotModel m = model();
+  RenderParams p;
+  p.lamps.push_back({Eigen::Vector3d(0, 0, -1.5), 0.15, 600});  // above the robot
+  p.lamps.push_back({Eigen::Vector3d(1.5, 0, -0.3), 0.25, 600});  // low: 1.7 to 21 degrees up
+  Renderer r(m, deep_tank(), p, 1);
+  const FisheyeLens lens(m.lens);
+  std::vector<uint8_t> img(r.width() * r.height());
+  r.set_scene({{0, Eigen::Vector3d(0, 0, 0.5), 0.0, false}});
+  r.render(0, 1, img.data());
+  double u, v;
+  ASSERT_TRUE(lens.ray_to_pixel({0, -1, 0}, &u, &v));
+  EXPECT_EQ(img[std::lround(v) * r.width() + std::lround(u)], 255);
+  // Every lamp pixel looks up within the critical angle (plus the resampling's footprint); the
+  // low lamp shows at the window's rim, not near the horizon.
+  const double critical = std::asin(1.0 / p.refractive_index);
+  int bright = 0;
+  double widest = 0.0;
+  for (int row = 0; row < r.height(); ++row) {
+    for (int col = 0; col < r.width(); ++col) {
+      if (img[row * r.width() + col] <= kThreshold) continue;
+      Eigen::Vector3d ray;
+      lens.pixel_to_ray(col, row, &ray);
+      widest = std::max(widest, std::acos(-ray.y()));
+      ++bright;
+    }
+  }
+  EXPECT_GT(bright, 20);
+  EXPECT_GT(widest, critical - deg2rad(3.0));  // the low lamp, at the rim
+  EXPECT_LT(widest, critical + deg2rad(2.0));
+}
+
+std::vector<RobotPose> hexagon_scene() {
+  std::vector<RobotPose> s{{0, Eigen::Vector3d(0.6, -1.3, 0.3), 0.0, true}};
+  for (int i = 0; i < 6; ++i) {
+    const double a = deg2rad(60.0 * i);
+    s.push_back({i + 1, Eigen::Vector3d(0.6 + 0.5 * std::cos(a), -1.3 + 0.5 * std::sin(a),
+                                        0.3 + 0.05 * i),
+                 a + 1.0, false});
+  }
+  return s;
+}
+
+TEST(Render, IdenticalScenesRenderIdenticalBytes) {
+  const BluebotModel m = model();
+  RenderParams p;
+  p.noise_std = 2.0;
+  p.lamps.push_back({Eigen::Vector3d(0, 0, -1.0), 0.2, 400});
+  TankSpec t;  // the large cylindrical tank
+  Renderer a(m, t, p, 42);
+  Renderer b(m, t, p, 42);
+  const std::vector<RobotPose> scene = hexagon_scene();
+  a.set_scene(scene);
+  b.set_scene(scene);
+  std::vector<uint8_t> ia(a.width() * a.height()), ib(ia.size()), again(ia.size());
+  for (const RobotPose& rp : scene) {
+    for (int cam = 0; cam < 2; ++cam) {
+      a.render(rp.id, cam, ia.data());
+      b.render(rp.id, cam, ib.data());
+      EXPECT_EQ(ia, ib) << "robot " << rp.id << " camera " << cam;
+    }
+  }
+  // The noise is fresh each frame: the same scene again differs, by about noise_std.
+  a.render(1, 0, again.data());
+  b.render(1, 0, ib.data());
+  EXPECT_EQ(again, ib);
+  a.render(1, 0, ia.data());
+  const FisheyeLens lens(m.lens);
+  double sq = 0;
+  int n = 0;
+  for (size_t k = 0; k < ia.size(); ++k) {
+    Eigen::Vector3d ray;
+    const bool inside = lens.pixel_to_ray(static_cast<double>(k % a.width()),
+                                          static_cast<double>(k / a.width()), &ray);
+    if (!inside || ia[k] == 255 || again[k] == 255) continue;
+    const double d = static_cast<double>(ia[k]) - again[k];
+    sq += d * d;
+    ++n;
+  }
+  EXPECT_NEAR(std::sqrt(sq / n / 2.0), p.noise_std, 0.3);
+}
+
+TEST(Render, AFrameAllocatesNothing) {
+  const BluebotModel m = model();
+  Renderer r(m, TankSpec{}, RenderParams{}, 1);
+  std::vector<RobotPose> scene = hexagon_scene();
+  std::vector<uint8_t> img(r.width() * r.height());
+  r.set_scene(scene);
+  r.render(0, 0, img.data());
+  const long before = g_allocations.load();
+  for (int i = 0; i < 5; ++i) {
+    scene[0].position_m.x() += 0.01;
+    r.set_scene(scene);
+    for (const RobotPose& rp : scene) r.render(rp.id, i % 2, img.data());
+  }
+  EXPECT_EQ(g_allocations.load(), before);
+}
+
+// Writes the hexagon scene's images; set SHOAL_SNAPSHOT_DIR to keep them for a look (with a
+// lamp above the leader) and SHOAL_SNAPSHOT_EXPOSURE to brighten the dim tank.
+TEST(Render, SnapshotsWriteOnePngPerCamera) {
+  const char* keep = std::getenv("SHOAL_SNAPSHOT_DIR");
+  const std::string dir = keep ? keep : ::testing::TempDir() + "/shoal-render-snap";
+  RenderParams p;
+  if (keep) p.lamps.push_back({Eigen::Vector3d(0.6, -1.3, -1.2), 0.15, 600});
+  if (const char* e = std::getenv("SHOAL_SNAPSHOT_EXPOSURE")) p.exposure = std::atof(e);
+  Renderer r(model(), TankSpec{}, p, 1);
+  const std::vector<RobotPose> scene = hexagon_scene();
+  write_snapshots(r, scene, dir);
+  for (const RobotPose& rp : scene) {
+    for (const char* side : {"_left.png", "_right.png"}) {
+      const std::string path = dir + "/R" + std::to_string(rp.id) + side;
+      std::FILE* f = std::fopen(path.c_str(), "rb");
+      ASSERT_NE(f, nullptr) << path;
+      unsigned char magic[4] = {0, 0, 0, 0};
+      EXPECT_EQ(std::fread(magic, 1, 4, f), 4u);
+      std::fclose(f);
+      EXPECT_EQ(magic[1], 'P');
+      EXPECT_EQ(magic[2], 'N');
+      EXPECT_EQ(magic[3], 'G');
+    }
+  }
+  EXPECT_THROW(write_snapshots(r, scene, "/proc/shoal-no-such-dir"), std::runtime_error);
+}
+
+TEST(Render, UnknownRobotOrCameraIsNamed) {
+  Renderer r(model(), TankSpec{}, RenderParams{}, 1);
+  std::vector<uint8_t> img(r.width() * r.height());
+  r.set_scene({{0, Eigen::Vector3d(0, 0, 0.5), 0.0, true}});
+  EXPECT_THROW(r.render(3, 0, img.data()), std::invalid_argument);
+  EXPECT_THROW(r.render(0, 2, img.data()), std::invalid_argument);
+  EXPECT_NE(r.gl_renderer().find("llvmpipe"), std::string::npos) << r.gl_renderer();
+}
+
+TEST(Render, CubeLayoutUsesOnlyTheFacesTheLensSees) {
+  const BluebotModel m = model();
+  const CubeLayout c = build_cube_layout(FisheyeLens(m.lens), 96);
+  // 190 degrees: the front face and four cropped side faces; the rear face starts at 125
+  // degrees off axis.
+  EXPECT_EQ(c.faces.size(), 5u);
+  for (const CubeFace& f : c.faces) EXPECT_GT(f.f.z(), -0.5);
+  std::printf("cube atlas %d x %d texels for a %d x %d image\n", c.atlas_width, c.atlas_height,
+              c.image_width, c.image_height);
+}
+
+TEST(RenderParams, LoadsEveryKeyAndNamesErrors) {
+  const RenderParams p = load_render_params(ConfigNode::load_string(
+      "face_px: 64\nwater_level: 3\nwall_level: 12\nfloor_level: 20\nhull_level: 0\n"
+      "window_level: 9\nvisibility_m: 5\nled_level: 900\nled_radius_m: 0.003\n"
+      "led_blur_deg: 1.0\nled_full_range_m: 0.8\nreflection_factor: 0.2\n"
+      "refractive_index: 1.33\nnoise_std: 1.5\nexposure: 0.8\n"
+      "lamps:\n  - {position_m: [0.5, 0, -1.2], radius_m: 0.2, level: 500}\n",
+      "r.yaml"));
+  EXPECT_EQ(p.face_px, 64);
+  EXPECT_DOUBLE_EQ(p.reflection_factor, 0.2);
+  ASSERT_EQ(p.lamps.size(), 1u);
+  EXPECT_DOUBLE_EQ(p.lamps[0].position_m.z(), -1.2);
+  EXPECT_THROW(load_render_params(ConfigNode::load_string("face_pix: 64\n", "r.yaml")),
+               ConfigError);
+  EXPECT_THROW(load_render_params(ConfigNode::load_string("reflection_factor: 2\n", "r.yaml")),
+               ConfigError);
+  try {
+    load_render_params(ConfigNode::load_string("lamps: [{position_m: [0, 0, 0.5]}]\n", "r.yaml"));
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("position_m"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("above the water"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RenderParams, ScenarioRenderBlockReachesTheRenderer) {
+  const Scenario s = load_scenario_text(
+      "robot_model: " SHOAL_SOURCE_DIR "/config/bluebot.yaml\nname: t\n"
+      "tank: {type: box, length_m: 2.2, width_m: 1.4, depth_m: 0.5}\n"
+      "leaders: [{start: {position_m: [0, 0, 0.2]}}]\n"
+      "sim: {render: {face_px: 48, exposure: 0.5}}\n",
+      "t.yaml");
+  Renderer r = Renderer::from_scenario(s);
+  EXPECT_EQ(r.params().face_px, 48);
+  EXPECT_DOUBLE_EQ(r.params().exposure, 0.5);
+  EXPECT_EQ(r.width(), 256);
+  EXPECT_EQ(r.height(), 192);
+}
+
+}  // namespace
+}  // namespace shoal::sim
