@@ -7,19 +7,13 @@ function(shoal_app name)
   target_link_libraries(${name} PRIVATE shoal_app_util ${ARGN})
 endfunction()
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/shoal-vision.cc)
-  shoal_app(shoal-vision shoal::vision)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/shoal-controller.cc)
-  shoal_app(shoal-controller shoal::controller)
-endif()
-if(SHOAL_BUILD_SIM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/shoal-sim.cc)
-  shoal_app(shoal-sim shoal::sim)
-endif()
+shoal_app(shoal-vision shoal::vision)
+shoal_app(shoal-controller shoal::controller)
 shoal_app(shoal-run shoal::common)
-if(TARGET shoal_analysis)
-  shoal_app(shoal-log shoal::analysis)
-  # The plotting script sits beside the binaries' tree so that shoal-log finds it.
-  configure_file(${PROJECT_SOURCE_DIR}/scripts/shoal_plot.py
-                 ${PROJECT_BINARY_DIR}/share/shoal/shoal_plot.py COPYONLY)
+shoal_app(shoal-log shoal::analysis)
+# The plotting script sits in the build tree's share/ so that shoal-log finds it beside bin/.
+configure_file(${PROJECT_SOURCE_DIR}/scripts/shoal_plot.py
+               ${PROJECT_BINARY_DIR}/share/shoal/shoal_plot.py COPYONLY)
+if(SHOAL_BUILD_SIM)
+  shoal_app(shoal-sim shoal::sim)
 endif()

@@ -1,16 +1,9 @@
-# shoal_sim: the tank world (Bullet), the cameras (OSMesa) and the loop. Depends on the vision and
-# controller cores only for the in-process mode; they never depend on it.
+# shoal_sim: the tank world (Bullet), the cameras (OSMesa), the engine and the drivers. Depends on
+# the vision and controller cores for the in-process mode; they never depend on it.
 file(GLOB sim_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-if(NOT sim_sources)
-  return()
-endif()
 add_library(shoal_sim ${sim_sources})
 add_library(shoal::sim ALIAS shoal_sim)
 target_include_directories(shoal_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(shoal_sim PUBLIC shoal::common PRIVATE PkgConfig::BULLET PkgConfig::OSMESA)
-target_link_libraries(shoal_sim PRIVATE ShoalOpenCV::opencv)
-foreach(dep vision controller)
-  if(TARGET shoal_${dep})
-    target_link_libraries(shoal_sim PUBLIC shoal::${dep})
-  endif()
-endforeach()
+target_link_libraries(shoal_sim
+  PUBLIC shoal::common shoal::vision shoal::controller
+  PRIVATE PkgConfig::BULLET PkgConfig::OSMESA ShoalOpenCV::opencv)

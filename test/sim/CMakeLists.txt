@@ -1,8 +1,5 @@
-# One test executable per *_test.cc (physics_test.cc tests physics.cc, ...).
+# One test executable per *_test.cc (physics_test.cc tests world.cc and forces.cc, ...).
 file(GLOB sim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
-if(NOT TARGET shoal_sim)
-  return()
-endif()
 foreach(f ${sim_tests})
   get_filename_component(name ${f} NAME_WE)
   shoal_test(sim_${name} ${f} LIBS shoal::sim)

@@ -1,0 +1,70 @@
+// shoal-sim: the tank world, the cameras and the clock. Runs a scenario in lockstep with the
+// robot-side processes (default), in real time (hardware in the loop), or in process.
+#include <cstdio>
+#include <string>
+
+#include "app_util.h"
+#include "shoal/bus.h"
+#include "shoal/scenario.h"
+#include "shoal/sim/run.h"
+
+namespace {
+
+const char* kUsage =
+    "usage: shoal-sim --scenario FILE [--lockstep | --realtime [--rate X] | --in-process]\n"
+    "                 [--duration S] [--seed N] [--perception analytic|rendered]\n"
+    "                 [--lcm-url URL] [--log FILE] [--handshake-timeout S]\n"
+    "                 [--response-timeout S] [--quiet]\n"
+    "       shoal-sim --scenario FILE --snapshot DIR [--at S] [--seed N]\n";
+
+int run(int argc, char** argv) {
+  using shoal::app::Flags;
+  const Flags f(argc, argv,
+                {{"scenario", true}, {"lockstep", false}, {"realtime", false}, {"rate", true},
+                 {"in-process", false}, {"duration", true}, {"seed", true}, {"perception", true},
+                 {"lcm-url", true}, {"log", true}, {"snapshot", true}, {"at", true},
+                 {"handshake-timeout", true}, {"response-timeout", true}, {"quiet", false}},
+                kUsage);
+  if (f.has("help")) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  const int modes = f.has("lockstep") + f.has("realtime") + f.has("in-process");
+  if (modes > 1) throw shoal::app::UsageError("choose one of --lockstep, --realtime, --in-process");
+  if (f.has("rate") && !f.has("realtime")) throw shoal::app::UsageError("--rate goes with --realtime");
+  const int seed = f.get_int("seed", -1);
+  const shoal::Scenario s = shoal::load_scenario_file(f.require("scenario"), seed);
+
+  shoal::sim::RunOptions opt;
+  opt.mode = f.has("realtime") ? "realtime" : f.has("in-process") ? "in-process" : "lockstep";
+  opt.rate = f.get_double("rate", 1.0);
+  opt.duration_s = f.get_double("duration", -1.0);
+  opt.perception = f.get("perception");
+  if (!opt.perception.empty() && opt.perception != "analytic" && opt.perception != "rendered") {
+    throw shoal::app::UsageError("--perception takes analytic or rendered");
+  }
+  opt.lcm_url = shoal::Bus::resolve_url(f.get("lcm-url"));
+  opt.log_path = f.get("log");
+  opt.handshake_timeout_s = f.get_double("handshake-timeout", 30.0);
+  opt.response_timeout_s = f.get_double("response-timeout", 5.0);
+  opt.progress = !f.has("quiet");
+
+  if (f.has("snapshot")) {
+    const double at = f.get_double("at", 0.0);
+    shoal::sim::write_scenario_snapshots(s, opt, at, f.get("snapshot"));
+    std::printf("shoal-sim: wrote snapshots of %zu robots at t = %.1f s to %s\n", s.robots.size(),
+                at, f.get("snapshot").c_str());
+    return 0;
+  }
+  shoal::app::install_stop_handlers();
+  opt.should_stop = [] { return shoal::app::stop_requested(); };
+  const shoal::sim::RunStats st = shoal::sim::run_scenario(s, opt);
+  std::fputs(shoal::sim::format_summary(s, opt, st).c_str(), stdout);
+  return st.interrupted ? 130 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return shoal::app::run_main("shoal-sim", [&] { return run(argc, argv); });
+}

@@ -1,0 +1,213 @@
+#include "shoal/sim/engine.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "shoal/frames.h"
+#include "shoal/lens.h"
+#include "shoal/sim/renderer.h"
+
+namespace shoal::sim {
+
+namespace {
+
+// Slab test: does the segment from `a` to `b` pass through the box (centre c, half sizes h,
+// rotated by yaw)? Used for hull occlusion.
+bool segment_hits_box(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                      const Eigen::Vector3d& h, double yaw) {
+  const Eigen::Matrix3d rt = rot_z(yaw).transpose();
+  const Eigen::Vector3d p = rt * (a - c), d = rt * (b - a);
+  double t0 = 0.0, t1 = 1.0;
+  for (int i = 0; i < 3; ++i) {
+    if (std::fabs(d[i]) < 1e-15) {
+      if (std::fabs(p[i]) > h[i]) return false;
+      continue;
+    }
+    double ta = (-h[i] - p[i]) / d[i], tb = (h[i] - p[i]) / d[i];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void analytic_led_rays(const Scenario& s, const std::vector<RobotState>& states,
+                       const std::vector<bool>& leds_on, int observer,
+                       std::vector<Eigen::Vector3d>* out) {
+  out->clear();
+  const BluebotModel& m = s.robot;
+  static thread_local std::unique_ptr<FisheyeLens> lens;
+  if (!lens || lens->params().width_px != m.lens.width_px ||
+      lens->params().height_px != m.lens.height_px) {
+    lens = std::make_unique<FisheyeLens>(m.lens);
+  }
+  const RobotState& o = states[static_cast<size_t>(observer)];
+  const Eigen::Matrix3d o_rot = rot_z(o.yaw_rad);
+  const Eigen::Vector3d half(0.5 * m.hull_length_m, 0.5 * m.hull_width_m, 0.5 * m.hull_height_m);
+  // A hull does not hide the LEDs mounted on its own surface: shrink it slightly for them.
+  const Eigen::Vector3d own_half = half - Eigen::Vector3d::Constant(0.002);
+  for (size_t r = 0; r < states.size(); ++r) {
+    if (static_cast<int>(r) == observer || !leds_on[r]) continue;
+    const RobotState& l = states[r];
+    const Eigen::Matrix3d l_rot = rot_z(l.yaw_rad);
+    for (const Eigen::Vector3d& led : m.leds_m) {
+      const Eigen::Vector3d p = l.position_m + l_rot * led;
+      bool seen = false;
+      Eigen::Vector3d ray_robot = Eigen::Vector3d::Zero();
+      for (int cam = 0; cam < 2 && !seen; ++cam) {
+        const Eigen::Vector3d cam_pos = o.position_m + o_rot * m.cameras[cam].position_m;
+        const Eigen::Vector3d d_robot = o_rot.transpose() * (p - cam_pos);
+        const Eigen::Vector3d d_cam = camera_to_robot(m.cameras[cam].azimuth_rad).transpose() * d_robot;
+        double u, v;
+        if (!lens->ray_to_pixel(d_cam, &u, &v)) continue;
+        bool occluded = false;
+        for (size_t k = 0; k < states.size() && !occluded; ++k) {
+          if (static_cast<int>(k) == observer) continue;  // own hull is behind the lenses
+          const RobotState& q = states[k];
+          const Eigen::Vector3d c = q.position_m + rot_z(q.yaw_rad) * m.hull_center_m;
+          occluded = segment_hits_box(cam_pos, p, c, k == r ? own_half : half, q.yaw_rad);
+        }
+        if (occluded) continue;
+        seen = true;
+        ray_robot = d_robot.normalized();
+      }
+      if (seen) out->push_back(ray_robot);
+    }
+  }
+}
+
+Engine::Engine(const Scenario& s, const std::string& perception)
+    : s_(s), rendered_(perception == "rendered") {
+  world_ = std::make_unique<World>(World::from_scenario(s));
+  const size_t n = s.robots.size();
+  if (rendered_) {
+    renderer_ = std::make_unique<Renderer>(Renderer::from_scenario(s));
+    images_.resize(2 * n);
+    image_tick_.assign(2 * n, -1);
+    for (auto& img : images_) {
+      img.assign(static_cast<size_t>(renderer_->width() * renderer_->height()), 0);
+    }
+  }
+  rays_.resize(n);
+  leds_.resize(n);
+  next_due_us_.assign(n, 0);
+  step_us_ = std::max<int64_t>(1, std::llround(world_->params().step_s * 1e6));
+  end_us_ = std::llround(s.duration_s * 1e6);
+  for (size_t i = 0; i < n; ++i) {
+    clock_rng_.emplace_back(derive_seed(s.seed, /*stream=*/3, i));
+    if (s.perception.random_phase) {
+      next_due_us_[i] = std::llround(clock_rng_[i].uniform(0.0, s.perception.period_s) * 1e6);
+      next_due_us_[i] -= next_due_us_[i] % step_us_;
+    }
+  }
+  update_leds();
+}
+
+Engine::~Engine() = default;
+
+bool Engine::is_follower(int id) const {
+  return s_.robots[static_cast<size_t>(id)].role == Role::kFollower;
+}
+
+int64_t Engine::next_period_us(int id) {
+  double period = s_.perception.period_s;
+  if (s_.perception.jitter_frac > 0.0) {
+    period *= 1.0 + clock_rng_[static_cast<size_t>(id)].uniform(-s_.perception.jitter_frac,
+                                                                 s_.perception.jitter_frac);
+  }
+  // Stops fall on the physics grid, so advancing never splits an internal step.
+  const int64_t us = std::max<int64_t>(step_us_, std::llround(period * 1e6));
+  return us - us % step_us_;
+}
+
+bool Engine::next_stop() {
+  if (tick_ >= 0) {
+    for (int id : due_) next_due_us_[static_cast<size_t>(id)] += next_period_us(id);
+  }
+  const int64_t t = *std::min_element(next_due_us_.begin(), next_due_us_.end());
+  if (t > end_us_) return false;
+  if (t > world_->time_us()) world_->advance(static_cast<double>(t - world_->time_us()) * 1e-6);
+  ++tick_;
+  due_.clear();
+  for (size_t i = 0; i < next_due_us_.size(); ++i) {
+    if (next_due_us_[i] == t) due_.push_back(static_cast<int>(i));
+  }
+  update_leds();
+  scene_valid_ = false;
+  return true;
+}
+
+void Engine::update_leds() {
+  const double t = static_cast<double>(world_->time_us()) * 1e-6;
+  for (size_t i = 0; i < s_.robots.size(); ++i) {
+    bool on = s_.robots[i].leds_on;
+    for (const LedEvent& e : s_.robots[i].led_events) {
+      if (e.at_s <= t + 1e-9) on = e.on;
+    }
+    leds_[i] = on;
+  }
+}
+
+void Engine::update_scene() {
+  if (scene_valid_) return;
+  if (renderer_) {
+    std::vector<RobotPose> poses;
+    poses.reserve(s_.robots.size());
+    for (int i = 0; i < world_->num_robots(); ++i) {
+      const RobotState st = world_->state(i);
+      poses.push_back({i, st.position_m, st.yaw_rad, leds_[static_cast<size_t>(i)]});
+    }
+    renderer_->set_scene(poses);
+  }
+  scene_valid_ = true;
+}
+
+double Engine::depth_reading(int id) { return world_->sample_depth(id); }
+
+const uint8_t* Engine::image(int id, int camera) {
+  update_scene();
+  const size_t k = static_cast<size_t>(2 * id + camera);
+  if (image_tick_[k] != tick_) {
+    renderer_->render(id, camera, images_[k].data());
+    image_tick_[k] = tick_;
+  }
+  return images_[k].data();
+}
+
+const std::vector<Eigen::Vector3d>& Engine::led_rays(int id) {
+  std::vector<RobotState> states;
+  states.reserve(s_.robots.size());
+  for (int i = 0; i < world_->num_robots(); ++i) states.push_back(world_->state(i));
+  analytic_led_rays(s_, states, leds_, id, &rays_[static_cast<size_t>(id)]);
+  return rays_[static_cast<size_t>(id)];
+}
+
+int Engine::image_width() const { return renderer_ ? renderer_->width() : s_.robot.lens.width_px; }
+int Engine::image_height() const {
+  return renderer_ ? renderer_->height() : s_.robot.lens.height_px;
+}
+
+void Engine::fill_truth(truth_t* out) const {
+  out->utime = world_->time_us();
+  out->tick = tick_;
+  out->num_robots = world_->num_robots();
+  out->robots.resize(static_cast<size_t>(out->num_robots));
+  for (int i = 0; i < out->num_robots; ++i) {
+    const RobotState st = world_->state(i);
+    robot_truth_t& r = out->robots[static_cast<size_t>(i)];
+    r.id = i;
+    for (int k = 0; k < 3; ++k) {
+      r.position[k] = st.position_m[k];
+      r.velocity[k] = st.velocity_mps[k];
+    }
+    r.yaw = st.yaw_rad;
+    r.yaw_rate = st.yaw_rate_rps;
+    r.leds_on = leds_[static_cast<size_t>(i)];
+  }
+}
+
+}  // namespace shoal::sim

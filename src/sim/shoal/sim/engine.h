@@ -1,0 +1,81 @@
+// The simulation engine: the world, the cameras (rendered or analytic) and the perception
+// clocks, advanced stop by stop. It knows nothing of LCM; the drivers in run.h move its outputs
+// to the robot-side cores, in process or over the bus.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "shoal/perception.h"
+#include "shoal/scenario.h"
+#include "shoal/sim/world.h"
+#include "shoal/truth_t.hpp"
+
+namespace shoal::sim {
+
+class Renderer;
+
+class Engine {
+ public:
+  // perception: "rendered" or "analytic" (the scenario's choice unless overridden).
+  Engine(const Scenario& s, const std::string& perception);
+  ~Engine();
+
+  const Scenario& scenario() const { return s_; }
+  bool rendered() const { return rendered_; }
+
+  // Moves to the next perception stop (the first call stays at t = 0): advances the physics with
+  // the current commands, switches LEDs per the scenario, and sets the robots that are due.
+  // Returns false once the next stop would pass the scenario's duration.
+  bool next_stop();
+  int64_t tick() const { return tick_; }
+  int64_t time_us() const { return world_->time_us(); }
+  const std::vector<int>& due() const { return due_; }
+  bool is_follower(int id) const;
+
+  // Sensors of a due robot at this stop.
+  double depth_reading(int id);                                  // fresh pressure reading
+  const uint8_t* image(int id, int camera);                      // rendered mode
+  const std::vector<Eigen::Vector3d>& led_rays(int id);          // analytic mode
+  int image_width() const;
+  int image_height() const;
+
+  void set_command(int id, const FinCommand& cmd) { world_->set_command(id, cmd); }
+  void fill_truth(truth_t* out) const;
+  World& world() { return *world_; }
+  Renderer* renderer() { return renderer_.get(); }
+  bool leds_on(int id) const { return leds_[static_cast<size_t>(id)]; }
+
+ private:
+  void update_leds();
+  void update_scene();
+  int64_t next_period_us(int id);
+
+  const Scenario& s_;
+  bool rendered_;
+  std::unique_ptr<World> world_;
+  std::unique_ptr<Renderer> renderer_;
+  std::vector<bool> leds_;
+  std::vector<int64_t> next_due_us_;
+  std::vector<Rng> clock_rng_;
+  std::vector<int> due_;
+  int64_t tick_ = -1;
+  int64_t step_us_ = 1;
+  int64_t end_us_ = 0;
+  bool scene_valid_ = false;
+  std::vector<std::vector<uint8_t>> images_;       // [robot * 2 + camera]
+  std::vector<int64_t> image_tick_;                // tick each image was rendered for
+  std::vector<std::vector<Eigen::Vector3d>> rays_;  // [robot]
+};
+
+// Exact LED directions robot `observer` sees (field of view of either camera, blind cone and
+// hull occlusion from the geometry), unit vectors in its robot frame. Exposed for tests.
+void analytic_led_rays(const Scenario& s, const std::vector<RobotState>& states,
+                       const std::vector<bool>& leds_on, int observer,
+                       std::vector<Eigen::Vector3d>* out);
+
+}  // namespace shoal::sim

@@ -1,0 +1,55 @@
+// Drivers that run an Engine against the robot-side cores: in process (the cores called
+// directly), or over LCM in lockstep or real time with separately running processes.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "shoal/scenario.h"
+
+namespace shoal::sim {
+
+struct RunOptions {
+  std::string mode = "lockstep";   // "lockstep", "realtime" or "in-process"
+  std::string perception;          // "rendered" or "analytic"; empty: the scenario's
+  double rate = 1.0;               // real time only: simulated seconds per wall second
+  double duration_s = -1.0;        // < 0: the scenario's
+  std::string lcm_url;             // resolved URL (not used in process)
+  std::string log_path;            // LCM log to write; empty: none
+  double handshake_timeout_s = 30.0;  // lockstep: wait this long for every process to announce
+  double response_timeout_s = 5.0;    // lockstep: wait this long for a tick's fin commands
+  bool progress = true;               // a progress line on stderr
+  std::function<bool()> should_stop;  // polled each tick (e.g. Ctrl-C); the run ends cleanly
+};
+
+struct RunStats {
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  int64_t ticks = 0;
+  uint64_t sent = 0, received = 0, dropped = 0;  // messages; dropped = did not decode
+  uint64_t late = 0, missing = 0, stale = 0;     // fin commands
+  uint64_t clamped = 0;                          // fin values outside the hardware range
+  std::map<std::string, uint64_t> cycles;        // per process: "vision R1", "controller R0", ...
+  std::vector<std::string> events;               // timeouts, rejoins, failures, in order
+  std::vector<std::string> failed;               // processes that stopped answering
+  uint64_t final_hash = 0;                       // World::state_hash() at the end
+  bool interrupted = false;                      // stopped before the scenario's end
+  double real_time_factor() const { return wall_time_s > 0 ? sim_time_s / wall_time_s : 0.0; }
+};
+
+// Runs the scenario to its end. Throws ConfigError / BusError / std::runtime_error on bad input
+// or an unrecoverable start (e.g. a missing process at the handshake, named).
+RunStats run_scenario(const Scenario& s, const RunOptions& opt);
+
+// Runs the scenario in process up to `at_s`, then writes DIR/R<id>_left.png and
+// DIR/R<id>_right.png for every robot.
+void write_scenario_snapshots(const Scenario& s, const RunOptions& opt, double at_s,
+                              const std::string& dir);
+
+// A human-readable summary of a run, several lines.
+std::string format_summary(const Scenario& s, const RunOptions& opt, const RunStats& st);
+
+}  // namespace shoal::sim

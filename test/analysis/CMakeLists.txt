@@ -1,0 +1,1 @@
+shoal_test(analysis_metrics_test metrics_test.cc LIBS shoal::analysis)

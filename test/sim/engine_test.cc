@@ -1,0 +1,124 @@
+// The engine's analytic perception and clocks: exact LED rays with the field of view, the rear
+// blind cone and hull occlusion from the geometry; per-robot clocks seeded from the scenario;
+// LEDs switched at scripted times.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "shoal/frames.h"
+#include "shoal/scenario.h"
+#include "shoal/sim/engine.h"
+
+namespace shoal::sim {
+namespace {
+
+Scenario two_robots(const std::string& extra = "") {
+  return load_scenario_text(
+      "robot_model: " SHOAL_SOURCE_DIR "/config/bluebot.yaml\n"
+      "name: t\n"
+      "tank: {type: cylinder, diameter_m: 6.0, depth_m: 2.0}\n"
+      "duration_s: 3\n" + extra +
+      "leaders: [{start: {position_m: [0.5, 0.0, 0.5], yaw_deg: 90}, leds: {events: [{at_s: 1.0, on: false}]}}]\n"
+      "followers: [{start: {position_m: [0.0, 0.0, 0.5], yaw_deg: 0}}]\n",
+      "t.yaml");
+}
+
+std::vector<RobotState> states(const Eigen::Vector3d& leader, double leader_yaw,
+                               const Eigen::Vector3d& follower, double follower_yaw) {
+  RobotState l, f;
+  l.id = 0;
+  l.position_m = leader;
+  l.yaw_rad = leader_yaw;
+  f.id = 1;
+  f.position_m = follower;
+  f.yaw_rad = follower_yaw;
+  return {l, f};
+}
+
+TEST(AnalyticRays, LedsAheadGiveExactDirections) {
+  const Scenario s = two_robots();
+  std::vector<Eigen::Vector3d> rays;
+  const auto st = states({0.5, 0.0, 0.5}, kPi / 2, {0.0, 0.0, 0.5}, 0.0);
+  analytic_led_rays(s, st, {true, false}, 1, &rays);
+  ASSERT_EQ(rays.size(), 3u);
+  // LED1 straight ahead at 0.5 m, LED2 86 mm below it, LED3 86 mm to the right of LED1.
+  EXPECT_NEAR(rays[0].x(), 1.0, 1e-12);
+  EXPECT_NEAR(rad2deg(pitch_of(rays[1])), rad2deg(std::atan2(0.086, 0.5)), 1e-9);
+  EXPECT_NEAR(rad2deg(bearing_of(rays[2])), rad2deg(std::atan2(0.086, 0.5)), 1e-9);
+}
+
+TEST(AnalyticRays, NothingFromTheBlindConeBehind) {
+  const Scenario s = two_robots();
+  std::vector<Eigen::Vector3d> rays;
+  // Leader 1 m straight behind: the two 190 degree lenses at +-80 degrees leave a cone of about
+  // 5 degrees either side of straight back unseen.
+  analytic_led_rays(s, states({-1.0, 0.0, 0.5}, 0.0, {0.0, 0.0, 0.5}, 0.0), {true, false}, 1, &rays);
+  EXPECT_TRUE(rays.empty());
+  // 20 degrees off straight back is seen.
+  const double a = deg2rad(160.0);
+  analytic_led_rays(s, states({std::cos(a), std::sin(a), 0.5}, 0.0, {0.0, 0.0, 0.5}, 0.0),
+                    {true, false}, 1, &rays);
+  EXPECT_EQ(rays.size(), 3u);
+}
+
+TEST(AnalyticRays, HullHidesLedsBehindIt) {
+  Scenario s = load_scenario_text(
+      "robot_model: " SHOAL_SOURCE_DIR "/config/bluebot.yaml\nname: t\n"
+      "tank: {type: cylinder, diameter_m: 6.0, depth_m: 2.0}\n"
+      "leaders: [{start: {position_m: [1.0, 0.0, 0.5], yaw_deg: 90}}]\n"
+      "followers: [{start: {position_m: [0.0, 0.0, 0.5]}}, {start: {position_m: [0.5, 0.0, 0.45]}}]\n",
+      "t.yaml");
+  std::vector<RobotState> st = states({1.0, -0.05, 0.5}, kPi / 2, {0.0, 0.0, 0.5}, 0.0);
+  RobotState blocker;
+  blocker.id = 2;
+  // A follower broadside between them, its hull (150 x 50 x 80 mm) across the line of sight.
+  blocker.position_m = {0.5, -0.07, 0.48};
+  blocker.yaw_rad = kPi / 2;
+  st.push_back(blocker);
+  std::vector<Eigen::Vector3d> rays;
+  analytic_led_rays(s, st, {true, false, false}, 1, &rays);
+  EXPECT_TRUE(rays.empty());
+}
+
+TEST(Engine, LedsSwitchAtScriptedTimeAndTruthFollows) {
+  const Scenario s = two_robots();
+  Engine e(s, "analytic");
+  ASSERT_TRUE(e.next_stop());
+  EXPECT_EQ(e.time_us(), 0);
+  EXPECT_TRUE(e.leds_on(0));
+  EXPECT_EQ(e.led_rays(1).size(), 3u);
+  while (e.next_stop() && e.time_us() < 1000000) {
+  }
+  EXPECT_FALSE(e.leds_on(0));
+  EXPECT_TRUE(e.led_rays(1).empty());
+  truth_t t;
+  e.fill_truth(&t);
+  EXPECT_EQ(t.num_robots, 2);
+  EXPECT_FALSE(t.robots[0].leds_on);
+}
+
+TEST(Engine, StopsEveryPeriodWithoutJitter) {
+  const Scenario s = two_robots();
+  Engine e(s, "analytic");
+  int stops = 0;
+  while (e.next_stop()) {
+    EXPECT_EQ(e.time_us(), stops * 200000);
+    EXPECT_EQ(e.due().size(), 2u);
+    ++stops;
+  }
+  EXPECT_EQ(stops, 16);  // t = 0, 0.2, ..., 3.0 s
+}
+
+TEST(Engine, JitteredClocksAreSeededFromTheScenario) {
+  const Scenario s = two_robots("perception: {period_s: 0.5, jitter_frac: 0.1, random_phase: true}\n");
+  std::vector<int64_t> a, b;
+  for (auto* out : {&a, &b}) {
+    Engine e(s, "analytic");
+    while (e.next_stop()) out->push_back(e.time_us() * 10 + e.due().front());
+  }
+  EXPECT_EQ(a, b);
+  EXPECT_GT(a.size(), 8u);  // two robots on separate clocks stop apart
+}
+
+}  // namespace
+}  // namespace shoal::sim
