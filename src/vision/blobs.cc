@@ -23,6 +23,7 @@ BlobDetector::BlobDetector(int width_px, int height_px, int max_blobs)
   const size_t n = static_cast<size_t>(width_px) * static_cast<size_t>(height_px);
   visited_.assign(n, 0);
   queue_.assign(n, 0);
+  ring_.assign(n, 0);
   blobs_.assign(static_cast<size_t>(max_blobs), Blob{});
 }
 
@@ -57,14 +58,9 @@ int BlobDetector::detect(const uint8_t* image, int threshold, int min_px, int ma
         int head = tail;
         queue[tail++] = seed;
         visited[seed] = 1;
-        int64_t sw = 0, su = 0, sv = 0;
         while (head < tail) {
           const int p = queue[head++];
           const int pv = p / w, pu = p - pv * w;
-          const int64_t wt = img[p] - threshold;
-          sw += wt;
-          su += wt * pu;
-          sv += wt * pv;
           const int v0 = pv > 0 ? pv - 1 : 0, v1 = pv < h - 1 ? pv + 1 : h - 1;
           const int u0 = pu > 0 ? pu - 1 : 0, u1 = pu < w - 1 ? pu + 1 : w - 1;
           for (int nv = v0; nv <= v1; ++nv) {
@@ -77,6 +73,53 @@ int BlobDetector::detect(const uint8_t* image, int threshold, int min_px, int ma
             }
           }
         }
+        // Moments about the seed (exact in 64-bit integers), over the blob and its dim ring.
+        int nring = 0;
+        int64_t sw = 0, su = 0, sv = 0, suu = 0, suv = 0, svv = 0;
+        const int su0 = u, sv0 = v;
+        auto accumulate = [&](int p) {
+          const int pv = p / w, pu = p - pv * w;
+          const int64_t wt = img[p], du = pu - su0, dv = pv - sv0;
+          sw += wt;
+          su += wt * du;
+          sv += wt * dv;
+          suu += wt * du * du;
+          suv += wt * du * dv;
+          svv += wt * dv * dv;
+        };
+        for (int k = start; k < tail; ++k) visited[queue[k]] = 3;  // this blob, for the ring test
+        // A dim pixel next to another blob's bright pixel holds light of both: left out.
+        auto shared = [&](int q) {
+          const int qv = q / w, qu = q - qv * w;
+          const int v0 = qv > 0 ? qv - 1 : 0, v1 = qv < h - 1 ? qv + 1 : h - 1;
+          const int u0 = qu > 0 ? qu - 1 : 0, u1 = qu < w - 1 ? qu + 1 : w - 1;
+          for (int nv = v0; nv <= v1; ++nv) {
+            for (int nu = u0; nu <= u1; ++nu) {
+              const int r = nv * w + nu;
+              if (img[r] > threshold && visited[r] != 3) return true;
+            }
+          }
+          return false;
+        };
+        for (int k = start; k < tail; ++k) {
+          const int p = queue[k];
+          accumulate(p);
+          const int pv = p / w, pu = p - pv * w;
+          const int v0 = pv > 0 ? pv - 1 : 0, v1 = pv < h - 1 ? pv + 1 : h - 1;
+          const int u0 = pu > 0 ? pu - 1 : 0, u1 = pu < w - 1 ? pu + 1 : w - 1;
+          for (int nv = v0; nv <= v1; ++nv) {
+            for (int nu = u0; nu <= u1; ++nu) {
+              const int q = nv * w + nu;
+              if (!visited[q] && img[q] > 0) {  // dim (else it would be in the blob), unseen
+                visited[q] = 2;
+                ring_[static_cast<size_t>(nring++)] = q;
+                if (!shared(q)) accumulate(q);
+              }
+            }
+          }
+        }
+        for (int k = 0; k < nring; ++k) visited[ring_[static_cast<size_t>(k)]] = 0;
+        for (int k = start; k < tail; ++k) visited[queue[k]] = 1;
         const int pixels = tail - start;
         if (pixels < min_px || pixels > max_px) continue;
         if (count_ >= max_blobs_) {
@@ -84,8 +127,13 @@ int BlobDetector::detect(const uint8_t* image, int threshold, int min_px, int ma
           continue;
         }
         Blob& b = blobs_[static_cast<size_t>(count_++)];
-        b.u_px = static_cast<double>(su) / static_cast<double>(sw);
-        b.v_px = static_cast<double>(sv) / static_cast<double>(sw);
+        const double iw = 1.0 / static_cast<double>(sw);
+        const double mu = static_cast<double>(su) * iw, mv = static_cast<double>(sv) * iw;
+        b.u_px = su0 + mu;
+        b.v_px = sv0 + mv;
+        b.cov_uu = static_cast<double>(suu) * iw - mu * mu;
+        b.cov_uv = static_cast<double>(suv) * iw - mu * mv;
+        b.cov_vv = static_cast<double>(svv) * iw - mv * mv;
         b.pixels = pixels;
       }
     }

@@ -28,7 +28,11 @@ int OpenCvBlobDetector::detect(const uint8_t* image, int threshold, int min_px, 
   for (int i = 1; i < n; ++i) {  // label 0 is the background
     const int area = mats_->stats.at<int>(i, cv::CC_STAT_AREA);
     if (area < min_px || area > max_px) continue;
-    out->push_back(Blob{mats_->centroids.at<double>(i, 0), mats_->centroids.at<double>(i, 1), area});
+    Blob b;
+    b.u_px = mats_->centroids.at<double>(i, 0);
+    b.v_px = mats_->centroids.at<double>(i, 1);
+    b.pixels = area;
+    out->push_back(b);
   }
   return static_cast<int>(out->size());
 }

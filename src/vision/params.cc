@@ -21,6 +21,15 @@ std::string VisionParams::check() const {
   if (!(min_distance_m > 0.0)) return bad("min_distance_m", "must be > 0");
   if (!(max_distance_m > min_distance_m)) return bad("max_distance_m", "must be > min_distance_m");
   if (!(reflection_range_tol >= 0.0)) return bad("reflection_range_tol", "must be >= 0");
+  if (!(ray_noise_rad > 0.0)) return bad("ray_noise", "must be > 0");
+  if (!(led_merge_rad >= 0.0)) return bad("led_merge", "must be >= 0");
+  if (!(heading_max_sigma_rad > 0.0)) return bad("heading_max_sigma", "must be > 0");
+  if (!(blob_merge_rad >= 0.0)) return bad("blob_merge", "must be >= 0");
+  if (!(merged_max_range_error > 0.0)) return bad("merged_max_range_error", "must be > 0");
+  if (!(led_radius_m >= 0.0)) return bad("led_radius_m", "must be >= 0");
+  if (!(min_pair_separation_rad >= 0.0)) return bad("min_pair_separation", "must be >= 0");
+  if (!(missing_led3_cost >= 0.0)) return bad("missing_led3_cost", "must be >= 0");
+  if (!(unexplained_cost >= 0.0)) return bad("unexplained_cost", "must be >= 0");
   if (!(smoothing_alpha >= 0.0 && smoothing_alpha <= 1.0))
     return bad("smoothing_alpha", "must be in [0, 1]");
   if (max_leaders < 1 || max_leaders > 64) return bad("max_leaders", "must be in [1, 64]");
@@ -42,6 +51,15 @@ VisionParams load_vision_params(ConfigNode node) {
   node.get("min_distance_m", &p.min_distance_m, Range::positive());
   node.get("max_distance_m", &p.max_distance_m, Range::positive());
   node.get("reflection_range_tol", &p.reflection_range_tol, Range::non_negative());
+  node.get_deg("ray_noise_deg", &p.ray_noise_rad, {0, 10, true, false});
+  node.get_deg("led_merge_deg", &p.led_merge_rad, Range::closed(0, 30));
+  node.get_deg("heading_max_sigma_deg", &p.heading_max_sigma_rad, {0, 180, true, false});
+  node.get_deg("blob_merge_deg", &p.blob_merge_rad, Range::closed(0, 30));
+  node.get("merged_max_range_error", &p.merged_max_range_error, Range::positive());
+  node.get("led_radius_m", &p.led_radius_m, Range::non_negative());
+  node.get_deg("min_pair_separation_deg", &p.min_pair_separation_rad, Range::closed(0, 30));
+  node.get("missing_led3_cost", &p.missing_led3_cost, Range::non_negative());
+  node.get("unexplained_cost", &p.unexplained_cost, Range::non_negative());
   node.get("smoothing_alpha", &p.smoothing_alpha, Range::closed(0, 1));
   node.get("max_leaders", &p.max_leaders, Range::closed(1, 64));
   node.finish();

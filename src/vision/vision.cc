@@ -13,7 +13,10 @@ namespace {
 
 constexpr int kHeadingSamples = 48;    // coarse scan of the LED3 heading fit
 constexpr int kGoldenIterations = 28;  // refinement of each local optimum
-constexpr int kMaxPartners = 3;        // LED1 hypotheses tried above each LED2 candidate
+constexpr int kMaxPartners = 4;        // LED1 candidates tried above each LED2 candidate
+constexpr int kPairsPerRay = kMaxPartners;
+constexpr int kHypsPerPair = 8;
+constexpr int kMergeSamples = 180;     // headings tried when LED3 may hide in another LED's blob        // the no-LED3 reading plus up to 7 LED3 candidates
 
 double mean_azimuth(double a, double b) {
   return std::atan2(std::sin(a) + std::sin(b), std::cos(a) + std::cos(b));
@@ -48,6 +51,8 @@ Vision::Vision(const BluebotModel& robot, const VisionParams& p)
   order_.resize(2 * per_cam);
   used_.resize(2 * per_cam);
   candidates_.resize(2 * per_cam);
+  pairs_.resize(2 * per_cam * kPairsPerRay);
+  hyps_.resize(pairs_.size() * kHypsPerPair);
   smoothed_.assign(static_cast<size_t>(p_.max_leaders), -1.0);
   estimate_.leaders.reserve(static_cast<size_t>(p_.max_leaders));
 }
@@ -110,6 +115,7 @@ const LeaderEstimate& Vision::process(const uint8_t* left, const uint8_t* right,
     if (!used_[static_cast<size_t>(j)]) rays_[static_cast<size_t>(n++)] = cam_rays_[1][static_cast<size_t>(j)];
   }
   num_rays_ = n;
+  merge_radius_rad_ = p_.blob_merge_rad;
   parse(utime, tick);
   estimate_.processing_ms = std::chrono::duration<float, std::milli>(
                                 std::chrono::steady_clock::now() - t0).count();
@@ -132,6 +138,7 @@ const LeaderEstimate& Vision::process_rays(const Eigen::Vector3d* rays_robot, in
     r.pixels = 1;
   }
   num_rays_ = k;
+  merge_radius_rad_ = 0.0;  // each LED once: a missing LED3 is hidden, never merged
   parse(utime, tick);
   estimate_.processing_ms = std::chrono::duration<float, std::milli>(
                                 std::chrono::steady_clock::now() - t0).count();
@@ -139,7 +146,7 @@ const LeaderEstimate& Vision::process_rays(const Eigen::Vector3d* rays_robot, in
 }
 
 bool Vision::fit_led3(const Eigen::Vector3d& p1, const Eigen::Vector3d& ray, double* heading,
-                      double* residual, bool* ambiguous) const {
+                      double* residual, bool* valid) const {
   // LED3 sits at p1 + Rz(h) * offset for the unknown leader yaw h. Maximise the cosine between
   // the measured ray and that point's direction; there are usually two optima (LED3 nearer or
   // farther than LED1), which only the height of the view tells apart.
@@ -147,9 +154,12 @@ bool Vision::fit_led3(const Eigen::Vector3d& p1, const Eigen::Vector3d& ray, dou
   const double cos_limit = std::cos(std::min(kPi, reach + p_.led3_max_residual_rad));
   if (ray.dot(p1.normalized()) < cos_limit) return false;
   const double a = led3_offset_.x(), b = led3_offset_.y(), c = led3_offset_.z();
-  auto f = [&](double h) {
+  auto point = [&](double h) {
     const double ch = std::cos(h), sh = std::sin(h);
-    const Eigen::Vector3d x(p1.x() + a * ch - b * sh, p1.y() + a * sh + b * ch, p1.z() + c);
+    return Eigen::Vector3d(p1.x() + a * ch - b * sh, p1.y() + a * sh + b * ch, p1.z() + c);
+  };
+  auto f = [&](double h) {
+    const Eigen::Vector3d x = point(h);
     return ray.dot(x) / x.norm();
   };
   const double step = 2.0 * kPi / kHeadingSamples;
@@ -197,49 +207,41 @@ bool Vision::fit_led3(const Eigen::Vector3d& p1, const Eigen::Vector3d& ray, dou
   if (r0 > p_.led3_max_residual_rad) return false;
   *heading = wrap_angle(best_h[0]);
   *residual = r0;
-  *ambiguous = false;
+  bool ok = true;
+  // The other branch (mirror about the line of sight) fits about as well: ambiguous.
   if (best_f[1] > -1.5) {
     const double r1 = std::acos(std::min(1.0, best_f[1]));
     if (r1 - r0 < p_.heading_margin_rad &&
         std::fabs(wrap_angle(best_h[1] - best_h[0])) > p_.heading_agree_rad) {
-      *ambiguous = true;
+      ok = false;
     }
   }
+  // LED3 shares LED1's blob (or would, for exact rays).
+  const Eigen::Vector3d x = point(best_h[0]);
+  if (x.normalized().dot(p1.normalized()) > std::cos(p_.led_merge_rad)) ok = false;
+  // Conditioning: how fast LED3's direction turns with the heading.
+  const Eigen::Vector3d u = x.normalized();
+  const double ch = std::cos(best_h[0]), sh = std::sin(best_h[0]);
+  const Eigen::Vector3d dx(-a * sh - b * ch, a * ch - b * sh, 0.0);
+  const double rate = (dx - u * u.dot(dx)).norm() / x.norm();  // rad of view per rad of heading
+  if (!(rate * p_.heading_max_sigma_rad > p_.ray_noise_rad)) ok = false;
+  *valid = ok;
   return true;
 }
 
-bool Vision::partner_above(int lower, int upper) const {
-  if (used_[static_cast<size_t>(upper)]) return false;
-  const Ray& lo = rays_[static_cast<size_t>(lower)];
-  const Ray& up = rays_[static_cast<size_t>(upper)];
-  return std::fabs(wrap_angle(up.azimuth - lo.azimuth)) <= p_.pair_azimuth_tol_rad &&
-         std::tan(lo.pitch) > std::tan(up.pitch);
-}
-
-Vision::Hypothesis Vision::evaluate_pair(int led1, int led2, int led3_only,
-                                         int num_candidates) const {
-  Hypothesis h;
-  const Ray& upper = rays_[static_cast<size_t>(led1)];
-  const Ray& lower = rays_[static_cast<size_t>(led2)];
-  // Both LEDs at the same horizontal range R: R (tan(pitch2) - tan(pitch1)) = LED spacing.
-  const double tan1 = std::tan(upper.pitch);
-  const double range_h = led2_drop_m_ / (std::tan(lower.pitch) - tan1);
-  const double dist = range_h * std::sqrt(1.0 + tan1 * tan1);
-  if (!(dist >= p_.min_distance_m && dist <= p_.max_distance_m)) return h;
-  const double az = mean_azimuth(upper.azimuth, lower.azimuth);
-  h.led1 = led1;
-  h.led2 = led2;
-  // A reflection repeats an accepted leader above it, at the same azimuth and horizontal range.
-  for (int c = 0; c < num_candidates; ++c) {
-    const Candidate& acc = candidates_[static_cast<size_t>(c)];
-    if (std::fabs(wrap_angle(az - acc.azimuth)) < p_.pair_azimuth_tol_rad &&
-        lower.pitch < acc.led1_pitch &&
-        std::fabs(range_h - acc.horizontal_m) <= p_.reflection_range_tol * acc.horizontal_m) {
-      h.reflection = true;
-      return h;
-    }
+void Vision::add_hypotheses(int pi) {
+  const Pair& pr = pairs_[static_cast<size_t>(pi)];
+  const Ray& upper = rays_[static_cast<size_t>(pr.led1)];
+  const double sigma = p_.ray_noise_rad;
+  // LED3 merged with LED1 or hidden: LED1's azimuth may be pulled by up to the merge angle.
+  {
+    Hypothesis& h = hyps_[static_cast<size_t>(num_hyps_++)];
+    const double r = std::max(0.0, pr.residual - p_.led_merge_rad);
+    h = Hypothesis{pi, -1, (r / sigma) * (r / sigma) + p_.missing_led3_cost, 0.0, false};
   }
-  const Eigen::Vector3d p1c(range_h * std::cos(az), range_h * std::sin(az), range_h * tan1);
+  const double range_h = pr.range_h;
+  const Eigen::Vector3d p1c(range_h * std::cos(pr.azimuth), range_h * std::sin(pr.azimuth),
+                            range_h * pr.tan1);
   // LED3's pitch matches LED1's within the tolerance, beyond what its 86 mm can change it by.
   const double r3 = std::hypot(led3_offset_.x(), led3_offset_.y());
   const double z3 = p1c.z() + led3_offset_.z();
@@ -248,38 +250,89 @@ Vision::Hypothesis Vision::evaluate_pair(int led1, int led2, int led3_only,
                               std::fabs(std::atan2(z3, range_h + r3) - upper.pitch))
                    : kPi;
   const double pitch_tol = p_.led3_pitch_tol_rad + span;
-  bool amb = false;
-  double heading = 0.0;
-  for (int k = 0; k < num_rays_; ++k) {
-    if (k == led1 || k == led2 || used_[static_cast<size_t>(k)]) continue;
-    if (led3_only >= 0 && k != led3_only) continue;
+  int added = 1;
+  for (int k = 0; k < num_rays_ && added < kHypsPerPair; ++k) {
+    if (k == pr.led1 || k == pr.led2) continue;
     const Ray& third = rays_[static_cast<size_t>(k)];
     if (std::fabs(third.pitch - upper.pitch) > pitch_tol) continue;
-    double hk, res;
-    bool ak;
-    if (fit_led3(p1c, third.dir, &hk, &res, &ak) && res < h.score) {
-      h.led3 = k;
-      h.score = res;
-      heading = hk;
-      amb = ak;
+    double heading, res;
+    bool valid;
+    if (!fit_led3(p1c, third.dir, &heading, &res, &valid)) continue;
+    const double cost = (pr.residual / sigma) * (pr.residual / sigma) + (res / sigma) * (res / sigma);
+    hyps_[static_cast<size_t>(num_hyps_++)] = Hypothesis{pi, k, cost, heading, valid};
+    ++added;
+  }
+}
+
+double Vision::hypothesis_cost(const Hypothesis& h) const {
+  const Pair& pr = pairs_[static_cast<size_t>(h.pair)];
+  if (used_[static_cast<size_t>(pr.led1)] || used_[static_cast<size_t>(pr.led2)] ||
+      (h.led3 >= 0 && used_[static_cast<size_t>(h.led3)])) {
+    return std::numeric_limits<double>::infinity();
+  }
+  // A real leader's LEDs leave nothing at their azimuth below LED1: such a blob belongs to another
+  // reading (this pair is a reflection, or a lamp paired with a real LED).
+  const double upper_pitch = rays_[static_cast<size_t>(pr.led1)].pitch;
+  double cost = h.cost;
+  for (int k = 0; k < num_rays_; ++k) {
+    if (used_[static_cast<size_t>(k)] || k == pr.led1 || k == pr.led2 || k == h.led3) continue;
+    const Ray& r = rays_[static_cast<size_t>(k)];
+    if (r.pitch > upper_pitch &&
+        std::fabs(wrap_angle(r.azimuth - pr.azimuth)) <= p_.pair_azimuth_tol_rad) {
+      cost += p_.unexplained_cost;
     }
   }
-  if (led3_only >= 0 && h.led3 < 0) {
-    h.led1 = -1;
-    return h;
-  }
+  return cost;
+}
+
+Vision::Candidate Vision::make_candidate(const Hypothesis& h) const {
+  const Pair& pr = pairs_[static_cast<size_t>(h.pair)];
   // Without a separate LED3, LED1's blob may hold LED3 too: take the azimuth from LED2 alone.
-  const double bearing = h.led3 >= 0 ? az : lower.azimuth;
-  Candidate& cd = h.cand;
-  cd.horizontal_m = range_h;
-  cd.azimuth = az;
-  cd.led1_pitch = upper.pitch;
-  cd.heading = h.led3 >= 0 ? heading : 0.0;
-  cd.heading_valid = h.led3 >= 0 && !amb;
+  const double bearing = h.led3 >= 0 ? pr.azimuth : rays_[static_cast<size_t>(pr.led2)].azimuth;
+  Candidate cd;
+  cd.horizontal_m = pr.range_h;
+  cd.azimuth = pr.azimuth;
+  cd.led1_pitch = rays_[static_cast<size_t>(pr.led1)].pitch;
+  cd.heading = h.led3 >= 0 ? h.heading : 0.0;
+  cd.heading_valid = h.led3 >= 0 && h.heading_valid;
   cd.blobs = h.led3 >= 0 ? 3 : 2;
-  cd.position = cam_origin_ + Eigen::Vector3d(range_h * std::cos(bearing),
-                                              range_h * std::sin(bearing), range_h * tan1);
-  return h;
+  cd.position = cam_origin_ + Eigen::Vector3d(pr.range_h * std::cos(bearing),
+                                              pr.range_h * std::sin(bearing), pr.range_h * pr.tan1);
+  cd.distance_valid = true;
+  if (merge_radius_rad_ > 0.0) {
+    // LED3 close to LED1 or LED2 in view shares (or bleeds into) that blob and pulls its
+    // centroid's pitch toward its own, weighted by its apparent size (1 / range^2). Unseen, it
+    // may sit at any heading that puts it within the merge radius: take the worst such case.
+    // Relative to the pair's pitch difference this bounds the range error; beyond the bound the
+    // range is ambiguous (also the mirror reading where LED3 and LED1 swap roles).
+    const Eigen::Vector3d p1(pr.range_h * std::cos(pr.azimuth), pr.range_h * std::sin(pr.azimuth),
+                             pr.range_h * pr.tan1);
+    const Eigen::Vector3d p2 = p1 + Eigen::Vector3d(0.0, 0.0, led2_drop_m_);
+    const Eigen::Vector3d u1 = p1.normalized(), u2 = p2.normalized();
+    const double pitch1 = pitch_of(p1), pitch2 = pitch_of(p2);
+    const double w1 = 1.0 / p1.squaredNorm(), w2 = 1.0 / p2.squaredNorm();
+    // Near LEDs look bigger: their apparent radii add to the blob pass's reach.
+    const double cos_merge = std::cos(merge_radius_rad_ + 2.0 * p_.led_radius_m / p1.norm());
+    double worst = 0.0;
+    // A separately seen LED3 only bleeds into a neighbour it nearly touches.
+    const double cos_near = std::cos(std::min(merge_radius_rad_, p_.min_pair_separation_rad));
+    auto consider = [&](const Eigen::Vector3d& u, double pitch3, double w3, double cos_merge) {
+      if (u.dot(u1) > cos_merge) worst = std::max(worst, std::fabs(pitch3 - pitch1) * w3 / (w1 + w3));
+      if (u.dot(u2) > cos_merge) worst = std::max(worst, std::fabs(pitch3 - pitch2) * w3 / (w2 + w3));
+    };
+    if (h.led3 >= 0) {
+      const Ray& r3 = rays_[static_cast<size_t>(h.led3)];
+      consider(r3.dir, r3.pitch, w1, cos_near);
+    } else {
+      for (int k = 0; k < kMergeSamples; ++k) {
+        const double psi = -kPi + (2.0 * kPi * k) / kMergeSamples;
+        const Eigen::Vector3d x = p1 + rot_z(psi) * led3_offset_;
+        consider(x.normalized(), pitch_of(x), 1.0 / x.squaredNorm(), cos_merge);
+      }
+    }
+    if (worst > p_.merged_max_range_error * (pitch2 - pitch1)) cd.distance_valid = false;
+  }
+  return cd;
 }
 
 void Vision::parse(int64_t utime, int64_t tick) {
@@ -300,54 +353,92 @@ void Vision::parse(int64_t utime, int64_t tick) {
     return x < y;
   });
   std::fill(used_.begin(), used_.begin() + n, 0);
-  int num_candidates = 0;
 
+  // Vertical pairs: each blob as LED2 under the nearest few blobs above it at its azimuth.
+  num_pairs_ = 0;
+  num_hyps_ = 0;
   for (int oi = 0; oi < n; ++oi) {
-    const int i = order_[static_cast<size_t>(oi)];
-    if (used_[static_cast<size_t>(i)]) continue;
-    // Hypotheses for the lowest unused blob i: it is LED2 under one of the nearest blobs above it
-    // at about its azimuth (LED1), or, seen steeply from above, it is LED3 in front of such a
-    // pair. The closest blob above with a fitting LED3 is taken at once (the paper's rule);
-    // otherwise a hypothesis that explains a third LED beats one that does not (smallest fit
-    // residual wins), and among two-LED hypotheses the closest blob above is LED1.
-    Hypothesis best;
-    int tried = 0;
-    for (int oj = oi + 1; oj < n && tried < kMaxPartners; ++oj) {
-      const int j = order_[static_cast<size_t>(oj)];
-      if (!partner_above(i, j)) continue;
-      ++tried;
-      Hypothesis h = evaluate_pair(j, i, -1, num_candidates);
-      if (h.led1 >= 0 && h.led3 < 0) h.score = 1e9 + tried;
-      if (h.led1 >= 0 && h.score < best.score) best = h;
-      if (h.reflection && best.led1 < 0) {
-        best = h;
-        break;
+    const int lo = order_[static_cast<size_t>(oi)];
+    const Ray& lower = rays_[static_cast<size_t>(lo)];
+    int partners = 0;
+    for (int oj = oi + 1; oj < n && partners < kMaxPartners; ++oj) {
+      const int up = order_[static_cast<size_t>(oj)];
+      const Ray& upper = rays_[static_cast<size_t>(up)];
+      const double daz = wrap_angle(upper.azimuth - lower.azimuth);
+      if (std::fabs(daz) > p_.pair_azimuth_tol_rad) continue;
+      const double tan1 = std::tan(upper.pitch), tan2 = std::tan(lower.pitch);
+      if (!(tan2 > tan1)) continue;
+      ++partners;
+      // Both LEDs at the same horizontal range R: R (tan(pitch2) - tan(pitch1)) = LED spacing.
+      const double range_h = led2_drop_m_ / (tan2 - tan1);
+      const double dist = range_h * std::sqrt(1.0 + tan1 * tan1);
+      if (!(dist >= p_.min_distance_m && dist <= p_.max_distance_m)) continue;
+      // Tighter than the image resolves (images only): the centroids bleed into each other, or in
+      // the front overlap the two cameras' views pair up wrongly. Not a reading at all.
+      if (merge_radius_rad_ > 0.0 && upper.dir.dot(lower.dir) > std::cos(p_.min_pair_separation_rad)) {
+        continue;
       }
-      if (tried == 1 && h.led3 >= 0) break;  // the paper's rule holds: closest pair plus LED3
-      // i as LED3 in front of the pair (j above l above it)?
-      int tried_upper = 0;
-      for (int ok = oj + 1; ok < n && tried_upper < kMaxPartners; ++ok) {
-        const int k = order_[static_cast<size_t>(ok)];
-        if (!partner_above(j, k)) continue;
-        ++tried_upper;
-        Hypothesis g = evaluate_pair(k, j, i, num_candidates);
-        if (g.led1 >= 0 && g.led3 >= 0 && g.score < best.score) best = g;
+      const double mean_pitch = 0.5 * (upper.pitch + lower.pitch);
+      pairs_[static_cast<size_t>(num_pairs_)] =
+          Pair{up, lo, range_h, mean_azimuth(upper.azimuth, lower.azimuth), tan1,
+               std::fabs(daz) * std::cos(mean_pitch)};
+      add_hypotheses(num_pairs_++);
+    }
+  }
+
+  // Best reading first; its blobs are then taken, and the rest re-scored.
+  int num_candidates = 0;
+  const int cap = static_cast<int>(candidates_.size());
+  while (num_candidates < cap) {
+    int best = -1;
+    double best_cost = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < num_hyps_; ++k) {
+      const double c = hypothesis_cost(hyps_[static_cast<size_t>(k)]);
+      if (c < best_cost) {  // strict: ties keep the earlier (lower) pair, so the order is total
+        best_cost = c;
+        best = k;
       }
     }
-    if (best.led1 < 0) continue;
-    used_[static_cast<size_t>(best.led1)] = 1;
-    used_[static_cast<size_t>(best.led2)] = 1;
-    if (best.reflection) {
-      ++stats_.reflections;
-      continue;
+    if (best < 0) break;
+    const Hypothesis& h = hyps_[static_cast<size_t>(best)];
+    const Pair& pr = pairs_[static_cast<size_t>(h.pair)];
+    used_[static_cast<size_t>(pr.led1)] = 1;
+    used_[static_cast<size_t>(pr.led2)] = 1;
+    // Straight above an accepted leader: its surface reflection, or a lamp.
+    bool above = false;
+    for (int c = 0; c < num_candidates && !above; ++c) {
+      const Candidate& acc = candidates_[static_cast<size_t>(c)];
+      if (std::fabs(wrap_angle(pr.azimuth - acc.azimuth)) < p_.pair_azimuth_tol_rad &&
+          rays_[static_cast<size_t>(pr.led2)].pitch < acc.led1_pitch) {
+        above = true;
+        if (std::fabs(pr.range_h - acc.horizontal_m) <= p_.reflection_range_tol * acc.horizontal_m) {
+          ++stats_.reflections;
+        }
+      }
     }
-    if (best.led3 >= 0) used_[static_cast<size_t>(best.led3)] = 1;
-    candidates_[static_cast<size_t>(num_candidates++)] = best.cand;
+    if (above) continue;
+    if (h.led3 >= 0) used_[static_cast<size_t>(h.led3)] = 1;
+    Candidate cd = make_candidate(h);
+    // LED1 and LED3 swapped (LED3 at the pair's azimuth, seen along the line of sight) may fit
+    // nearly as well: then neither the range nor the heading can be told.
+    if (h.led3 >= 0 && merge_radius_rad_ > 0.0) {
+      for (int k = 0; k < num_hyps_; ++k) {
+        const Hypothesis& g = hyps_[static_cast<size_t>(k)];
+        const Pair& gp = pairs_[static_cast<size_t>(g.pair)];
+        if (gp.led1 == h.led3 && gp.led2 == pr.led2 && g.led3 == pr.led1 &&
+            g.cost - h.cost < p_.missing_led3_cost) {
+          cd.distance_valid = false;
+          cd.heading_valid = false;
+        }
+      }
+    }
+    candidates_[static_cast<size_t>(num_candidates++)] = cd;
   }
 
   // Nearest first; ties by bearing so the order never depends on the input order.
   std::sort(candidates_.begin(), candidates_.begin() + num_candidates,
             [](const Candidate& a, const Candidate& b) {
+              if (a.distance_valid != b.distance_valid) return a.distance_valid;
               const double da = a.position.norm(), db = b.position.norm();
               if (da != db) return da < db;
               return bearing_of(a.position) < bearing_of(b.position);
@@ -359,16 +450,17 @@ void Vision::parse(int64_t utime, int64_t tick) {
     const double raw = c.position.norm();
     double dist = raw;
     double& hist = smoothed_[static_cast<size_t>(s)];
-    if (p_.smoothing_alpha > 0.0 && hist >= 0.0) {
+    if (c.distance_valid && p_.smoothing_alpha > 0.0 && hist >= 0.0) {
       dist = p_.smoothing_alpha * raw + (1.0 - p_.smoothing_alpha) * hist;
     }
-    hist = p_.smoothing_alpha > 0.0 ? dist : -1.0;
+    if (c.distance_valid) hist = p_.smoothing_alpha > 0.0 ? dist : -1.0;
+    if (!c.distance_valid) ++stats_.range_ambiguous;
     o.position_m = c.position * (dist / raw);  // keeps the position on the measured direction
     o.distance_m = dist;
     o.bearing_rad = bearing_of(o.position_m);
     o.pitch_rad = pitch_of(o.position_m);
     o.heading_rad = c.heading;
-    o.distance_valid = true;
+    o.distance_valid = c.distance_valid;
     o.heading_valid = c.heading_valid;
     o.num_blobs = c.blobs;
     e.leaders.push_back(o);

@@ -1,8 +1,10 @@
 // Test images made from the lens model alone: each LED centre is projected into each camera with
-// ray_to_pixel and drawn as a soft disc. The truth comes from the same poses, never from the vision.
+// ray_to_pixel and drawn as an anti-aliased disc
+// of the emitter's physical size (at least the optics' blur). The truth comes from the same poses, never from the vision.
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <array>
@@ -50,34 +52,54 @@ class Synth {
   void clear() {
     for (auto& img : images_) std::fill(img.begin(), img.end(), 0);
   }
-  // Draws an LED at p (observer's robot frame) into every camera that sees it: a Gaussian spot
-  // whose width shrinks with distance (an LED and its glow, about 1 cm across) down to the blur
-  // of the optics, half a pixel.
+  // Draws an LED at p (observer's robot frame) into every camera that sees it: an emitter of
+  // physical radius kLedRadiusM seen as an anti-aliased disc (value = 255 * covered area of the
+  // pixel, 8 x 8 supersampled), never smaller than the optics' blur, kMinSpotRadiusPx.
+  static constexpr double kLedRadiusM = 0.0035;
+  static constexpr double kMinSpotRadiusPx = 0.6;
   void draw_led(const Eigen::Vector3d& p) {
-    const double sigma = std::max(0.5, 0.2 / p.norm());
     for (int cam = 0; cam < 2; ++cam) {
-      double u, v;
-      if (project(cam, p, &u, &v)) draw_spot(cam, u, v, sigma, 255.0);
+      double u, v, u2, v2;
+      if (!project(cam, p, &u, &v)) continue;
+      // Apparent radius: project a point kLedRadiusM aside, perpendicular to the line of sight.
+      Eigen::Vector3d side = p.cross(Eigen::Vector3d::UnitZ());
+      if (side.norm() < 1e-6 * p.norm()) side = p.cross(Eigen::Vector3d::UnitX());
+      side *= kLedRadiusM / side.norm();
+      double r = kMinSpotRadiusPx;
+      if (project(cam, p + side, &u2, &v2)) r = std::max(r, std::hypot(u2 - u, v2 - v));
+      draw_aa_disc(cam, u, v, r, 255.0);
+    }
+  }
+  // Adds peak * (covered fraction of each pixel) for a disc; light adds up and saturates.
+  void draw_aa_disc(int cam, double u, double v, double radius_px, double peak) {
+    constexpr int kSub = 8;
+    auto& img = images_[static_cast<size_t>(cam)];
+    const int x0 = static_cast<int>(std::floor(u - radius_px - 0.5));
+    const int x1 = static_cast<int>(std::ceil(u + radius_px + 0.5));
+    const int y0 = static_cast<int>(std::floor(v - radius_px - 0.5));
+    const int y1 = static_cast<int>(std::ceil(v + radius_px + 0.5));
+    const double r2 = radius_px * radius_px;
+    for (int y = y0; y <= y1; ++y) {
+      for (int x = x0; x <= x1; ++x) {
+        if (x < 0 || y < 0 || x >= w_ || y >= h_) continue;
+        int in = 0;
+        for (int sy = 0; sy < kSub; ++sy) {
+          for (int sx = 0; sx < kSub; ++sx) {
+            const double dx = x - 0.5 + (sx + 0.5) / kSub - u;
+            const double dy = y - 0.5 + (sy + 0.5) / kSub - v;
+            in += dx * dx + dy * dy <= r2;
+          }
+        }
+        if (in == 0) continue;
+        uint8_t& px = img[static_cast<size_t>(y * w_ + x)];
+        const double val = px + peak * in / (kSub * kSub);
+        px = static_cast<uint8_t>(std::min(255L, std::lround(val)));
+      }
     }
   }
   bool project(int cam, const Eigen::Vector3d& p, double* u, double* v) const {
     const Eigen::Matrix3d c2r = camera_to_robot(model_.cameras[cam].azimuth_rad);
     return lens_.ray_to_pixel(c2r.transpose() * (p - model_.cameras[cam].position_m), u, v);
-  }
-  // Light adds up, and saturates at 255.
-  void draw_spot(int cam, double u, double v, double sigma_px, double peak) {
-    auto& img = images_[static_cast<size_t>(cam)];
-    const int r = static_cast<int>(std::ceil(4.0 * sigma_px));
-    const int u0 = static_cast<int>(std::lround(u)), v0 = static_cast<int>(std::lround(v));
-    for (int y = v0 - r; y <= v0 + r; ++y) {
-      for (int x = u0 - r; x <= u0 + r; ++x) {
-        if (x < 0 || y < 0 || x >= w_ || y >= h_) continue;
-        const double d2 = (x - u) * (x - u) + (y - v) * (y - v);
-        uint8_t& px = img[static_cast<size_t>(y * w_ + x)];
-        const double val = px + peak * std::exp(-0.5 * d2 / (sigma_px * sigma_px));
-        px = static_cast<uint8_t>(std::min(255L, std::lround(val)));
-      }
-    }
   }
   // Draws a point as a disc of `radius_px` (a lamp, or glare) into every camera that sees it.
   void draw_point(const Eigen::Vector3d& p, double radius_px = 1.5, int peak = 255) {

@@ -7,9 +7,13 @@
 
 namespace shoal::vision {
 
+// Centroid and spread of a blob, weighted by pixel value over the blob and its 8-neighbour ring
+// of dim pixels (<= threshold): the ring holds the edge light of a spot of a pixel or two, and
+// leaving it out locks small spots' centroids to pixel centres (up to ~0.2 px of bias).
 struct Blob {
-  double u_px = 0.0;  // centroid column, weighted by (value - threshold); pixel centres at integers
+  double u_px = 0.0;  // centroid column; pixel centres at integers
   double v_px = 0.0;  // centroid row
+  double cov_uu = 0.0, cov_uv = 0.0, cov_vv = 0.0;  // intensity-weighted covariance, px^2
   int pixels = 0;     // pixels above the threshold
 };
 
@@ -31,6 +35,7 @@ class BlobDetector {
   int width_, height_, max_blobs_;
   std::vector<uint8_t> visited_;
   std::vector<int32_t> queue_;  // every bright pixel of the frame, blob after blob
+  std::vector<int32_t> ring_;   // the current blob's dim neighbours
   std::vector<Blob> blobs_;
   int count_ = 0;
   int overflow_ = 0;

@@ -2,10 +2,13 @@
 // position and heading out. Pure: no bus, no files, no clocks (processing_ms is informational).
 //
 // Pipeline per cycle: threshold and blob pass per camera -> centroids back-projected through the
-// shared lens into robot-frame rays -> duplicates from the front overlap merged -> LED parsing
-// (lowest blobs form the vertical LED1/LED2 pair, reflections above are rejected, LED3 matches the
-// pair's pitch) -> distance from the vertical pair, heading from LED3 -> nearest first ->
-// optional moving average on distance.
+// shared lens into robot-frame rays -> duplicates from the front overlap merged -> LED parsing as
+// model fitting: every vertical pair (LED1 above LED2 at one azimuth) gives the range in closed
+// form, every further blob is tried as LED3 (heading fitted in 1-D), and "LED3 merged with LED1 or
+// hidden" is a hypothesis too; hypotheses are scored by their angular residuals in units of the
+// ray noise plus penalties for blobs left unexplained between or below the pair (blobs above are
+// allowed: reflections, lamps) and taken best first; pairs straight above an accepted leader are
+// rejected (its surface reflection, lamps) -> nearest first -> optional moving average on distance.
 #pragma once
 
 #include <Eigen/Core>
@@ -40,8 +43,23 @@ struct VisionParams {
   double heading_agree_rad = 0.1745;     // 10 deg: ambiguous candidates this close count as one
   double min_distance_m = 0.05;          // pairs solving to a range outside [min, max] are rejected
   double max_distance_m = 5.0;
-  double reflection_range_tol = 0.2;     // a pair above a leader at the same azimuth and within
-                                         // this fraction of its horizontal range is its reflection
+  double reflection_range_tol = 0.2;     // pairs straight above an accepted leader are rejected;
+                                         // those within this fraction of its horizontal range are
+                                         // counted as its reflection (stats), the rest as clutter
+  double ray_noise_rad = 0.0035;         // 0.2 deg: centroid noise, the unit of the fit residuals
+  double led_merge_rad = 0.0175;         // 1 deg: LED3 this close to LED1 shares its blob (images)
+                                         // or would (exact rays): heading invalid
+  double heading_max_sigma_rad = 0.0873; // 5 deg: heading invalid when LED3 moves so little with
+                                         // the heading that ray noise gives more than this
+  double blob_merge_rad = 0.0436;        // 2.5 deg: LEDs closer than this in view can share a blob
+  double merged_max_range_error = 0.04;  // a two-blob reading whose LED3 could hide in LED1's or
+                                         // LED2's blob, biasing the range by more than this
+                                         // fraction, is reported with distance_valid = false
+  double led_radius_m = 0.005;           // an LED and its glow, for the merge radius up close
+  double min_pair_separation_rad = 0.0349;  // 2 deg: a tighter LED1/LED2 pair (images) is at the
+                                            // resolution limit and not read as a pair
+  double missing_led3_cost = 16.0;       // cost of explaining no LED3, in squared noise units
+  double unexplained_cost = 25.0;        // per blob left between or below a pair at its azimuth
   // Output.
   double smoothing_alpha = 0.3;  // EMA weight of the new distance (robots: 0.3); 0 = off
   int max_leaders = 4;           // leaders reported per cycle, nearest first
@@ -60,6 +78,7 @@ struct VisionStats {
   int duplicates = 0;                   // merged across cameras
   int overflow = 0;                     // blobs that did not fit in storage
   int reflections = 0;                  // pairs rejected as reflections
+  int range_ambiguous = 0;              // leaders reported with distance_valid = false
 };
 
 class Vision {
@@ -90,11 +109,41 @@ class Vision {
     double azimuth, pitch;
     int pixels;
   };
+  // A vertical pair: LED1 (upper) and LED2 (lower), range in closed form.
+  struct Pair {
+    int led1, led2;
+    double range_h;    // horizontal range from the cameras' point
+    double azimuth;    // mean of the two rays'
+    double tan1;       // tan(pitch) of LED1
+    double residual;   // angle between the two rays' azimuths at their pitch, rad
+  };
+  // One reading of a pair: with a blob as LED3 (led3 >= 0) or with LED3 merged or hidden.
+  struct Hypothesis {
+    int pair, led3;
+    double cost;       // fit residuals in squared noise units, plus the missing-LED3 cost
+    double heading;
+    bool heading_valid;
+  };
+  struct Candidate {
+    double horizontal_m;       // horizontal range of the pair from the cameras' point
+    double azimuth;            // of the pair, for the reflection test
+    double led1_pitch;         // for the reflection test
+    double heading;
+    bool heading_valid;
+    bool distance_valid;
+    int blobs;
+    Eigen::Vector3d position;  // LED1, robot frame
+  };
   int rays_from_camera(int cam, const uint8_t* image, Ray* out);
   void parse(int64_t utime, int64_t tick);
-  // Best heading for LED3 seen along `ray` given LED1 at p1; false when no heading fits.
+  void add_hypotheses(int pair_index);
+  double hypothesis_cost(const Hypothesis& h) const;
+  Candidate make_candidate(const Hypothesis& h) const;
+  // Best heading for LED3 seen along `ray` given LED1 at p1: false when no heading fits within
+  // led3_max_residual. Reports the fit residual and whether the heading is trustworthy (one
+  // clear optimum, well conditioned, LED3 apart from LED1).
   bool fit_led3(const Eigen::Vector3d& p1, const Eigen::Vector3d& ray, double* heading,
-                double* residual, bool* ambiguous) const;
+                double* residual, bool* valid) const;
 
   VisionParams p_;
   BluebotModel model_;
@@ -107,28 +156,15 @@ class Vision {
   std::vector<Ray> rays_, cam_rays_[2];
   std::vector<int> order_;
   std::vector<uint8_t> used_;
-  struct Candidate {
-    double horizontal_m;       // horizontal range of the pair from the cameras' point
-    double azimuth;            // of the pair, for the reflection test
-    double led1_pitch;         // for the reflection test
-    double heading;
-    bool heading_valid;
-    int blobs;
-    Eigen::Vector3d position;  // LED1, robot frame
-  };
-  struct Hypothesis {
-    int led1 = -1, led2 = -1, led3 = -1;  // ray indices; led1 < 0 = no leader
-    bool reflection = false;
-    double score = 1e30;                  // LED3 fit residual, rad (lower is better)
-    Candidate cand{};
-  };
-  bool partner_above(int lower, int upper) const;
-  Hypothesis evaluate_pair(int led1, int led2, int led3_only, int num_candidates) const;
+  std::vector<Pair> pairs_;
+  std::vector<Hypothesis> hyps_;
+  int num_pairs_ = 0, num_hyps_ = 0;
   std::vector<Candidate> candidates_;
   std::vector<double> smoothed_;  // per slot (nearest first); < 0 = no history
   LeaderEstimate estimate_;
   VisionStats stats_;
   int num_rays_ = 0;
+  double merge_radius_rad_ = 0.0;  // blob_merge_rad for images, 0 for exact rays
 };
 
 }  // namespace shoal::vision
