@@ -234,18 +234,32 @@ int run(int argc, char** argv) {
   const size_t sim_index = kids.size() - 1;
 
   bool interrupted = false;
+  bool aborted = false;
   while (!kids[sim_index].done) {
     reap(kids);
     if (shoal::app::stop_requested()) {
       interrupted = true;
       break;
     }
+    // A robot-side process that exits with an error (bad flags or config) cannot rejoin: stop
+    // the run now rather than let the sim wait for it. One killed by a signal may be restarted
+    // by hand; the sim carries on without it and reports it.
+    for (size_t i = 0; i < kids.size() && !aborted; ++i) {
+      const Child& c = kids[i];
+      if (i != sim_index && c.done && WIFEXITED(c.status) && WEXITSTATUS(c.status) != 0) {
+        std::printf("shoal-run: %s exited with status %d; stopping the run\n", c.name.c_str(),
+                    WEXITSTATUS(c.status));
+        aborted = true;
+      }
+    }
+    if (aborted) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
+  if (aborted) stop_all(kids, 2.0);
   if (interrupted) {
     std::printf("shoal-run: interrupted; stopping every process\n");
     stop_all(kids, 2.0);
-  } else {
+  } else if (!aborted) {
     // The robot-side processes leave on the sim's final tick; give them a moment.
     const auto t0 = std::chrono::steady_clock::now();
     while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 3.0) {
@@ -263,6 +277,7 @@ int run(int argc, char** argv) {
     const bool ok = WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0;
     const bool stopped_by_us = WIFSIGNALED(c.status) && WTERMSIG(c.status) == SIGTERM;
     if (ok || (stopped_by_us && !interrupted && &c != &kids[sim_index])) continue;
+    if (aborted && stopped_by_us) continue;
     if (interrupted) continue;
     ++failures;
     std::printf("shoal-run: %s failed: it %s\n", c.name.c_str(), describe_status(c.status).c_str());

@@ -18,6 +18,7 @@
 #include "shoal/bus.h"
 #include "shoal/channels.h"
 #include "shoal/config.h"
+#include "shoal/led_rays_t.hpp"
 #include "shoal/convert.h"
 #include "shoal/hello_t.hpp"
 #include "shoal/image_t.hpp"
@@ -77,7 +78,7 @@ int run(int argc, char** argv) {
   if (flags.has("config")) {
     const std::string path = flags.get("config");
     ConfigNode root = ConfigNode::load_file(path);
-    if (root.has("robots")) {
+    if (root.has("leaders") || root.has("followers")) {
       Scenario sc = load_scenario_file(path);
       sc.robot_by_id(robot_id);  // throws for an id the scenario does not have
       params = vision::load_vision_params(sc.vision);
@@ -149,6 +150,28 @@ int run(int argc, char** argv) {
           return true;
         }));
   }
+
+  // Analytic perception: the simulator sends the exact LED directions instead of images.
+  led_rays_t rays_msg;
+  std::vector<Eigen::Vector3d> rays;
+  subs.push_back(bus.subscribe_raw(
+      channels::led_rays(robot_id), [&](const std::string&, const void* data, int size) {
+        if (rays_msg.decode(data, 0, size) != size) return false;
+        if (rays_msg.robot_id != robot_id || rays_msg.num_rays < 0) return false;
+        rays.resize(rays_msg.rays.size());
+        for (size_t i = 0; i < rays.size(); ++i) {
+          if (rays_msg.rays[i].size() != 3) return false;
+          rays[i] = Eigen::Vector3d(rays_msg.rays[i][0], rays_msg.rays[i][1], rays_msg.rays[i][2]);
+        }
+        const LeaderEstimate& e = vision.process_rays(rays.data(), static_cast<int>(rays.size()),
+                                                      rays_msg.utime, rays_msg.tick);
+        to_message(e, &out_msg);
+        bus.publish(leader_channel, out_msg);
+        ++cycles;
+        seen += e.seen ? 1 : 0;
+        total_ms += e.processing_ms;
+        return true;
+      }));
 
   hello_t hello;
   hello.role = hello_t::ROLE_VISION;
