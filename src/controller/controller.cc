@@ -177,9 +177,13 @@ bool Controller::follow_observation(const LeaderObservation& o, int64_t utime) {
   Eigen::Vector2d target = leader;
   double d = 0.0;  // distance that picks the zone and sets the speed
   bool at_leader_standoff = false;
-  if (o.heading_valid) {
-    const Eigen::Vector2d h(std::cos(o.heading_rad), std::sin(o.heading_rad));
-    const double a = o.heading_rad + f.alpha_rad;
+  const bool assume_away = !o.heading_valid && f.heading_invalid == HeadingInvalid::kAssumeAway;
+  if (o.heading_valid || assume_away) {
+    // Without a heading, assume_away takes the leader as swimming straight away along the line
+    // of sight, the geometry in which its heading is hidden while trailing in line.
+    const double heading = o.heading_valid ? o.heading_rad : o.bearing_rad;
+    const Eigen::Vector2d h(std::cos(heading), std::sin(heading));
+    const double a = heading + f.alpha_rad;
     const Eigen::Vector2d slot = leader + f.lateral_m * Eigen::Vector2d(std::cos(a), std::sin(a));
     target = slot;
     d = slot.norm();

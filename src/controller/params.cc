@@ -179,11 +179,12 @@ FollowerParams load_follower(ConfigNode& b, const BluebotModel& robot) {
                                       robot.fins[kPectoralRight].max_hz)));
     n.get("search_caudal_hz", &p.search_caudal_hz, hz_range(robot, kCaudal));
     n.get("stale_s", &p.stale_s, Range::positive());
-    s = "standoff";
-    n.get_enum("heading_invalid", &s, {"standoff", "leader", "lost"});
-    p.heading_invalid = s == "leader" ? HeadingInvalid::kLeader
-                        : s == "lost" ? HeadingInvalid::kLost
-                                      : HeadingInvalid::kStandoff;
+    s = "assume_away";
+    n.get_enum("heading_invalid", &s, {"assume_away", "standoff", "leader", "lost"});
+    p.heading_invalid = s == "leader"     ? HeadingInvalid::kLeader
+                        : s == "lost"     ? HeadingInvalid::kLost
+                        : s == "standoff" ? HeadingInvalid::kStandoff
+                                          : HeadingInvalid::kAssumeAway;
     s = "bearing";
     n.get_enum("distance_invalid", &s, {"bearing", "lost"});
     p.distance_invalid = s == "lost" ? DistanceInvalid::kLost : DistanceInvalid::kBearing;

@@ -324,7 +324,18 @@ TEST_F(Follower, UnseenStaleOrNonFiniteEstimatesUseTheLostPolicy) {
   }
 }
 
+TEST_F(Follower, InvalidHeadingAssumesTheLeaderSwimsAway) {
+  // Leader 0.7 m dead ahead, no heading: taken as heading away (0), so the slot 90 deg to its
+  // right at 0.2 m is (0.7, 0.2): zone distance hypot(0.7, 0.2), bearing atan2(0.2, 0.7).
+  LeaderObservation o = observe({0.7, 0.0, 0.0}, 0.0);
+  o.heading_valid = false;
+  const double d = std::hypot(0.7, 0.2), b = rad2deg(std::atan2(0.2, 0.7));
+  expect_fins(see(o), 1.2 + 1.8 * (d - 0.1) / 0.9, 5.0 + 5.0 * b / 180.0, 0.0, 0.0);
+  EXPECT_EQ(mode_, Mode::kFollow);
+}
+
 TEST_F(Follower, InvalidHeadingStandsOffAtTheLateralDistance) {
+  f().heading_invalid = HeadingInvalid::kStandoff;
   // Leader 0.7 m ahead, no heading: zone distance 0.7 - 0.2 = 0.5, caudal 1.2 + 1.8 * 0.4 / 0.9.
   LeaderObservation o = observe({0.7, 0.0, 0.0}, 0.0);
   o.heading_valid = false;

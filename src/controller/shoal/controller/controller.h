@@ -83,10 +83,13 @@
 //     search_pectoral_hz: 5.0
 //     search_caudal_hz: 0.0
 //     stale_s: 1.0                 an estimate older than this (utime) counts as no estimate
-//     heading_invalid: standoff    leader seen at a known distance but without heading:
-//                                  standoff: steer at the leader, zone distance = distance to
-//                                  the leader - lateral_m | leader: target the leader itself |
-//                                  lost: the lost policy
+//     heading_invalid: assume_away leader seen at a known distance but without heading:
+//                                  assume_away: take the leader as heading straight away from the
+//                                  follower (true when it trails in line, where the heading is
+//                                  hidden; wrong by 180 deg for a leader coming head on) and
+//                                  aim for the slot that gives | standoff: steer at the leader,
+//                                  zone distance = distance to the leader - lateral_m | leader:
+//                                  target the leader itself | lost: the lost policy
 //     distance_invalid: bearing    bearing known, distance not: bearing: steer at the leader
 //                                  with caudal bearing_caudal_hz | lost: the lost policy
 //     bearing_caudal_hz: 1.2
@@ -118,7 +121,7 @@ enum class DeadAction { kStop, kBackUp };
 enum class ApproachTarget { kLeader, kInLine };
 enum class InRange { kOff, kHold };
 enum class SearchAction { kTurn, kStop };
-enum class HeadingInvalid { kStandoff, kLeader, kLost };
+enum class HeadingInvalid { kAssumeAway, kStandoff, kLeader, kLost };
 enum class DistanceInvalid { kBearing, kLost };
 
 struct ScriptEntry {
@@ -176,7 +179,7 @@ struct FollowerParams {
   double search_pectoral_hz = 5.0;
   double search_caudal_hz = 0.0;
   double stale_s = 1.0;
-  HeadingInvalid heading_invalid = HeadingInvalid::kStandoff;
+  HeadingInvalid heading_invalid = HeadingInvalid::kAssumeAway;
   DistanceInvalid distance_invalid = DistanceInvalid::kBearing;
   double bearing_caudal_hz = 1.2;
 };
