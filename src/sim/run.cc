@@ -3,6 +3,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -278,6 +279,7 @@ class BusRun {
     latest_.resize(n);
     answered_tick_.assign(n, -1);
     ctrl_alive_.assign(n, true);
+    ctrl_rejoining_.assign(n, false);
     ctrl_last_hello_.assign(n, -1e9);
     vision_last_hello_.assign(n, -1e9);
     vision_silent_.assign(n, false);
@@ -356,8 +358,10 @@ class BusRun {
     const size_t i = static_cast<size_t>(m.robot_id);
     if (m.role == hello_t::ROLE_CONTROLLER) {
       ctrl_last_hello_[i] = wall();
-      if (!ctrl_alive_[i]) {
-        ctrl_alive_[i] = true;
+      // A returning controller is expected again from the next tick on: it missed this one's
+      // inputs.
+      if (!ctrl_alive_[i] && !ctrl_rejoining_[i]) {
+        ctrl_rejoining_[i] = true;
         event("controller R" + std::to_string(m.robot_id) + " rejoined at t = " + sim_time_str());
       }
     } else if (m.role == hello_t::ROLE_VISION) {
@@ -451,6 +455,10 @@ class BusRun {
     t.tick = e_.tick();
     t.next_utime = e_.time_us() + std::llround(s_.perception.period_s * 1e6);
     t.expected_ids.clear();
+    for (size_t i = 0; i < ctrl_rejoining_.size(); ++i) {
+      if (ctrl_rejoining_[i]) ctrl_alive_[i] = true;
+      ctrl_rejoining_[i] = false;
+    }
     if (opt_.mode == "lockstep" && !final_tick) {
       for (int id : e_.due()) {
         if (ctrl_alive_[static_cast<size_t>(id)]) t.expected_ids.push_back(id);
@@ -485,7 +493,9 @@ class BusRun {
         ctrl_alive_[i] = false;
         ++st_.missing;
         const std::string name = "shoal-controller --robot " + std::to_string(id);
-        st_.failed.push_back(name);
+        if (std::find(st_.failed.begin(), st_.failed.end(), name) == st_.failed.end()) {
+          st_.failed.push_back(name);
+        }
         event(name + " did not answer tick " + std::to_string(k) + " (t = " + sim_time_str() +
               ") within " + std::to_string(opt_.response_timeout_s).substr(0, 4) +
               " s: its fins are off and the run goes on without it until it announces itself again");
@@ -503,7 +513,9 @@ class BusRun {
       if (now - vision_last_hello_[i] > 3.0) {
         vision_silent_[i] = true;
         const std::string name = "shoal-vision --robot " + std::to_string(r.id);
-        st_.failed.push_back(name);
+        if (std::find(st_.failed.begin(), st_.failed.end(), name) == st_.failed.end()) {
+          st_.failed.push_back(name);
+        }
         event(name + " has been silent for 3 s (t = " + sim_time_str() + ")");
       }
     }
@@ -546,6 +558,7 @@ class BusRun {
   std::vector<int64_t> answered_tick_;
   std::vector<int64_t> prev_due_tick_;
   std::vector<bool> ctrl_alive_;
+  std::vector<bool> ctrl_rejoining_;
   std::vector<double> ctrl_last_hello_;
   std::vector<double> vision_last_hello_;
   std::vector<bool> vision_silent_;
