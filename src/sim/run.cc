@@ -41,6 +41,20 @@ double seconds_since(SteadyClock::time_point t0) {
   return std::chrono::duration<double>(SteadyClock::now() - t0).count();
 }
 
+// Accumulates wall time into one of RunStats' stages while in scope.
+class StageTimer {
+ public:
+  StageTimer(RunStats* st, const char* stage) : st_(st), stage_(stage), t0_(SteadyClock::now()) {}
+  ~StageTimer() { st_->stage_s[stage_] += seconds_since(t0_); }
+  StageTimer(const StageTimer&) = delete;
+  StageTimer& operator=(const StageTimer&) = delete;
+
+ private:
+  RunStats* st_;
+  const char* stage_;
+  SteadyClock::time_point t0_;
+};
+
 // An LCM log stamped with simulation time, so that a run's log is the same however fast it ran.
 class Recorder {
  public:
@@ -158,7 +172,17 @@ void fill_rays(const std::vector<Eigen::Vector3d>& rays, Engine& e, int id, led_
 }
 
 // Publishes the sensors of one due robot; returns its depth reading.
-double send_sensors(Engine& e, int id, Outbox& out, Scratch& sc) {
+double send_sensors(Engine& e, int id, Outbox& out, Scratch& sc, RunStats* st) {
+  if (e.is_follower(id)) {
+    StageTimer t(st, e.rendered() ? "render" : "analytic rays");
+    if (e.rendered()) {
+      e.image(id, 1);
+      e.image(id, 0);
+    } else {
+      e.led_rays(id);
+    }
+  }
+  StageTimer t(st, "publish");
   if (e.is_follower(id) && out.active()) {
     if (e.rendered()) {
       // The robot's cameras are captured right, then left.
@@ -220,16 +244,21 @@ RunStats run_in_process(const Scenario& s, const RunOptions& opt, const std::str
   Scratch sc;
   Progress progress(opt.progress, s.duration_s);
   const auto t0 = SteadyClock::now();
-  while (e.next_stop()) {
+  while (true) {
+    {
+      StageTimer t(&st, "physics");
+      if (!e.next_stop()) break;
+    }
     if (opt.should_stop && opt.should_stop()) {
       st.interrupted = true;
       break;
     }
     for (int id : e.due()) {
-      const double depth = send_sensors(e, id, out, sc);
+      const double depth = send_sensors(e, id, out, sc, &st);
       const LeaderEstimate* est = nullptr;
       if (e.is_follower(id)) {
         vision::Vision& v = *visions[static_cast<size_t>(id)];
+        StageTimer t(&st, "vision");
         if (e.rendered()) {
           // Same two images the vision process would pair: left and right of this tick.
           est = &v.process(e.image(id, 0), e.image(id, 1), e.time_us(), e.tick());
@@ -248,7 +277,10 @@ RunStats run_in_process(const Scenario& s, const RunOptions& opt, const std::str
       in.estimate = est;
       in.has_depth = true;
       in.depth_m = depth;
-      const FinCommand& cmd = ctrls[static_cast<size_t>(id)].step(in);
+      const FinCommand& cmd = [&]() -> const FinCommand& {
+        StageTimer t(&st, "controller");
+        return ctrls[static_cast<size_t>(id)].step(in);
+      }();
       out.send(channels::fins(id), to_message(cmd, e.time_us(), e.tick(), id), e.time_us());
       e.set_command(id, cmd);
       ++st.cycles[proc_name("controller", id)];
@@ -318,17 +350,22 @@ class BusRun {
     const auto t_start = SteadyClock::now();
     Progress progress(opt_.progress, s_.duration_s);
     Scratch sc;
-    while (e_.next_stop()) {
+    while (true) {
+      {
+        StageTimer t(&st_, "physics");
+        if (!e_.next_stop()) break;
+      }
       if (opt_.should_stop && opt_.should_stop()) {
         st_.interrupted = true;
         break;
       }
       if (opt_.mode == "realtime") wait_for_wall_time(e_.time_us());
-      for (int id : e_.due()) send_sensors(e_, id, *out_, sc);
+      for (int id : e_.due()) send_sensors(e_, id, *out_, sc, &st_);
       e_.fill_truth(&sc.truth);
       out_->send(channels::kTruth, sc.truth, e_.time_us());
       send_tick(sc, false);
       if (opt_.mode == "lockstep") {
+        StageTimer t(&st_, "waiting for fin commands");
         collect_lockstep();
       } else {
         apply_latest_realtime();
@@ -625,7 +662,13 @@ std::string format_summary(const Scenario& s, const RunOptions& opt, const RunSt
                 static_cast<unsigned long long>(st.missing),
                 static_cast<unsigned long long>(st.clamped));
   o << b;
-  o << "  cycles:";
+  o << "  wall time by stage:";
+  for (const auto& [stage, sec] : st.stage_s) {
+    std::snprintf(b, sizeof b, " %s %.2f s (%.0f %%);", stage.c_str(), sec,
+                  st.wall_time_s > 0 ? 100.0 * sec / st.wall_time_s : 0.0);
+    o << b;
+  }
+  o << "\n  cycles:";
   for (const auto& [name, n] : st.cycles) o << " " << name << "=" << n;
   o << "\n";
   if (st.interrupted) o << "  interrupted before the scenario's end\n";

@@ -33,6 +33,7 @@ struct RunStats {
   uint64_t late = 0, missing = 0, stale = 0;     // fin commands
   uint64_t clamped = 0;                          // fin values outside the hardware range
   std::map<std::string, uint64_t> cycles;        // per process: "vision R1", "controller R0", ...
+  std::map<std::string, double> stage_s;         // wall time per stage: physics, render, ...
   std::vector<std::string> events;               // timeouts, rejoins, failures, in order
   std::vector<std::string> failed;               // processes that stopped answering
   uint64_t final_hash = 0;                       // World::state_hash() at the end
