@@ -15,8 +15,12 @@ constexpr int kHeadingSamples = 48;    // coarse scan of the LED3 heading fit
 constexpr int kGoldenIterations = 28;  // refinement of each local optimum
 constexpr int kMaxPartners = 4;        // LED1 candidates tried above each LED2 candidate
 constexpr int kPairsPerRay = kMaxPartners;
-constexpr int kHypsPerPair = 8;
-constexpr int kMergeSamples = 180;     // headings tried when LED3 may hide in another LED's blob        // the no-LED3 reading plus up to 7 LED3 candidates
+constexpr int kHypsPerPair = 8;       // the no-LED3 reading plus up to 7 LED3 candidates
+constexpr int kMergeSamples = 180;
+// Widening across azimuth beyond one LED's spot (<= ~0.3 px^2): a merged neighbour >~1.2 px aside.
+constexpr double kAcrossWideningPx2 = 0.35;
+// Stretch along the vertical beyond across it: two LEDs stacked in one blob >~1.5 px apart.
+constexpr double kStackedPx2 = 0.6;     // headings tried when LED3 may hide in another LED's blob
 
 double mean_azimuth(double a, double b) {
   return std::atan2(std::sin(a) + std::sin(b), std::cos(a) + std::cos(b));
@@ -72,6 +76,18 @@ int Vision::rays_from_camera(int cam, const uint8_t* image, Ray* out) {
     ray.azimuth = bearing_of(ray.dir);
     ray.pitch = pitch_of(ray.dir);
     ray.pixels = b.pixels;
+    // The image direction in which the azimuth grows, from a nearby ray.
+    const Eigen::Vector3d t(-std::sin(ray.azimuth), std::cos(ray.azimuth), 0.0);
+    double u2, v2;
+    ray.across_px2 = 0.0;
+    ray.along_px2 = 0.0;
+    if (lens_.ray_to_pixel(r + 0.01 * (cam_to_robot_[cam].transpose() * t), &u2, &v2)) {
+      const double eu = u2 - b.u_px, ev = v2 - b.v_px, en2 = eu * eu + ev * ev;
+      if (en2 > 0.0) {
+        ray.across_px2 = (eu * eu * b.cov_uu + 2.0 * eu * ev * b.cov_uv + ev * ev * b.cov_vv) / en2;
+        ray.along_px2 = b.cov_uu + b.cov_vv - ray.across_px2;
+      }
+    }
   }
   return k;
 }
@@ -84,17 +100,38 @@ const LeaderEstimate& Vision::process(const uint8_t* left, const uint8_t* right,
   const int nr = right ? rays_from_camera(1, right, cam_rays_[1].data()) : 0;
   stats_.blobs_left = nl;
   stats_.blobs_right = nr;
-  // The front views overlap: an LED seen by both cameras becomes one ray (mean direction).
+  // The front views overlap: an LED seen by both cameras becomes one ray (mean direction). A blob
+  // near two blobs of the other camera holds two LEDs that camera resolves: it is dropped, so
+  // neither LED's ray is pulled toward the other.
   const double cos_tol = std::cos(p_.duplicate_tol_rad);
-  std::fill(used_.begin(), used_.begin() + nr, 0);
+  const double cos_merge = std::cos(p_.blob_merge_rad);
+  const int per_cam = p_.max_blobs_per_camera;
+  uint8_t* left_flag = used_.data();
+  uint8_t* right_flag = used_.data() + per_cam;
+  constexpr uint8_t kMatched = 1, kDropped = 2;
+  std::fill(left_flag, left_flag + nl, 0);
+  std::fill(right_flag, right_flag + nr, 0);
+  auto mark_merged = [cos_merge](const std::vector<Ray>& mine, int nm, const std::vector<Ray>& other,
+                                 int no, uint8_t* flag) {
+    for (int i = 0; i < nm; ++i) {
+      int near = 0;
+      for (int j = 0; j < no; ++j) {
+        near += mine[static_cast<size_t>(i)].dir.dot(other[static_cast<size_t>(j)].dir) > cos_merge;
+      }
+      if (near >= 2) flag[i] = kDropped;
+    }
+  };
+  mark_merged(cam_rays_[0], nl, cam_rays_[1], nr, left_flag);
+  mark_merged(cam_rays_[1], nr, cam_rays_[0], nl, right_flag);
   int n = 0;
   for (int i = 0; i < nl; ++i) {
+    if (left_flag[i] == kDropped) continue;
     const Ray& a = cam_rays_[0][static_cast<size_t>(i)];
     int best = -1;
     double best_dot = cos_tol;
     for (int j = 0; j < nr; ++j) {
       const double d = a.dir.dot(cam_rays_[1][static_cast<size_t>(j)].dir);
-      if (!used_[static_cast<size_t>(j)] && d > best_dot) {
+      if (right_flag[j] == 0 && d > best_dot) {
         best_dot = d;
         best = j;
       }
@@ -103,16 +140,18 @@ const LeaderEstimate& Vision::process(const uint8_t* left, const uint8_t* right,
     out = a;
     if (best >= 0) {
       const Ray& b = cam_rays_[1][static_cast<size_t>(best)];
-      used_[static_cast<size_t>(best)] = 1;
+      right_flag[best] = kMatched;
       out.dir = (a.dir + b.dir).normalized();
       out.azimuth = bearing_of(out.dir);
       out.pitch = pitch_of(out.dir);
       out.pixels = std::max(a.pixels, b.pixels);
+      out.across_px2 = std::max(a.across_px2, b.across_px2);
+      out.along_px2 = std::max(a.along_px2, b.along_px2);
       ++stats_.duplicates;
     }
   }
   for (int j = 0; j < nr; ++j) {
-    if (!used_[static_cast<size_t>(j)]) rays_[static_cast<size_t>(n++)] = cam_rays_[1][static_cast<size_t>(j)];
+    if (right_flag[j] == 0) rays_[static_cast<size_t>(n++)] = cam_rays_[1][static_cast<size_t>(j)];
   }
   num_rays_ = n;
   merge_radius_rad_ = p_.blob_merge_rad;
@@ -136,6 +175,8 @@ const LeaderEstimate& Vision::process_rays(const Eigen::Vector3d* rays_robot, in
     r.azimuth = bearing_of(r.dir);
     r.pitch = pitch_of(r.dir);
     r.pixels = 1;
+    r.across_px2 = 0.0;
+    r.along_px2 = 0.0;
   }
   num_rays_ = k;
   merge_radius_rad_ = 0.0;  // each LED once: a missing LED3 is hidden, never merged
@@ -233,11 +274,13 @@ void Vision::add_hypotheses(int pi) {
   const Pair& pr = pairs_[static_cast<size_t>(pi)];
   const Ray& upper = rays_[static_cast<size_t>(pr.led1)];
   const double sigma = p_.ray_noise_rad;
+  const double tight_cost = pr.tight ? p_.missing_led3_cost : 0.0;
   // LED3 merged with LED1 or hidden: LED1's azimuth may be pulled by up to the merge angle.
   {
     Hypothesis& h = hyps_[static_cast<size_t>(num_hyps_++)];
     const double r = std::max(0.0, pr.residual - p_.led_merge_rad);
-    h = Hypothesis{pi, -1, (r / sigma) * (r / sigma) + p_.missing_led3_cost, 0.0, false};
+    h = Hypothesis{pi, -1, (r / sigma) * (r / sigma) + p_.missing_led3_cost + tight_cost, 0.0,
+                   false};
   }
   const double range_h = pr.range_h;
   const Eigen::Vector3d p1c(range_h * std::cos(pr.azimuth), range_h * std::sin(pr.azimuth),
@@ -258,8 +301,9 @@ void Vision::add_hypotheses(int pi) {
     double heading, res;
     bool valid;
     if (!fit_led3(p1c, third.dir, &heading, &res, &valid)) continue;
-    const double cost = (pr.residual / sigma) * (pr.residual / sigma) + (res / sigma) * (res / sigma);
-    hyps_[static_cast<size_t>(num_hyps_++)] = Hypothesis{pi, k, cost, heading, valid};
+    const double cost =
+        (pr.residual / sigma) * (pr.residual / sigma) + (res / sigma) * (res / sigma) + tight_cost;
+    hyps_[static_cast<size_t>(num_hyps_++)] = Hypothesis{pi, k, cost, heading, valid && !pr.tight};
     ++added;
   }
 }
@@ -287,8 +331,22 @@ double Vision::hypothesis_cost(const Hypothesis& h) const {
 
 Vision::Candidate Vision::make_candidate(const Hypothesis& h) const {
   const Pair& pr = pairs_[static_cast<size_t>(h.pair)];
-  // Without a separate LED3, LED1's blob may hold LED3 too: take the azimuth from LED2 alone.
-  const double bearing = h.led3 >= 0 ? pr.azimuth : rays_[static_cast<size_t>(pr.led2)].azimuth;
+  // Without a separate LED3 one blob may hold two LEDs. One stretched along the vertical holds
+  // LED1 and LED2 (the other blob is LED3): its azimuth is the leader's. Else LED1's blob may hold
+  // LED3, which pulls its azimuth: take LED2's, unless LED2's is the one widened across azimuth.
+  const Ray& r1 = rays_[static_cast<size_t>(pr.led1)];
+  const Ray& r2 = rays_[static_cast<size_t>(pr.led2)];
+  auto stacked = [](const Ray& r) { return r.along_px2 - r.across_px2 > kStackedPx2; };
+  double bearing = pr.azimuth;
+  bool stacked_pair = false;
+  if (h.led3 < 0) {
+    if (stacked(r1) != stacked(r2)) {
+      bearing = stacked(r1) ? r1.azimuth : r2.azimuth;
+      stacked_pair = true;
+    } else {
+      bearing = r2.across_px2 > r1.across_px2 + kAcrossWideningPx2 ? r1.azimuth : r2.azimuth;
+    }
+  }
   Candidate cd;
   cd.horizontal_m = pr.range_h;
   cd.azimuth = pr.azimuth;
@@ -298,7 +356,7 @@ Vision::Candidate Vision::make_candidate(const Hypothesis& h) const {
   cd.blobs = h.led3 >= 0 ? 3 : 2;
   cd.position = cam_origin_ + Eigen::Vector3d(pr.range_h * std::cos(bearing),
                                               pr.range_h * std::sin(bearing), pr.range_h * pr.tan1);
-  cd.distance_valid = true;
+  cd.distance_valid = !stacked_pair && !pr.tight;  // else the range is not LED1 to LED2's
   if (merge_radius_rad_ > 0.0) {
     // LED3 close to LED1 or LED2 in view shares (or bleeds into) that blob and pulls its
     // centroid's pitch toward its own, weighted by its apparent size (1 / range^2). Unseen, it
@@ -374,14 +432,14 @@ void Vision::parse(int64_t utime, int64_t tick) {
       const double dist = range_h * std::sqrt(1.0 + tan1 * tan1);
       if (!(dist >= p_.min_distance_m && dist <= p_.max_distance_m)) continue;
       // Tighter than the image resolves (images only): the centroids bleed into each other, or in
-      // the front overlap the two cameras' views pair up wrongly. Not a reading at all.
-      if (merge_radius_rad_ > 0.0 && upper.dir.dot(lower.dir) > std::cos(p_.min_pair_separation_rad)) {
-        continue;
-      }
+      // the front overlap the two cameras' views pair up wrongly. Kept for its bearing only, and
+      // costed so that any resolved reading of the same blobs wins.
+      const bool tight = merge_radius_rad_ > 0.0 &&
+                         upper.dir.dot(lower.dir) > std::cos(p_.min_pair_separation_rad);
       const double mean_pitch = 0.5 * (upper.pitch + lower.pitch);
       pairs_[static_cast<size_t>(num_pairs_)] =
           Pair{up, lo, range_h, mean_azimuth(upper.azimuth, lower.azimuth), tan1,
-               std::fabs(daz) * std::cos(mean_pitch)};
+               std::fabs(daz) * std::cos(mean_pitch), tight};
       add_hypotheses(num_pairs_++);
     }
   }

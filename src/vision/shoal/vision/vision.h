@@ -108,6 +108,10 @@ class Vision {
     Eigen::Vector3d dir;  // unit, robot frame
     double azimuth, pitch;
     int pixels;
+    double across_px2;  // the blob's variance across azimuth, px^2 (largest over cameras; 0 for
+                        // exact rays): at most ~0.3 for one LED, more when a second LED merged
+                        // into it sits beside it
+    double along_px2;   // the variance along the vertical (the rest of the trace), px^2
   };
   // A vertical pair: LED1 (upper) and LED2 (lower), range in closed form.
   struct Pair {
@@ -116,6 +120,7 @@ class Vision {
     double azimuth;    // mean of the two rays'
     double tan1;       // tan(pitch) of LED1
     double residual;   // angle between the two rays' azimuths at their pitch, rad
+    bool tight;        // closer than the image resolves: range and heading not trusted
   };
   // One reading of a pair: with a blob as LED3 (led3 >= 0) or with LED3 merged or hidden.
   struct Hypothesis {
