@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 SCENARIO ?= config/scenarios/4_1_side_by_side.yaml
 
-.PHONY: all deps configure build demo test bench robot clean
+.PHONY: all deps configure build demo test bench figures robot clean
 
 all: build
 
@@ -29,6 +29,10 @@ test: build
 
 bench: build
 	@bash scripts/bench.sh $(BUILD)
+
+# The paper's section 5.1 and 5.2 figures (out/figures/*.png).
+figures: build
+	@bash scripts/figures.sh $(BUILD) out/figures
 
 # The robot-side processes alone, as on the robot: no Bullet, no OSMesa.
 robot: deps

@@ -113,7 +113,10 @@ int run(int argc, char** argv) {
   if (cmd == "plot") {
     if (!f.has("out")) throw shoal::app::UsageError("plot needs --out FILE.png\n" + std::string(kUsage));
     // Export each log to CSV with its metrics (slots, names), then draw with matplotlib.
-    std::vector<std::string> py = {"python3", self_dir() + "/../share/shoal/shoal_plot.py", "--out",
+    // Debian's python3 is the one install-deps.sh gives matplotlib; prefer it over another
+    // python3 earlier on PATH.
+    const std::string python = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
+    std::vector<std::string> py = {python, self_dir() + "/../share/shoal/shoal_plot.py", "--out",
                                    f.get("out")};
     if (f.has("from")) py.insert(py.end(), {"--from", f.get("from")});
     char tmpl[] = "/tmp/shoal-plot-XXXXXX";
@@ -137,7 +140,7 @@ int run(int argc, char** argv) {
     pargv.push_back(nullptr);
     const pid_t pid = fork();
     if (pid == 0) {
-      execvp("python3", pargv.data());
+      execvp(pargv[0], pargv.data());
       _exit(127);
     }
     int st = 0;

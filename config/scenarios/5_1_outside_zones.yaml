@@ -1,9 +1,10 @@
 # Paper section 5.1 (simulation): a circling leader, one follower on the outside at 200 mm, zones
 # control; random initial conditions drawn from --seed as in the authors' simulator (followers
-# on a ring 0.5 to 2.5 m from the centre, random heading, 0 to 10 mm deep; trial i = seed i).
+# on a ring 0.5 to 2.5 m from the centre, random heading, within 10 mm of the leader's plane;
+# trial i = seed i).
 # The authors' simulator: cylinder 6 m across and 2 m deep, 500 s per trial, each robot on its
-# own perception clock of 0.5 s +- 10 %. The leader circles at 0.30 m depth (the authors' start
-# is at the surface; shoal keeps it submerged so the LED pair is below the surface).
+# own perception clock of 0.5 s +- 10 %. The authors' robots all start at the surface; shoal
+# keeps the formation 0.30 m down so that the LEDs are below the water surface.
 name: 5_1_outside_zones
 section: "5.1"
 robot_model: ../bluebot.yaml
@@ -17,7 +18,7 @@ leaders:
     controller: {type: leader, motion: circle, turn: right, depth_m: 0.30}
 followers:
   - name: outside
-    start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.0, depth_max_m: 0.010}
+    start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
     controller:
       type: follower
       law: zones

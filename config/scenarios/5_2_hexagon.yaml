@@ -1,5 +1,6 @@
 # Paper section 5.2 (simulation): six followers in a hexagon round a circling leader, one every
-# 60 degrees at 500 mm. Random initial conditions from --seed as in section 5.1; the authors'
+# 60 degrees at 500 mm. Random initial conditions from --seed as in section 5.1 (within 10 mm
+# of the leader's plane, 0.30 m down); the authors'
 # simulator's cylinder (6 m x 2 m) and perception clocks.
 name: 5_2_hexagon
 section: "5.2"
@@ -14,20 +15,20 @@ leaders:
     controller: {type: leader, motion: circle, turn: right, depth_m: 0.30}
 followers:
   - name: hex0
-    start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_max_m: 0.010}
+    start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
     controller: {type: follower, slot: {alpha_deg: 0, lateral_m: 0.50}}
   - name: hex60
-    start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_max_m: 0.010}
+    start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
     controller: {type: follower, slot: {alpha_deg: 60, lateral_m: 0.50}}
   - name: hex120
-    start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_max_m: 0.010}
+    start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
     controller: {type: follower, slot: {alpha_deg: 120, lateral_m: 0.50}}
   - name: hex180
-    start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_max_m: 0.010}
+    start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
     controller: {type: follower, slot: {alpha_deg: 180, lateral_m: 0.50}}
   - name: hexm120
-    start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_max_m: 0.010}
+    start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
     controller: {type: follower, slot: {alpha_deg: -120, lateral_m: 0.50}}
   - name: hexm60
-    start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_max_m: 0.010}
+    start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
     controller: {type: follower, slot: {alpha_deg: -60, lateral_m: 0.50}}

@@ -1,6 +1,7 @@
 # Paper section 5.2 (simulation): two leaders circling in opposite directions with different
 # radii; six followers that each follow the nearer leader (the controller follows the nearest
-# observation), reshuffling when the leaders cross. The authors' simulator's cylinder and clocks.
+# observation), reshuffling when the leaders cross. The authors' simulator's cylinder and clocks;
+# random starts as in section 5.1, within 10 mm of the leaders' plane 0.30 m down.
 name: 5_2_two_leaders
 section: "5.2"
 robot_model: ../bluebot.yaml
@@ -16,15 +17,15 @@ leaders:
     start: {position_m: [0.0, -0.2, 0.30], yaw_deg: 180}
     controller: {type: leader, motion: circle, turn: right, caudal_hz: 0.45, depth_m: 0.30}
 followers:
-  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_max_m: 0.010}
+  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
     controller: {type: follower, slot: {alpha_deg: 90, lateral_m: 0.30}}
-  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_max_m: 0.010}
+  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
     controller: {type: follower, slot: {alpha_deg: -90, lateral_m: 0.30}}
-  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_max_m: 0.010}
+  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
     controller: {type: follower, slot: {alpha_deg: 90, lateral_m: 0.30}}
-  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_max_m: 0.010}
+  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
     controller: {type: follower, slot: {alpha_deg: -90, lateral_m: 0.30}}
-  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_max_m: 0.010}
+  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
     controller: {type: follower, slot: {alpha_deg: 90, lateral_m: 0.30}}
-  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_max_m: 0.010}
+  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
     controller: {type: follower, slot: {alpha_deg: -90, lateral_m: 0.30}}

@@ -56,6 +56,29 @@ std::string json_escape(const std::string& s) {
   return o;
 }
 
+// Contact: the two hulls (yawed boxes) overlap in depth and, horizontally, no separating axis
+// of the two rectangles shows a gap of more than 5 mm.
+bool hulls_touch(const robot_truth_t& a, const robot_truth_t& b, const BluebotModel& m) {
+  const Eigen::Vector3d ca =
+      Eigen::Vector3d(a.position[0], a.position[1], a.position[2]) + rot_z(a.yaw) * m.hull_center_m;
+  const Eigen::Vector3d cb =
+      Eigen::Vector3d(b.position[0], b.position[1], b.position[2]) + rot_z(b.yaw) * m.hull_center_m;
+  constexpr double kGap = 0.005;
+  if (std::fabs(ca.z() - cb.z()) > m.hull_height_m + kGap) return false;
+  const Eigen::Vector2d d = (cb - ca).head<2>();
+  const double hl = 0.5 * m.hull_length_m, hw = 0.5 * m.hull_width_m;
+  const Eigen::Vector2d axes[4] = {{std::cos(a.yaw), std::sin(a.yaw)},
+                                   {-std::sin(a.yaw), std::cos(a.yaw)},
+                                   {std::cos(b.yaw), std::sin(b.yaw)},
+                                   {-std::sin(b.yaw), std::cos(b.yaw)}};
+  for (const Eigen::Vector2d& n : axes) {
+    const double ra = hl * std::fabs(n.dot(axes[0])) + hw * std::fabs(n.dot(axes[1]));
+    const double rb = hl * std::fabs(n.dot(axes[2])) + hw * std::fabs(n.dot(axes[3]));
+    if (std::fabs(n.dot(d)) > ra + rb + kGap) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 Scenario scenario_from_log(const LogContents& log) {
@@ -63,8 +86,9 @@ Scenario scenario_from_log(const LogContents& log) {
     if (ev.channel != channels::kRunInfo) continue;
     run_info_t info;
     if (!decode(ev, &info)) continue;
-    Scenario s = load_scenario_text(info.scenario_yaml, info.scenario_path, info.seed);
-    return s;
+    // The robot model recorded beside the scenario, so the log explains itself anywhere.
+    return load_scenario_text(info.scenario_yaml, info.scenario_path, info.seed,
+                              info.robot_model_yaml.empty() ? nullptr : &info.robot_model_yaml);
   }
   throw std::runtime_error("the log holds no SHOAL_RUN_INFO (pass --scenario FILE)");
 }
@@ -153,19 +177,9 @@ RunMetrics compute_metrics(const LogContents& log, const Scenario& s, const Metr
       if (d_slot > opt.converge_threshold_m) last_far = time_s;
       f.final_dist_slot_m = d_slot;
       f.final_dist_leader_m = d_lead;
-      // Contact: hull centres closer than a hull width horizontally while overlapping in depth.
       bool contact = false;
-      for (int k = 0; k < t.num_robots; ++k) {
-        if (k == r.id) continue;
-        const robot_truth_t& o = t.robots[static_cast<size_t>(k)];
-        const Eigen::Vector3d ca = Eigen::Vector3d(me.position[0], me.position[1], me.position[2]) +
-                                   rot_z(me.yaw) * model.hull_center_m;
-        const Eigen::Vector3d cb = Eigen::Vector3d(o.position[0], o.position[1], o.position[2]) +
-                                   rot_z(o.yaw) * model.hull_center_m;
-        if (std::hypot(ca.x() - cb.x(), ca.y() - cb.y()) < model.hull_width_m + 0.005 &&
-            std::fabs(ca.z() - cb.z()) < model.hull_height_m) {
-          contact = true;
-        }
+      for (int k = 0; k < t.num_robots && !contact; ++k) {
+        if (k != r.id) contact = hulls_touch(me, t.robots[static_cast<size_t>(k)], model);
       }
       if (contact && !in_contact) ++f.collisions;
       in_contact = contact;

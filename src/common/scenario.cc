@@ -112,7 +112,7 @@ bool inside_tank(const TankSpec& t, const Eigen::Vector3d& p) {
 }  // namespace
 
 Scenario load_scenario_text(const std::string& text, const std::string& name,
-                            int64_t seed_override) {
+                            int64_t seed_override, const std::string* robot_model_text) {
   ConfigNode root = ConfigNode::load_string(text, name);
   Scenario s;
   s.file = name;
@@ -122,7 +122,7 @@ Scenario load_scenario_text(const std::string& text, const std::string& name,
   std::string model = "../bluebot.yaml";
   root.get("robot_model", &model);
   s.robot_model_file = resolve_relative(name, model);
-  s.robot_model_text = read_text_file(s.robot_model_file);
+  s.robot_model_text = robot_model_text ? *robot_model_text : read_text_file(s.robot_model_file);
   s.robot = load_bluebot(ConfigNode::load_string(s.robot_model_text, s.robot_model_file));
   load_tank(root.child("tank", true), &s.tank);
   root.get("duration_s", &s.duration_s, Range::positive());

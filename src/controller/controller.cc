@@ -284,6 +284,7 @@ void Controller::lost(const ControllerInputs& in) {
   mode_ = Mode::kSearch;
   dorsal_on_ = false;
   turn_sign_ = 0;
+  cmd_.hz[kDorsal] = f.search_dorsal_hz;
   if (f.search == SearchAction::kTurn) {
     steer_ = Steer::kSpotTurn;
     cmd_.hz[last_bearing_rad_ < 0.0 ? kPectoralRight : kPectoralLeft] = f.search_pectoral_hz;

@@ -178,6 +178,12 @@ FollowerParams load_follower(ConfigNode& b, const BluebotModel& robot) {
           Range::closed(0.0, std::min(robot.fins[kPectoralLeft].max_hz,
                                       robot.fins[kPectoralRight].max_hz)));
     n.get("search_caudal_hz", &p.search_caudal_hz, hz_range(robot, kCaudal));
+    // Default: the dorsal frequency whose thrust cancels the net buoyancy, so a searching
+    // follower neither sinks nor floats up out of its leader's plane.
+    const FinParams& dorsal = robot.fins[kDorsal];
+    p.search_dorsal_hz = std::clamp(robot.net_buoyancy_n / dorsal.max_force_n * dorsal.full_scale_hz,
+                                    0.0, dorsal.max_hz);
+    n.get("search_dorsal_hz", &p.search_dorsal_hz, hz_range(robot, kDorsal));
     n.get("stale_s", &p.stale_s, Range::positive());
     s = "assume_away";
     n.get_enum("heading_invalid", &s, {"assume_away", "standoff", "leader", "lost"});

@@ -263,6 +263,7 @@ TEST_F(Follower, DorsalHoldVariantKeepsItsStateInsideTheRange) {
 // ---- lost leader ----------------------------------------------------------------------------
 
 TEST_F(Follower, LostLeaderHoldsTheLastCommandThenSearches) {
+  f().search_dorsal_hz = 0.3;  // the neutral-buoyancy default of load_controller_params
   Controller c(params_, robot_);
   // Seen at t = 1 s: slot 0.55 m away at +10 deg -> left pectoral, caudal 2.1.
   LeaderObservation o = leader_for_slot(polar(0.55, 10.0));
@@ -273,8 +274,8 @@ TEST_F(Follower, LostLeaderHoldsTheLastCommandThenSearches) {
     EXPECT_EQ(c.mode(), Mode::kHold);
   }
   // hold_s = 2 has passed: search by turning toward the side it was last seen (right: left
-  // pectoral) at 5 Hz, caudal off, dorsal off.
-  expect_fins(nothing(c, 3.01), 0.0, 5.0, 0.0, 0.0);
+  // pectoral) at 5 Hz, caudal off, dorsal at the frequency that cancels the buoyancy.
+  expect_fins(nothing(c, 3.01), 0.0, 5.0, 0.0, 0.3);
   EXPECT_EQ(c.mode(), Mode::kSearch);
   EXPECT_EQ(c.stats().lost_cycles, 4u);
   // Seen again: back to following at once.

@@ -77,8 +77,11 @@ struct Scenario {
 // Loads and validates the common part of a scenario. `seed_override` >= 0 replaces the file's
 // seed. Random starts are drawn here, from the seed, so every process sees the same ones.
 Scenario load_scenario_file(const std::string& path, int64_t seed_override = -1);
+// `robot_model_text`, when given, is used instead of reading the file the scenario names (a
+// scenario recorded in a log carries its robot model).
 Scenario load_scenario_text(const std::string& text, const std::string& name,
-                            int64_t seed_override = -1);
+                            int64_t seed_override = -1,
+                            const std::string* robot_model_text = nullptr);
 
 // Small deterministic generator (splitmix64), identical on every platform and standard library;
 // every random draw in shoal goes through it, seeded from the scenario.

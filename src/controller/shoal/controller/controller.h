@@ -79,9 +79,11 @@
 //   lost:                          no estimate this cycle, nothing seen, or nothing usable
 //     hold_s: 2.0                  repeat the last command computed from a seen leader this long
 //     search: turn                 then turn (toward the side the target was last seen, right if
-//                                  never seen) with the dorsal off | stop: all fins off
+//                                  never seen) | stop: all fins off but the dorsal
 //     search_pectoral_hz: 5.0
 //     search_caudal_hz: 0.0
+//     search_dorsal_hz: (neutral)  dorsal while searching; default: the frequency whose thrust
+//                                  cancels the net buoyancy (0.3 Hz for the default model)
 //     stale_s: 1.0                 an estimate older than this (utime) counts as no estimate
 //     heading_invalid: assume_away leader seen at a known distance but without heading:
 //                                  assume_away: take the leader as heading straight away from the
@@ -178,6 +180,7 @@ struct FollowerParams {
   SearchAction search = SearchAction::kTurn;
   double search_pectoral_hz = 5.0;
   double search_caudal_hz = 0.0;
+  double search_dorsal_hz = 0.0;  // set by load_controller_params (neutral buoyancy by default)
   double stale_s = 1.0;
   HeadingInvalid heading_invalid = HeadingInvalid::kAssumeAway;
   DistanceInvalid distance_invalid = DistanceInvalid::kBearing;
