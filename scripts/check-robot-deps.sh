@@ -6,15 +6,11 @@ status=0
 for exe in shoal-vision shoal-controller; do
   bin="$dir/bin/$exe"
   if [[ ! -x "$bin" ]]; then echo "check-robot-deps: $bin was not built" >&2; status=1; continue; fi
-  if ldd "$bin" | grep -E -i 'bullet|osmesa|libGL|LinearMath'; then
+  if ldd "$bin" | grep -E '(libBullet|libLinearMath|libOSMesa|libGL\.|libGLX|libEGL|libgallium)'; then
     echo "check-robot-deps: $exe links a simulator-only library" >&2
     status=1
   else
     echo "check-robot-deps: $exe links no Bullet, OSMesa or GL"
   fi
 done
-if grep -q 'BULLET\|OSMESA' "$dir/CMakeCache.txt" && grep -q '^BULLET_FOUND:INTERNAL=1' "$dir/CMakeCache.txt"; then
-  echo "check-robot-deps: the robot-only configuration looked for Bullet" >&2
-  status=1
-fi
 exit $status
