@@ -1,7 +1,7 @@
 // Camera images per second for the scene: 1 leader and 6 followers in a hexagon 0.5 m
-// round it (the paper's section 5.2) in the large cylindrical tank. Each iteration renders one
-// camera image, cycling over every robot's two cameras. Run with --benchmark_repetitions=9 and
-// read the median; LP_NUM_THREADS in the environment overrides the renderer's choice.
+// round it (the paper's section 5.2) in the large cylindrical tank, cycling over the robots. Run
+// with --benchmark_repetitions=9 and read the medians (image_ms: per image); LP_NUM_THREADS in
+// the environment overrides the renderer's choice.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -25,7 +25,11 @@ std::vector<RobotPose> hexagon_scene() {
   return s;
 }
 
-void run(benchmark::State& state, const RenderParams& p) {
+// Each iteration renders one robot's images: both cameras (right, then left, as the sim asks
+// for them), sharing the robot's cube, or one camera alone, which pays for the whole cube. The
+// swarm moves between perception cycles; alone, it moves before every image so that no image
+// reuses a cube. image_ms is wall time per image, gl_ms and compose_ms its two parts.
+void run(benchmark::State& state, const RenderParams& p, bool both_cameras) {
   const BluebotModel m = load_bluebot_file(SHOAL_SOURCE_DIR "/config/bluebot.yaml");
   Renderer r(m, TankSpec{}, p, 1);
   std::vector<RobotPose> scene = hexagon_scene();
@@ -35,36 +39,52 @@ void run(benchmark::State& state, const RenderParams& p) {
   const RenderStats before = r.stats();
   int k = 0;
   for (auto _ : state) {
-    if (k % 14 == 0) {  // the swarm moves between perception cycles
-      for (RobotPose& rp : scene) rp.position_m.x() += 1e-3;
+    const int robot = k % 7;
+    if (!both_cameras || robot == 0) {
+      for (RobotPose& rp : scene) rp.position_m.x() += 1e-4;
       r.set_scene(scene);
     }
-    r.render(k % 14 / 2, k % 2, img.data());
+    if (both_cameras) {
+      r.render(robot, 1, img.data());
+      benchmark::DoNotOptimize(img.data());
+      r.render(robot, 0, img.data());
+    } else {
+      r.render(robot, k / 7 % 2, img.data());
+    }
     benchmark::DoNotOptimize(img.data());
     ++k;
   }
   const RenderStats& s = r.stats();
   const double n = static_cast<double>(s.images - before.images);
+  state.counters["image_ms"] = benchmark::Counter(1e-3 * n, benchmark::Counter::kIsRate |
+                                                                benchmark::Counter::kInvert);
   state.counters["gl_ms"] = 1e3 * (s.gl_s - before.gl_s) / n;
   state.counters["compose_ms"] = 1e3 * (s.compose_s - before.compose_s) / n;
-  state.SetItemsProcessed(state.iterations());
+  state.SetItemsProcessed(static_cast<int64_t>(n));
 }
 
-void BM_RenderCamera(benchmark::State& state) {
+void BM_RenderOneCamera(benchmark::State& state) {
   RenderParams p;
   p.face_px = static_cast<int>(state.range(0));
-  run(state, p);
+  run(state, p, /*both_cameras=*/false);
 }
-BENCHMARK(BM_RenderCamera)->Arg(64)->Arg(96)->Arg(128)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RenderOneCamera)->Arg(64)->Arg(96)->Arg(128)->Unit(benchmark::kMicrosecond);
 
-void BM_RenderCameraWithNoiseAndLamps(benchmark::State& state) {
+void BM_RenderBothCameras(benchmark::State& state) {
+  RenderParams p;
+  p.face_px = static_cast<int>(state.range(0));
+  run(state, p, /*both_cameras=*/true);
+}
+BENCHMARK(BM_RenderBothCameras)->Arg(64)->Arg(96)->Arg(128)->Unit(benchmark::kMicrosecond);
+
+void BM_RenderBothCamerasWithNoiseAndLamps(benchmark::State& state) {
   RenderParams p;
   p.noise_std = 2.0;
   p.lamps.push_back({Eigen::Vector3d(0.0, 0.0, -1.5), 0.15, 600.0});
   p.lamps.push_back({Eigen::Vector3d(1.5, -1.0, -1.5), 0.15, 600.0});
-  run(state, p);
+  run(state, p, /*both_cameras=*/true);
 }
-BENCHMARK(BM_RenderCameraWithNoiseAndLamps)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RenderBothCamerasWithNoiseAndLamps)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace shoal::sim

@@ -42,37 +42,50 @@ int face_of(const Eigen::Vector3d& p) {
 }  // namespace
 
 CubeLayout build_cube_layout(const FisheyeLens& lens, int face_px) {
+  return build_cube_layout(lens, face_px, {Eigen::Matrix3d::Identity()});
+}
+
+CubeLayout build_cube_layout(const FisheyeLens& lens, int face_px,
+                             const std::vector<Eigen::Matrix3d>& view_to_cube) {
   if (face_px < 8) throw std::invalid_argument("cube layout: face_px must be at least 8");
+  if (view_to_cube.empty()) throw std::invalid_argument("cube layout: no views");
   CubeLayout c;
   c.image_width = lens.width();
   c.image_height = lens.height();
+  c.views = static_cast<int>(view_to_cube.size());
   const int n = c.image_width * c.image_height;
+  const size_t total = static_cast<size_t>(n) * view_to_cube.size();
   c.rays.resize(n);
-  c.lut.assign(n, LutEntry{});
-  std::vector<int> face(n, -1);
-  std::vector<Eigen::Vector2d> ab(n);
+  c.lut.assign(total, LutEntry{});
+  std::vector<int> face(total, -1);
+  std::vector<Eigen::Vector2d> ab(total);
   const double inf = std::numeric_limits<double>::infinity();
   std::array<Eigen::Vector4d, 6> box;  // a_min, a_max, b_min, b_max per face
   box.fill(Eigen::Vector4d(inf, -inf, inf, -inf));
 
+  std::vector<uint8_t> inside(n, 0);
   for (int v = 0; v < c.image_height; ++v) {
     for (int u = 0; u < c.image_width; ++u) {
       const int k = v * c.image_width + u;
       Eigen::Vector3d ray;
-      const bool inside = lens.pixel_to_ray(u, v, &ray);
+      inside[k] = lens.pixel_to_ray(u, v, &ray);
       c.rays[k] = ray.cast<float>();
-      if (!inside) continue;
-      const int fi = face_of(ray);
-      const FaceAxes& fa = all_faces()[fi];
-      const Eigen::Vector3d r = fa.f.cross(fa.u);
-      const double df = ray.dot(fa.f);
-      ab[k] = Eigen::Vector2d(ray.dot(r) / df, ray.dot(fa.u) / df);
-      face[k] = fi;
-      Eigen::Vector4d& b = box[fi];
-      b[0] = std::min(b[0], ab[k].x());
-      b[1] = std::max(b[1], ab[k].x());
-      b[2] = std::min(b[2], ab[k].y());
-      b[3] = std::max(b[3], ab[k].y());
+      for (size_t view = 0; view < view_to_cube.size(); ++view) {
+        const size_t q = view * n + k;
+        if (!inside[k]) continue;
+        const Eigen::Vector3d p = view_to_cube[view] * ray;
+        const int fi = face_of(p);
+        const FaceAxes& fa = all_faces()[fi];
+        const Eigen::Vector3d r = fa.f.cross(fa.u);
+        const double df = p.dot(fa.f);
+        ab[q] = Eigen::Vector2d(p.dot(r) / df, p.dot(fa.u) / df);
+        face[q] = fi;
+        Eigen::Vector4d& b = box[fi];
+        b[0] = std::min(b[0], ab[q].x());
+        b[1] = std::max(b[1], ab[q].x());
+        b[2] = std::min(b[2], ab[q].y());
+        b[3] = std::max(b[3], ab[q].y());
+      }
     }
   }
 
@@ -107,14 +120,16 @@ CubeLayout build_cube_layout(const FisheyeLens& lens, int face_px) {
   c.atlas_width = x;
   c.atlas_height = height;
 
-  for (int k = 0; k < n; ++k) {
-    if (face[k] < 0) continue;
-    const CubeFace& cf = c.faces[slot[face[k]]];
-    const int i = std::clamp(static_cast<int>(std::floor((ab[k].x() - cf.a0) / step)), 0, cf.w - 1);
-    const int j = std::clamp(static_cast<int>(std::floor((ab[k].y() - cf.b0) / step)), 0, cf.h - 1);
-    LutEntry& e = c.lut[k];
+  for (size_t q = 0; q < total; ++q) {
+    if (face[q] < 0) continue;
+    const CubeFace& cf = c.faces[slot[face[q]]];
+    const int i = std::clamp(static_cast<int>(std::floor((ab[q].x() - cf.a0) / step)), 0, cf.w - 1);
+    const int j = std::clamp(static_cast<int>(std::floor((ab[q].y() - cf.b0) / step)), 0, cf.h - 1);
+    LutEntry& e = c.lut[q];
     e.index = (cf.y0 + j) * c.atlas_width + cf.x0 + i;
-    e.depth_to_range = static_cast<float>(1.0 / c.rays[k].cast<double>().dot(cf.f));
+    // The float ray as the single-view layout always used it, rotated.
+    const Eigen::Vector3d ray = view_to_cube[q / n] * c.rays[q % n].cast<double>();
+    e.depth_to_range = static_cast<float>(1.0 / ray.dot(cf.f));
   }
 
   // Densest spacing between neighbouring pixels: bounds a blob's footprint in pixels.
@@ -122,7 +137,7 @@ CubeLayout build_cube_layout(const FisheyeLens& lens, int face_px) {
   for (int v = 0; v + 1 < c.image_height; ++v) {
     for (int u = 0; u + 1 < c.image_width; ++u) {
       const int k = v * c.image_width + u;
-      if (face[k] < 0 || face[k + 1] < 0 || face[k + c.image_width] < 0) continue;
+      if (!inside[k] || !inside[k + 1] || !inside[k + c.image_width]) continue;
       const Eigen::Vector3f& p = c.rays[k];
       min_rad = std::min<double>(min_rad, (p - c.rays[k + 1]).norm());
       min_rad = std::min<double>(min_rad, (p - c.rays[k + c.image_width]).norm());

@@ -61,9 +61,11 @@ constexpr double kFadeStep_m = 0.002;     // resolution of the distance fade tab
 // Material codes written by the rasteriser; the brightness is computed per fisheye pixel.
 enum Material : uint8_t { kNothing = 0, kWall = 1, kFloor = 2, kHull = 3, kMirrored = 4 };
 
-// The rasteriser only decides what each texel shows (material and depth): llvmpipe's cost goes
-// with fragment-shader work, and a flat shader is several times cheaper than shading the fade,
-// Snell's window and lamps per fragment (bench/render_bench.cc).
+// The rasteriser only decides which hull each texel shows (material and depth): llvmpipe's cost
+// goes with triangles and fragment-shader work, and a flat shader is several times cheaper than
+// shading the fade, Snell's window and lamps per fragment (bench/render_bench.cc). The tank is
+// not rasterised: its walls and floor are intersected per pixel in closed form (compose), which
+// is exact and cheaper than the many partly covered blocks of its large triangles.
 const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in float a_code;
@@ -80,77 +82,6 @@ flat in float v_code;
 out vec4 o_color;
 void main() { o_color = vec4(v_code / 255.0, 0.0, 0.0, 1.0); }
 )";
-
-void push_vertex(std::vector<float>* v, const Eigen::Vector3d& p, double level) {
-  v->push_back(static_cast<float>(p.x()));
-  v->push_back(static_cast<float>(p.y()));
-  v->push_back(static_cast<float>(p.z()));
-  v->push_back(static_cast<float>(level));
-}
-
-// A triangle wound so that it faces `toward` (counter-clockwise seen from there): back faces
-// are culled, which halves what llvmpipe rasterises.
-void push_triangle(std::vector<float>* v, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                   const Eigen::Vector3d& c, const Eigen::Vector3d& toward, double level) {
-  const bool flip = (b - a).cross(c - a).dot(toward - a) < 0.0;
-  push_vertex(v, a, level);
-  push_vertex(v, flip ? c : b, level);
-  push_vertex(v, flip ? b : c, level);
-}
-
-void push_quad(std::vector<float>* v, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-               const Eigen::Vector3d& c, const Eigen::Vector3d& d, const Eigen::Vector3d& toward,
-               double level) {
-  push_triangle(v, a, b, c, toward, level);
-  push_triangle(v, a, c, d, toward, level);
-}
-
-// The tank as triangles facing inward: walls from the mirrored floor (z = -depth) to the floor,
-// the floor and the mirrored floor. The mirror image of the walls is the walls' continuation
-// upward. A cylinder's floors are single quads: beyond the wall they are never the nearest.
-// Few large triangles matter: llvmpipe's cost goes with triangles and partly covered blocks.
-constexpr int kCylinderSegments = 48;  // sagitta 0.2 % of the radius
-// A wall panel below the surface and its mirror image above it.
-void push_wall(std::vector<float>* v, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-               double depth) {
-  for (double z : {-depth, depth}) {
-    push_quad(v, {a.x(), a.y(), 0.0}, {b.x(), b.y(), 0.0}, {b.x(), b.y(), z}, {a.x(), a.y(), z},
-              Eigen::Vector3d(0, 0, 0.5 * z), z < 0 ? kWall | kMirrored : kWall);
-  }
-}
-
-std::vector<float> tank_triangles(const TankSpec& t) {
-  std::vector<float> v;
-  const double z0 = -t.depth_m, z1 = t.depth_m;
-  double hx, hy;
-  if (t.type == "box") {
-    hx = 0.5 * t.length_m, hy = 0.5 * t.width_m;
-    const Eigen::Vector3d c[4] = {{hx, hy, 0}, {-hx, hy, 0}, {-hx, -hy, 0}, {hx, -hy, 0}};
-    for (int i = 0; i < 4; ++i) {
-      const Eigen::Vector3d& a = c[i];
-      const Eigen::Vector3d& b = c[(i + 1) % 4];
-      push_wall(&v, a.head<2>(), b.head<2>(), t.depth_m);
-    }
-  } else if (t.type == "cylinder") {
-    const double r = 0.5 * t.diameter_m;
-    hx = hy = r * 1.01;
-    for (int i = 0; i < kCylinderSegments; ++i) {
-      const double a0 = 2.0 * kPi * i / kCylinderSegments;
-      const double a1 = 2.0 * kPi * (i + 1) / kCylinderSegments;
-      const Eigen::Vector2d p0(r * std::cos(a0), r * std::sin(a0));
-      const Eigen::Vector2d p1(r * std::cos(a1), r * std::sin(a1));
-      push_wall(&v, p0, p1, t.depth_m);
-    }
-  } else {
-    throw std::invalid_argument("renderer: unknown tank type '" + t.type +
-                                "' (use box or cylinder)");
-  }
-  for (double z : {z0, z1}) {
-    push_quad(&v, {hx, hy, z}, {-hx, hy, z}, {-hx, -hy, z}, {hx, -hy, z},
-              Eigen::Vector3d::Zero(), z < 0 ? kFloor | kMirrored : kFloor);
-  }
-  return v;
-}
 
 // The hull: an ellipsoid of hull_length x hull_width x hull_height at hull_center_m, robot
 // frame, its triangles facing outward.
@@ -210,6 +141,9 @@ struct Renderer::Impl {
   RenderParams p;
   uint64_t seed;
   FisheyeLens lens;
+  // When the two cameras share a centre (the default: both at LED1), one cube in the robot's
+  // frame serves both, views 0 and 1; otherwise a cube in each camera's frame, view 0.
+  bool shared_cube = false;
   CubeLayout cube;
   double near_m = 0.002, far_m = 20.0;
   double cos_critical = 0.0;
@@ -217,8 +151,7 @@ struct Renderer::Impl {
 
   const gl::Api* g = nullptr;
   GLuint program = 0, fbo = 0, rb_color = 0, rb_depth = 0;
-  GLuint vao_tank = 0, vbo_tank = 0, vao_hull = 0, vbo_hull = 0, ebo_hull = 0;
-  GLsizei tank_vertices = 0;
+  GLuint vao_hull = 0, vbo_hull = 0, ebo_hull = 0;
   GLint loc_view_proj = -1;
 
   std::vector<Eigen::Vector3d> hull_verts;   // robot frame, one hull
@@ -230,9 +163,23 @@ struct Renderer::Impl {
   std::vector<int16_t> noise_table;          // 65536 normal draws * noise_std * 256
   std::vector<uint8_t> atlas;                // material per texel
   std::vector<float> depth;                  // window depth per texel, [0, 1]
+  std::vector<float> eye_depth;              // eye depth per texel, metres
+  uint64_t scene_version = 0;                // set_scene calls so far
+  int cube_slot = -1;                        // the robot whose shared cube is in the atlas...
+  uint64_t cube_version = 0;                 // ...for this scene_version
   std::vector<float> inv_up;                 // per pixel: 1 / upward cosine inside the critical
                                              // cone, 0 elsewhere (camera y is world z)
   std::vector<float> fade;                   // exp(-distance / visibility) per kFadeStep
+  // Per camera and pixel, the ray in the robot frame (yaw-invariant parts of the closed-form
+  // tank intersection: robots never pitch or roll).
+  struct TankRay {
+    float rx, ry, dz;      // robot-frame ray; dz is also world z (down)
+    float a, inv_a;        // rx^2 + ry^2 and its inverse, large for a vertical ray
+    float inv_dz;          // 1 / dz, large for a horizontal ray
+  };
+  std::vector<TankRay> tank_rays;            // 2 * image pixels: camera after camera
+  bool box_tank = false;
+  float tank_half_x = 0, tank_half_y = 0, tank_radius = 0, tank_depth = 0;
   std::array<float, 4> level{};              // gray level per material (index: code & 3)
   RenderStats stats;
 
@@ -248,7 +195,11 @@ struct Renderer::Impl {
       throw std::invalid_argument(
           "renderer: visibility_m and led_blur_deg must be > 0, refractive_index >= 1");
     }
-    cube = build_cube_layout(lens, p.face_px);
+    shared_cube = m.cameras[0].position_m == m.cameras[1].position_m;
+    cube = shared_cube ? build_cube_layout(lens, p.face_px,
+                                           {camera_to_robot(m.cameras[0].azimuth_rad),
+                                            camera_to_robot(m.cameras[1].azimuth_rad)})
+                       : build_cube_layout(lens, p.face_px);
     cos_critical = std::sqrt(1.0 - 1.0 / (p.refractive_index * p.refractive_index));
     hull_half = Eigen::Vector3d(0.5 * m.hull_length_m, 0.5 * m.hull_width_m, 0.5 * m.hull_height_m);
     const double span = t.type == "box" ? std::hypot(t.length_m, t.width_m) : t.diameter_m;
@@ -256,10 +207,38 @@ struct Renderer::Impl {
     hull_mesh(m, &hull_verts, &hull_idx);
     atlas.resize(static_cast<size_t>(cube.atlas_width) * cube.atlas_height);
     depth.resize(atlas.size());
+    eye_depth.resize(atlas.size());
     inv_up.assign(cube.rays.size(), 0.0f);
     for (size_t k = 0; k < cube.rays.size(); ++k) {
       const double up = -cube.rays[k].y();
       if (cube.lut[k].index >= 0 && up > cos_critical) inv_up[k] = static_cast<float>(1.0 / up);
+    }
+    if (t.type == "box") {
+      box_tank = true;
+      tank_half_x = static_cast<float>(0.5 * t.length_m);
+      tank_half_y = static_cast<float>(0.5 * t.width_m);
+    } else if (t.type == "cylinder") {
+      tank_radius = static_cast<float>(0.5 * t.diameter_m);
+    } else {
+      throw std::invalid_argument("renderer: unknown tank type '" + t.type +
+                                  "' (use box or cylinder)");
+    }
+    tank_depth = static_cast<float>(t.depth_m);
+    const size_t n = cube.rays.size();
+    tank_rays.resize(2 * n);
+    for (int c = 0; c < 2; ++c) {
+      const Eigen::Matrix3d to_robot = camera_to_robot(m.cameras[c].azimuth_rad);
+      for (size_t k = 0; k < n; ++k) {
+        const Eigen::Vector3d d = to_robot * cube.rays[k].cast<double>();
+        const double a = d.x() * d.x() + d.y() * d.y();
+        TankRay& tr = tank_rays[c * n + k];
+        tr.rx = static_cast<float>(d.x());
+        tr.ry = static_cast<float>(d.y());
+        tr.dz = static_cast<float>(d.z());
+        tr.a = static_cast<float>(std::max(a, 1e-12));
+        tr.inv_a = static_cast<float>(1.0 / std::max(a, 1e-12));
+        tr.inv_dz = static_cast<float>(std::abs(d.z()) > 1e-9 ? 1.0 / d.z() : 1e9);
+      }
     }
     fade.resize(static_cast<size_t>(std::ceil(far_m / kFadeStep_m)) + 2);
     for (size_t i = 0; i < fade.size(); ++i) {
@@ -284,10 +263,9 @@ struct Renderer::Impl {
     g->glDeleteFramebuffers(1, &fbo);
     const GLuint rbs[2] = {rb_color, rb_depth};
     g->glDeleteRenderbuffers(2, rbs);
-    const GLuint vaos[2] = {vao_tank, vao_hull};
-    g->glDeleteVertexArrays(2, vaos);
-    const GLuint bufs[3] = {vbo_tank, vbo_hull, ebo_hull};
-    g->glDeleteBuffers(3, bufs);
+    g->glDeleteVertexArrays(1, &vao_hull);
+    const GLuint bufs[2] = {vbo_hull, ebo_hull};
+    g->glDeleteBuffers(2, bufs);
   }
 
   GLuint compile(GLenum type, const char* src) {
@@ -339,16 +317,6 @@ struct Renderer::Impl {
       throw std::runtime_error("renderer: the cube-map render target is incomplete");
     }
 
-    const std::vector<float> tank_v = tank_triangles(tank);
-    tank_vertices = static_cast<GLsizei>(tank_v.size() / kFloats);
-    g->glGenVertexArrays(1, &vao_tank);
-    g->glBindVertexArray(vao_tank);
-    g->glGenBuffers(1, &vbo_tank);
-    g->glBindBuffer(GL_ARRAY_BUFFER, vbo_tank);
-    g->glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(tank_v.size() * sizeof(float)),
-                    tank_v.data(), GL_STATIC_DRAW);
-    set_attributes();
-
     g->glGenVertexArrays(1, &vao_hull);
     g->glBindVertexArray(vao_hull);
     g->glGenBuffers(1, &vbo_hull);
@@ -371,6 +339,7 @@ struct Renderer::Impl {
 
   void set_scene(const std::vector<RobotPose>& poses) {
     const bool resized = poses.size() != robots.size();
+    ++scene_version;
     robots.resize(poses.size());
     hull_cam.resize(2 * poses.size());
     int max_id = -1;
@@ -542,9 +511,16 @@ struct Renderer::Impl {
     const Eigen::Matrix3d cam_to_world = r.rot * camera_to_robot(cp.azimuth_rad);
 
     const Clock::time_point t0 = Clock::now();
-    draw_cube(slot, cam, cam_to_world);
+    if (!shared_cube) {
+      draw_cube(slot, cam, cam_to_world);
+    } else if (cube_slot != slot || cube_version != scene_version) {
+      cube_slot = -1;  // until the new cube is complete
+      draw_cube(slot, cam, r.rot);
+      cube_slot = slot;
+      cube_version = scene_version;
+    }
     const Clock::time_point t1 = Clock::now();
-    compose(cam, cam_to_world, out);
+    compose(shared_cube ? camera : 0, camera, r.rot, cam, cam_to_world, out);
     draw_leds(slot, cam, cam_to_world.transpose(), out);
     if (p.noise_std > 0.0) add_noise(robot_id, camera, out);
     const Clock::time_point t2 = Clock::now();
@@ -553,7 +529,9 @@ struct Renderer::Impl {
     stats.compose_s += seconds(t1, t2);
   }
 
-  void draw_cube(int slot, const Eigen::Vector3d& cam, const Eigen::Matrix3d& cam_to_world) {
+  // Rasterises the cube centred on `cam`, its frame rotated into the world by cube_to_world,
+  // and reads back material and eye depth per texel.
+  void draw_cube(int slot, const Eigen::Vector3d& cam, const Eigen::Matrix3d& cube_to_world) {
     g = &gl::context();
     g->glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     g->glUseProgram(program);
@@ -565,24 +543,26 @@ struct Renderer::Impl {
     g->glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
     g->glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     g->glEnable(GL_SCISSOR_TEST);
+    g->glBindVertexArray(vao_hull);
 
     const GLsizei per_hull = static_cast<GLsizei>(hull_idx.size());
     const double n = near_m, f = far_m;
-    const Eigen::Matrix3d world_to_cam = cam_to_world.transpose();
-    // Hull and mirror-hull centres in the camera frame, for culling against each face.
+    const Eigen::Matrix3d world_to_cam = cube_to_world.transpose();
+    // Hull and mirror-hull centres in the cube's frame, for culling against each face.
     for (size_t j = 0; j < robots.size(); ++j) {
       const Eigen::Vector3d& hc = robots[j].hull_center;
       hull_cam[2 * j] = world_to_cam * (hc - cam);
       hull_cam[2 * j + 1] = world_to_cam * (Eigen::Vector3d(hc.x(), hc.y(), -hc.z()) - cam);
     }
     const double radius = hull_half.maxCoeff();
+    int draws = 0;
     for (const CubeFace& face : cube.faces) {
       // View: rows right, up, -forward of the face in the world; translation to the camera.
       Eigen::Matrix4d view = Eigen::Matrix4d::Identity();
       Eigen::Matrix3d rw;
-      rw.row(0) = (cam_to_world * face.r).transpose();
-      rw.row(1) = (cam_to_world * face.u).transpose();
-      rw.row(2) = -(cam_to_world * face.f).transpose();
+      rw.row(0) = (cube_to_world * face.r).transpose();
+      rw.row(1) = (cube_to_world * face.u).transpose();
+      rw.row(2) = -(cube_to_world * face.f).transpose();
       view.topLeftCorner<3, 3>() = rw;
       view.topRightCorner<3, 1>() = -rw * cam;
       const double a1 = face.a0 + face.w * face.step, b1 = face.b0 + face.h * face.step;
@@ -599,7 +579,6 @@ struct Renderer::Impl {
       g->glUniformMatrix4fv(loc_view_proj, 1, GL_FALSE, vp.data());
       g->glViewport(face.x0, face.y0, face.w, face.h);
       g->glScissor(face.x0, face.y0, face.w, face.h);
-      g->glBindVertexArray(vao_hull);
       // Side planes of the face's frustum, normals inward (camera frame).
       const Eigen::Vector3d planes[4] = {
           (face.r - face.a0 * face.f).normalized(), (a1 * face.f - face.r).normalized(),
@@ -612,45 +591,89 @@ struct Renderer::Impl {
         if (!inside) continue;
         g->glDrawElements(GL_TRIANGLES, per_hull, GL_UNSIGNED_INT,
                           reinterpret_cast<const void*>(sizeof(uint32_t) * per_hull * h));
+        ++draws;
       }
-      g->glBindVertexArray(vao_tank);
-      g->glDrawArrays(GL_TRIANGLES, 0, tank_vertices);
     }
     g->glBindVertexArray(0);
+    if (draws == 0) {  // no hull in view: the cleared target, without reading it back
+      std::fill(atlas.begin(), atlas.end(), kNothing);
+      return;
+    }
     g->glPixelStorei(GL_PACK_ALIGNMENT, 1);
     g->glReadPixels(0, 0, cube.atlas_width, cube.atlas_height, GL_RED, GL_UNSIGNED_BYTE,
                     atlas.data());
     g->glReadPixels(0, 0, cube.atlas_width, cube.atlas_height, GL_DEPTH_COMPONENT, GL_FLOAT,
                     depth.data());
+    // Window depth to eye depth once per texel rather than once per pixel of each view.
+    const float fn = static_cast<float>(far_m * near_m), fl = static_cast<float>(far_m);
+    const float fmn = static_cast<float>(far_m - near_m);
+    for (size_t t = 0; t < depth.size(); ++t) eye_depth[t] = fn / (fl - depth[t] * fmn);
   }
 
-  // Brightness per fisheye pixel from what the rasteriser saw along its ray: the material's
-  // level fading into the water with the distance; through the surface inside the critical
-  // cone, the room (and lamps) fading over the underwater part of the ray.
-  void compose(const Eigen::Vector3d& cam, const Eigen::Matrix3d& cam_to_world,
-               uint8_t* out) const {
+  // Distance along a ray from `cam` to the tank (walls or floor, or their mirror images above
+  // the surface), and whether it meets a mirror image; tr is the ray in the robot frame, (c, s)
+  // the robot's yaw as cosine and sine, q the camera position in the robot frame.
+  float tank_hit(const TankRay& tr, const Eigen::Vector3f& cam, float c, float s,
+                 const Eigen::Vector2f& q, float cyl_c, bool* wall) const {
+    float t_wall;
+    if (!box_tank) {
+      // |p + t d| = radius in the horizontal plane; the camera is inside: the larger root.
+      const float b = q.x() * tr.rx + q.y() * tr.ry;
+      // cyl_c < 0 inside the tank, so the discriminant is positive.
+      t_wall = (std::sqrt(std::max(0.0f, b * b - cyl_c * tr.a)) - b) * tr.inv_a;
+    } else {
+      const float dx = c * tr.rx - s * tr.ry, dy = s * tr.rx + c * tr.ry;
+      const float big = 1e9f;
+      const float tx = std::abs(dx) > 1e-9f ? ((dx > 0 ? tank_half_x : -tank_half_x) - cam.x()) / dx
+                                             : big;
+      const float ty = std::abs(dy) > 1e-9f ? ((dy > 0 ? tank_half_y : -tank_half_y) - cam.y()) / dy
+                                             : big;
+      t_wall = std::min(tx, ty);
+    }
+    const float t_floor = ((tr.inv_dz > 0.0f ? tank_depth : -tank_depth) - cam.z()) * tr.inv_dz;
+    *wall = t_wall < t_floor;
+    return std::min(t_wall, t_floor);
+  }
+
+  // Brightness per fisheye pixel from what its ray meets first: the tank (closed form) or a hull
+  // the rasteriser saw; the material's level fades into the water with the distance; through the
+  // surface inside the critical cone, the room (and lamps) fading over the underwater part.
+  void compose(int view, int camera, const Eigen::Matrix3d& robot_rot, const Eigen::Vector3d& cam,
+               const Eigen::Matrix3d& cam_to_world, uint8_t* out) const {
     const int n = cube.image_width * cube.image_height;
-    const float fn = static_cast<float>(far_m * near_m), f = static_cast<float>(far_m);
-    const float fmn = static_cast<float>(far_m - near_m);
+    const LutEntry* lut = cube.lut.data() + static_cast<size_t>(view) * n;
+    const TankRay* rays = tank_rays.data() + static_cast<size_t>(camera) * n;
+    const float c = static_cast<float>(robot_rot(0, 0)), s = static_cast<float>(robot_rot(1, 0));
+    const Eigen::Vector3f camf = cam.cast<float>();
+    const Eigen::Vector2f q(c * camf.x() + s * camf.y(), -s * camf.x() + c * camf.y());
+    const float cyl_c = camf.x() * camf.x() + camf.y() * camf.y() - tank_radius * tank_radius;
     const float inv_step = static_cast<float>(1.0 / kFadeStep_m);
-    const float cam_z = static_cast<float>(cam.z());
+    const float cam_z = camf.z();
     const float water = level[0], gain = static_cast<float>(p.exposure);
     const int last = static_cast<int>(fade.size()) - 1;
     for (int k = 0; k < n; ++k) {
-      const LutEntry e = cube.lut[k];
+      const LutEntry e = lut[k];
       if (e.index < 0) {
         out[k] = 0;
         continue;
       }
-      const uint8_t code = atlas[e.index];
-      float lv, dist;
+      const TankRay& tr = rays[k];
+      bool wall;
+      float dist = tank_hit(tr, camf, c, s, q, cyl_c, &wall);
+      uint8_t code = static_cast<uint8_t>(wall ? kWall : kFloor);
+      if (dist * tr.dz < -cam_z) code |= kMirrored;  // met above the surface: a mirror image
+      const uint8_t hull = atlas[e.index];
+      if (hull != kNothing) {
+        const float hd = eye_depth[e.index] * e.depth_to_range;
+        if (hd < dist) dist = hd, code = hull;
+      }
+      float lv;
       if ((code & kMirrored) && inv_up[k] > 0.0f) {
         lv = static_cast<float>(p.window_level);
         dist = cam_z * inv_up[k];
         if (!p.lamps.empty()) lv += lamp_light(k, cam, cam_to_world);
       } else {
         lv = level[code & 3];
-        dist = fn / (f - depth[e.index] * fmn) * e.depth_to_range;
       }
       const int bin = std::min(last, static_cast<int>(dist * inv_step + 0.5f));
       const float v = (water + (lv - water) * fade[bin]) * gain;
