@@ -36,6 +36,9 @@ struct UsageError : std::runtime_error {
 // (2 for usage errors, 1 for other errors). Never lets an exception escape main.
 int run_main(const char* program, const std::function<int()>& body);
 
+// Directory of the running executable (build/bin), where the sibling programs are.
+std::string executable_dir();
+
 // Installs SIGINT/SIGTERM handlers that set the flag returned by stop_requested().
 void install_stop_handlers();
 bool stop_requested();

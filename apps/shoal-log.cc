@@ -41,15 +41,6 @@ shoal::Scenario scenario_for(const LogContents& log, const shoal::app::Flags& f)
   return shoal::analysis::scenario_from_log(log);
 }
 
-std::string self_dir() {
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) return ".";
-  buf[n] = 0;
-  std::string p(buf);
-  return p.substr(0, p.find_last_of('/'));
-}
-
 int run(int argc, char** argv) {
   // Accept -o as the short form of --out.
   std::vector<char*> args(argv, argv + argc);
@@ -116,7 +107,7 @@ int run(int argc, char** argv) {
     // Debian's python3 is the one install-deps.sh gives matplotlib; prefer it over another
     // python3 earlier on PATH.
     const std::string python = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
-    std::vector<std::string> py = {python, self_dir() + "/../share/shoal/shoal_plot.py", "--out",
+    std::vector<std::string> py = {python, shoal::app::executable_dir() + "/../share/shoal/shoal_plot.py", "--out",
                                    f.get("out")};
     if (f.has("from")) py.insert(py.end(), {"--from", f.get("from")});
     char tmpl[] = "/tmp/shoal-plot-XXXXXX";

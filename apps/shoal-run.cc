@@ -39,15 +39,6 @@ struct Child {
   int status = 0;
 };
 
-std::string self_dir() {
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) return ".";
-  buf[n] = 0;
-  std::string p(buf);
-  return p.substr(0, p.find_last_of('/'));
-}
-
 pid_t spawn(const std::vector<std::string>& args, const std::string& log_path) {
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
@@ -171,7 +162,7 @@ int run(int argc, char** argv) {
   }
   const std::string scenario_path = f.require("scenario");
   const shoal::Scenario s = shoal::load_scenario_file(scenario_path, f.get_int("seed", -1));
-  const std::string bin = self_dir();
+  const std::string bin = shoal::app::executable_dir();
   const std::string out_dir = f.get("out", "out");
   mkdir(out_dir.c_str(), 0755);
   const std::string tag = s.name + "-seed" + std::to_string(s.seed);

@@ -16,12 +16,6 @@
 namespace shoal::analysis {
 namespace {
 
-template <class M>
-bool decode(const LogEvent& ev, M* m) {
-  return m->decode(ev.data.data(), 0, static_cast<int>(ev.data.size())) ==
-         static_cast<int>(ev.data.size());
-}
-
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -85,7 +79,7 @@ Scenario scenario_from_log(const LogContents& log) {
   for (const LogEvent& ev : log.events) {
     if (ev.channel != channels::kRunInfo) continue;
     run_info_t info;
-    if (!decode(ev, &info)) continue;
+    if (!decode_event(ev, &info)) continue;
     // The robot model recorded beside the scenario, so the log explains itself anywhere.
     return load_scenario_text(info.scenario_yaml, info.scenario_path, info.seed,
                               info.robot_model_yaml.empty() ? nullptr : &info.robot_model_yaml);
@@ -98,7 +92,7 @@ std::vector<truth_t> truth_samples(const LogContents& log) {
   for (const LogEvent& ev : log.events) {
     if (ev.channel != channels::kTruth) continue;
     truth_t t;
-    if (decode(ev, &t)) out.push_back(std::move(t));
+    if (decode_event(ev, &t)) out.push_back(std::move(t));
   }
   return out;
 }
@@ -118,14 +112,14 @@ RunMetrics compute_metrics(const LogContents& log, const Scenario& s, const Metr
   for (const LogEvent& ev : log.events) {
     if (ev.channel == channels::kRunInfo) {
       run_info_t info;
-      if (decode(ev, &info)) {
+      if (decode_event(ev, &info)) {
         m.version = info.version;
         m.mode = info.mode;
         m.perception = info.perception;
       }
     } else if (ev.channel == channels::kRunSummary) {
       run_summary_t r;
-      if (decode(ev, &r)) {
+      if (decode_event(ev, &r)) {
         m.wall_time_s = r.wall_time_s;
         m.real_time_factor = r.real_time_factor;
         m.dropped = r.dropped;
@@ -231,7 +225,7 @@ RunMetrics compute_metrics(const LogContents& log, const Scenario& s, const Metr
     int seen = 0, visible = 0, heading_valid = 0;
     for (const LogEvent* ev : evs) {
       leader_estimate_t e;
-      if (!decode(*ev, &e)) continue;
+      if (!decode_event(*ev, &e)) continue;
       const auto it = truth_at.find(e.utime);
       if (it == truth_at.end()) continue;
       const truth_t& t = truth[it->second];

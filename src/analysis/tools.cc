@@ -24,12 +24,6 @@
 namespace shoal::analysis {
 namespace {
 
-template <class M>
-bool decode(const LogEvent& ev, M* m) {
-  return m->decode(ev.data.data(), 0, static_cast<int>(ev.data.size())) ==
-         static_cast<int>(ev.data.size());
-}
-
 bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
@@ -46,7 +40,7 @@ int robot_of(const std::string& ch) {
 std::vector<uint8_t> normalized(const LogEvent& ev) {
   if (ends_with(ev.channel, "_LEADER")) {
     leader_estimate_t m;
-    if (decode(ev, &m)) {
+    if (decode_event(ev, &m)) {
       m.processing_ms = 0.0f;
       std::vector<uint8_t> b(static_cast<size_t>(m.getEncodedSize()));
       m.encode(b.data(), 0, static_cast<int>(b.size()));
@@ -133,7 +127,7 @@ size_t export_csv(const LogContents& log, const std::string& dir) {
   for (const LogEvent& ev : log.events) {
     if (ev.channel == channels::kTruth) {
       truth_t t;
-      if (!decode(ev, &t)) continue;
+      if (!decode_event(ev, &t)) continue;
       for (const robot_truth_t& r : t.robots) {
         truth << t.utime << ',' << t.tick << ',' << r.id << ',' << r.position[0] << ','
               << r.position[1] << ',' << r.position[2] << ',' << r.yaw << ',' << r.velocity[0]
@@ -143,18 +137,18 @@ size_t export_csv(const LogContents& log, const std::string& dir) {
       }
     } else if (ends_with(ev.channel, "_FINS")) {
       fin_cmd_t m;
-      if (!decode(ev, &m)) continue;
+      if (!decode_event(ev, &m)) continue;
       fins << m.utime << ',' << m.tick << ',' << m.robot_id << ',' << m.caudal_hz << ','
            << m.pectoral_left_hz << ',' << m.pectoral_right_hz << ',' << m.dorsal_hz << '\n';
       ++rows;
     } else if (ends_with(ev.channel, "_DEPTH")) {
       depth_t m;
-      if (!decode(ev, &m)) continue;
+      if (!decode_event(ev, &m)) continue;
       depth << m.utime << ',' << m.tick << ',' << m.robot_id << ',' << m.depth_m << '\n';
       ++rows;
     } else if (ends_with(ev.channel, "_LEADER")) {
       leader_estimate_t m;
-      if (!decode(ev, &m)) continue;
+      if (!decode_event(ev, &m)) continue;
       if (m.leaders.empty()) {
         est << m.utime << ',' << m.tick << ',' << m.robot_id << ",0," << m.num_blobs
             << ",-1,,,,,,,,0,0\n";
@@ -231,19 +225,19 @@ ReplayResult replay_log(const LogContents& log, const Scenario& s) {
       const LeaderEstimate* est = nullptr;
       if (vis) {
         if (in.rays) {
-          decode(*in.rays, &rays);
+          decode_event(*in.rays, &rays);
           ray_vec.resize(rays.rays.size());
           for (size_t i = 0; i < rays.rays.size(); ++i) {
             ray_vec[i] = Eigen::Vector3d(rays.rays[i][0], rays.rays[i][1], rays.rays[i][2]);
           }
           est = &vis->process_rays(ray_vec.data(), static_cast<int>(ray_vec.size()), in.utime, tick);
         } else if (in.left || in.right) {
-          const bool has_l = in.left && decode(*in.left, &left);
-          const bool has_r = in.right && decode(*in.right, &right);
+          const bool has_l = in.left && decode_event(*in.left, &left);
+          const bool has_r = in.right && decode_event(*in.right, &right);
           est = &vis->process(has_l ? left.data.data() : nullptr, has_r ? right.data.data() : nullptr,
                               in.utime, tick);
         }
-        if (est && in.estimate && decode(*in.estimate, &logged)) {
+        if (est && in.estimate && decode_event(*in.estimate, &logged)) {
           to_message(*est, &replayed);
           replayed.robot_id = logged.robot_id;
           replayed.processing_ms = logged.processing_ms = 0.0f;
@@ -270,7 +264,7 @@ ReplayResult replay_log(const LogContents& log, const Scenario& s) {
         }
       }
       depth_t d;
-      decode(*in.depth, &d);
+      decode_event(*in.depth, &d);
       controller::ControllerInputs ci;
       ci.utime = in.utime;
       ci.estimate = est;
@@ -279,7 +273,7 @@ ReplayResult replay_log(const LogContents& log, const Scenario& s) {
       const FinCommand& cmd = ctrl.step(ci);
       if (in.fins) {
         fin_cmd_t f;
-        decode(*in.fins, &f);
+        decode_event(*in.fins, &f);
         ++r.commands_compared;
         if (!(from_message(f) == cmd)) {
           r.identical = false;

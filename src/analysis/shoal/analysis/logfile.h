@@ -24,6 +24,13 @@ struct LogContents {
   bool complete() const { return error.empty(); }
 };
 
+// Decodes an event as message type M; false when the bytes are not an M.
+template <class M>
+bool decode_event(const LogEvent& ev, M* m) {
+  return m->decode(ev.data.data(), 0, static_cast<int>(ev.data.size())) ==
+         static_cast<int>(ev.data.size());
+}
+
 // Reads every event; stops at the first corrupt or truncated one and says where. Throws
 // std::runtime_error only when the file cannot be opened.
 LogContents read_log(const std::string& path);
