@@ -4,6 +4,7 @@
 // the environment overrides the renderer's choice.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -37,6 +38,7 @@ void run(benchmark::State& state, const RenderParams& p, bool both_cameras) {
   std::vector<uint8_t> img(static_cast<size_t>(r.width() * r.height()));
   for (int k = 0; k < 14; ++k) r.render(k / 2, k % 2, img.data());  // warm up shader variants
   const RenderStats before = r.stats();
+  const auto start = std::chrono::steady_clock::now();
   int k = 0;
   for (auto _ : state) {
     const int robot = k % 7;
@@ -54,10 +56,11 @@ void run(benchmark::State& state, const RenderParams& p, bool both_cameras) {
     benchmark::DoNotOptimize(img.data());
     ++k;
   }
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const RenderStats& s = r.stats();
   const double n = static_cast<double>(s.images - before.images);
-  state.counters["image_ms"] = benchmark::Counter(1e-3 * n, benchmark::Counter::kIsRate |
-                                                                benchmark::Counter::kInvert);
+  state.counters["image_ms"] = 1e3 * wall_s / n;
   state.counters["gl_ms"] = 1e3 * (s.gl_s - before.gl_s) / n;
   state.counters["compose_ms"] = 1e3 * (s.compose_s - before.compose_s) / n;
   state.SetItemsProcessed(static_cast<int64_t>(n));

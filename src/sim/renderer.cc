@@ -170,14 +170,16 @@ struct Renderer::Impl {
   std::vector<float> inv_up;                 // per pixel: 1 / upward cosine inside the critical
                                              // cone, 0 elsewhere (camera y is world z)
   std::vector<float> fade;                   // exp(-distance / visibility) per kFadeStep
-  // Per camera and pixel, the ray in the robot frame (yaw-invariant parts of the closed-form
-  // tank intersection: robots never pitch or roll).
+  // Per texel centre of the cube, its ray in the robot frame: the yaw-invariant parts of the
+  // closed-form tank intersection (robots never pitch or roll).
   struct TankRay {
-    float rx, ry, dz;      // robot-frame ray; dz is also world z (down)
+    float rx, ry, dz;      // robot-frame unit ray; dz is also world z (down)
     float a, inv_a;        // rx^2 + ry^2 and its inverse, large for a vertical ray
     float inv_dz;          // 1 / dz, large for a horizontal ray
+    float eye;             // eye depth per unit distance along the ray (cosine to the face axis)
   };
-  std::vector<TankRay> tank_rays;            // 2 * image pixels: camera after camera
+  std::vector<TankRay> tank_rays;            // per texel; per camera, one after the other, when
+                                             // each camera has its own cube
   bool box_tank = false;
   float tank_half_x = 0, tank_half_y = 0, tank_radius = 0, tank_depth = 0;
   std::array<float, 4> level{};              // gray level per material (index: code & 3)
@@ -224,20 +226,23 @@ struct Renderer::Impl {
                                   "' (use box or cylinder)");
     }
     tank_depth = static_cast<float>(t.depth_m);
-    const size_t n = cube.rays.size();
-    tank_rays.resize(2 * n);
-    for (int c = 0; c < 2; ++c) {
-      const Eigen::Matrix3d to_robot = camera_to_robot(m.cameras[c].azimuth_rad);
-      for (size_t k = 0; k < n; ++k) {
-        const Eigen::Vector3d d = to_robot * cube.rays[k].cast<double>();
-        const double a = d.x() * d.x() + d.y() * d.y();
-        TankRay& tr = tank_rays[c * n + k];
-        tr.rx = static_cast<float>(d.x());
-        tr.ry = static_cast<float>(d.y());
-        tr.dz = static_cast<float>(d.z());
-        tr.a = static_cast<float>(std::max(a, 1e-12));
-        tr.inv_a = static_cast<float>(1.0 / std::max(a, 1e-12));
-        tr.inv_dz = static_cast<float>(std::abs(d.z()) > 1e-9 ? 1.0 / d.z() : 1e9);
+    const size_t texels = static_cast<size_t>(cube.atlas_width) * cube.atlas_height;
+    const int tables = shared_cube ? 1 : 2;
+    tank_rays.resize(tables * texels);
+    for (int c = 0; c < tables; ++c) {
+      const Eigen::Matrix3d to_robot = shared_cube ? Eigen::Matrix3d::Identity()
+                                                   : camera_to_robot(m.cameras[c].azimuth_rad);
+      TankRay* table = tank_rays.data() + c * texels;
+      for (size_t k = 0; k < texels; ++k) table[k] = tank_ray(Eigen::Vector3d(0, 0, 1), 1.0);
+      for (const CubeFace& f : cube.faces) {
+        for (int j = 0; j < f.h; ++j) {
+          for (int i = 0; i < f.w; ++i) {
+            const Eigen::Vector3d d = f.f + (f.a0 + (i + 0.5) * f.step) * f.r +
+                                      (f.b0 + (j + 0.5) * f.step) * f.u;
+            table[(f.y0 + j) * cube.atlas_width + f.x0 + i] =
+                tank_ray(to_robot * d.normalized(), 1.0 / d.norm());
+          }
+        }
       }
     }
     fade.resize(static_cast<size_t>(std::ceil(far_m / kFadeStep_m)) + 2);
@@ -266,6 +271,19 @@ struct Renderer::Impl {
     g->glDeleteVertexArrays(1, &vao_hull);
     const GLuint bufs[2] = {vbo_hull, ebo_hull};
     g->glDeleteBuffers(2, bufs);
+  }
+
+  static TankRay tank_ray(const Eigen::Vector3d& d, double eye) {
+    const double a = std::max(d.x() * d.x() + d.y() * d.y(), 1e-12);
+    TankRay tr;
+    tr.rx = static_cast<float>(d.x());
+    tr.ry = static_cast<float>(d.y());
+    tr.dz = static_cast<float>(d.z());
+    tr.a = static_cast<float>(a);
+    tr.inv_a = static_cast<float>(1.0 / a);
+    tr.inv_dz = static_cast<float>(std::abs(d.z()) > 1e-9 ? 1.0 / d.z() : 1e9);
+    tr.eye = static_cast<float>(eye);
+    return tr;
   }
 
   GLuint compile(GLenum type, const char* src) {
@@ -512,15 +530,15 @@ struct Renderer::Impl {
 
     const Clock::time_point t0 = Clock::now();
     if (!shared_cube) {
-      draw_cube(slot, cam, cam_to_world);
+      draw_cube(slot, camera, cam, cam_to_world);
     } else if (cube_slot != slot || cube_version != scene_version) {
       cube_slot = -1;  // until the new cube is complete
-      draw_cube(slot, cam, r.rot);
+      draw_cube(slot, 0, cam, r.rot);
       cube_slot = slot;
       cube_version = scene_version;
     }
     const Clock::time_point t1 = Clock::now();
-    compose(shared_cube ? camera : 0, camera, r.rot, cam, cam_to_world, out);
+    compose(shared_cube ? camera : 0, cam, cam_to_world, out);
     draw_leds(slot, cam, cam_to_world.transpose(), out);
     if (p.noise_std > 0.0) add_noise(robot_id, camera, out);
     const Clock::time_point t2 = Clock::now();
@@ -529,9 +547,11 @@ struct Renderer::Impl {
     stats.compose_s += seconds(t1, t2);
   }
 
-  // Rasterises the cube centred on `cam`, its frame rotated into the world by cube_to_world,
-  // and reads back material and eye depth per texel.
-  void draw_cube(int slot, const Eigen::Vector3d& cam, const Eigen::Matrix3d& cube_to_world) {
+  // Rasterises the hulls into the cube centred on `cam`, its frame rotated into the world by
+  // cube_to_world, reads back material and eye depth per texel and puts the tank (closed form,
+  // tank_rays table `table`) behind the hulls.
+  void draw_cube(int slot, int table, const Eigen::Vector3d& cam,
+                 const Eigen::Matrix3d& cube_to_world) {
     g = &gl::context();
     g->glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     g->glUseProgram(program);
@@ -597,17 +617,38 @@ struct Renderer::Impl {
     g->glBindVertexArray(0);
     if (draws == 0) {  // no hull in view: the cleared target, without reading it back
       std::fill(atlas.begin(), atlas.end(), kNothing);
-      return;
+    } else {
+      g->glPixelStorei(GL_PACK_ALIGNMENT, 1);
+      g->glReadPixels(0, 0, cube.atlas_width, cube.atlas_height, GL_RED, GL_UNSIGNED_BYTE,
+                      atlas.data());
+      g->glReadPixels(0, 0, cube.atlas_width, cube.atlas_height, GL_DEPTH_COMPONENT, GL_FLOAT,
+                      depth.data());
     }
-    g->glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    g->glReadPixels(0, 0, cube.atlas_width, cube.atlas_height, GL_RED, GL_UNSIGNED_BYTE,
-                    atlas.data());
-    g->glReadPixels(0, 0, cube.atlas_width, cube.atlas_height, GL_DEPTH_COMPONENT, GL_FLOAT,
-                    depth.data());
-    // Window depth to eye depth once per texel rather than once per pixel of each view.
     const float fn = static_cast<float>(far_m * near_m), fl = static_cast<float>(far_m);
     const float fmn = static_cast<float>(far_m - near_m);
-    for (size_t t = 0; t < depth.size(); ++t) eye_depth[t] = fn / (fl - depth[t] * fmn);
+    const Eigen::Matrix3d& rot = robots[slot].rot;  // the robot's yaw
+    const float c = static_cast<float>(rot(0, 0)), s = static_cast<float>(rot(1, 0));
+    const Eigen::Vector3f camf = cam.cast<float>();
+    // The camera in the robot frame (for a per-camera cube, its table holds robot-frame rays).
+    const Eigen::Vector2f q(c * camf.x() + s * camf.y(), -s * camf.x() + c * camf.y());
+    const float cyl_c = camf.x() * camf.x() + camf.y() * camf.y() - tank_radius * tank_radius;
+    const TankRay* rays = tank_rays.data() + static_cast<size_t>(table) * atlas.size();
+    for (size_t t = 0; t < atlas.size(); ++t) {
+      const TankRay& tr = rays[t];
+      bool wall;
+      const float dist = tank_hit(tr, camf, c, s, q, cyl_c, &wall);
+      const float eye = dist * tr.eye;
+      if (atlas[t] != kNothing) {
+        const float hull_eye = fn / (fl - depth[t] * fmn);
+        if (hull_eye < eye) {
+          eye_depth[t] = hull_eye;
+          continue;
+        }
+      }
+      const bool mirrored = dist * tr.dz < -camf.z();  // met above the surface
+      atlas[t] = static_cast<uint8_t>((wall ? kWall : kFloor) | (mirrored ? kMirrored : 0));
+      eye_depth[t] = eye;
+    }
   }
 
   // Distance along a ray from `cam` to the tank (walls or floor, or their mirror images above
@@ -635,20 +676,15 @@ struct Renderer::Impl {
     return std::min(t_wall, t_floor);
   }
 
-  // Brightness per fisheye pixel from what its ray meets first: the tank (closed form) or a hull
-  // the rasteriser saw; the material's level fades into the water with the distance; through the
-  // surface inside the critical cone, the room (and lamps) fading over the underwater part.
-  void compose(int view, int camera, const Eigen::Matrix3d& robot_rot, const Eigen::Vector3d& cam,
-               const Eigen::Matrix3d& cam_to_world, uint8_t* out) const {
+  // Brightness per fisheye pixel from what its texel shows: the material's level fading into
+  // the water with the distance; through the surface inside the critical cone, the room (and
+  // lamps) fading over the underwater part of the ray.
+  void compose(int view, const Eigen::Vector3d& cam, const Eigen::Matrix3d& cam_to_world,
+               uint8_t* out) const {
     const int n = cube.image_width * cube.image_height;
     const LutEntry* lut = cube.lut.data() + static_cast<size_t>(view) * n;
-    const TankRay* rays = tank_rays.data() + static_cast<size_t>(camera) * n;
-    const float c = static_cast<float>(robot_rot(0, 0)), s = static_cast<float>(robot_rot(1, 0));
-    const Eigen::Vector3f camf = cam.cast<float>();
-    const Eigen::Vector2f q(c * camf.x() + s * camf.y(), -s * camf.x() + c * camf.y());
-    const float cyl_c = camf.x() * camf.x() + camf.y() * camf.y() - tank_radius * tank_radius;
     const float inv_step = static_cast<float>(1.0 / kFadeStep_m);
-    const float cam_z = camf.z();
+    const float cam_z = static_cast<float>(cam.z());
     const float water = level[0], gain = static_cast<float>(p.exposure);
     const int last = static_cast<int>(fade.size()) - 1;
     for (int k = 0; k < n; ++k) {
@@ -657,23 +693,15 @@ struct Renderer::Impl {
         out[k] = 0;
         continue;
       }
-      const TankRay& tr = rays[k];
-      bool wall;
-      float dist = tank_hit(tr, camf, c, s, q, cyl_c, &wall);
-      uint8_t code = static_cast<uint8_t>(wall ? kWall : kFloor);
-      if (dist * tr.dz < -cam_z) code |= kMirrored;  // met above the surface: a mirror image
-      const uint8_t hull = atlas[e.index];
-      if (hull != kNothing) {
-        const float hd = eye_depth[e.index] * e.depth_to_range;
-        if (hd < dist) dist = hd, code = hull;
-      }
-      float lv;
+      const uint8_t code = atlas[e.index];
+      float lv, dist;
       if ((code & kMirrored) && inv_up[k] > 0.0f) {
         lv = static_cast<float>(p.window_level);
         dist = cam_z * inv_up[k];
         if (!p.lamps.empty()) lv += lamp_light(k, cam, cam_to_world);
       } else {
         lv = level[code & 3];
+        dist = eye_depth[e.index] * e.depth_to_range;
       }
       const int bin = std::min(last, static_cast<int>(dist * inv_step + 0.5f));
       const float v = (water + (lv - water) * fade[bin]) * gain;

@@ -325,6 +325,47 @@ TEST(Render, IdenticalScenesRenderIdenticalBytes) {
   EXPECT_NEAR(std::sqrt(sq / n / 2.0), p.noise_std, 0.3);
 }
 
+TEST(Render, CamerasShareTheRobotsCubeOnlyWithinAScene) {
+  Renderer r(model(), TankSpec{}, RenderParams{}, 1);
+  std::vector<RobotPose> scene = hexagon_scene();
+  std::vector<uint8_t> both(r.width() * r.height()), alone(both.size()), moved(both.size());
+  r.set_scene(scene);
+  r.render(2, 1, both.data());
+  r.render(2, 0, both.data());  // from the cube camera 1 rendered
+  r.set_scene(scene);
+  r.render(2, 0, alone.data());  // a fresh cube
+  EXPECT_EQ(both, alone);
+  scene[2].yaw_rad += 0.5;
+  r.set_scene(scene);
+  r.render(2, 0, moved.data());  // the new scene's cube, not the cached one
+  EXPECT_NE(moved, alone);
+}
+
+TEST(Render, CamerasApartEachSeeTheLedFromTheirOwnCentre) {
+  BluebotModel m = single_led_model();
+  m.cameras[0].position_m = Eigen::Vector3d(0.0, -0.02, 0.0);
+  m.cameras[1].position_m = Eigen::Vector3d(0.0, 0.02, 0.0);
+  RenderParams p;
+  p.reflection_factor = 0.0;
+  Renderer r(m, deep_tank(), p, 1);
+  const FisheyeLens lens(m.lens);
+  const RobotPose observer{0, Eigen::Vector3d(0.1, -0.2, 2.5), 0.3, false};
+  std::vector<uint8_t> img(r.width() * r.height());
+  for (int cam = 0; cam < 2; ++cam) {
+    Eigen::Vector3d c;
+    Eigen::Matrix3d cw;
+    camera_pose(m, observer, cam, &c, &cw);
+    const Eigen::Vector3d led = c + 0.2 * (cw.transpose() * Eigen::Vector3d(0.5, 0.0, 0.866));
+    r.set_scene({observer, {1, led, 1.0, true}});
+    r.render(0, cam, img.data());
+    double u0, v0;
+    ASSERT_TRUE(lens.ray_to_pixel(cw * (led - c), &u0, &v0));
+    const Blob b = blob_near(img, r.width(), r.height(), u0, v0, 6);
+    ASSERT_TRUE(b.found) << "camera " << cam;
+    EXPECT_LT(std::hypot(b.u - u0, b.v - v0), 1.0) << "camera " << cam;
+  }
+}
+
 TEST(Render, AFrameAllocatesNothing) {
   const BluebotModel m = model();
   Renderer r(m, TankSpec{}, RenderParams{}, 1);
