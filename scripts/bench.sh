@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# `make bench`: the Google Benchmark suites (repetitions, aggregates only, JSON into
+# bench-results/) then the end-to-end runs (scripts/bench_e2e.py), which regenerate
+# docs/BENCHMARKS.md. Builds nothing: `make bench` has built BUILD already.
+# Usage: scripts/bench.sh [BUILD] [--quick] [more bench_e2e.py flags]
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-build}
+shift || true
+[[ $build = /* ]] || build=$root/$build
+quick=0
+for a in "$@"; do [[ $a == --quick ]] && quick=1; done
+reps=${BENCH_REPETITIONS:-$([[ $quick == 1 ]] && echo 3 || echo 5)}
+out=$root/bench-results
+mkdir -p "$out"
+
+echo "bench: $(uptime)"
+shopt -s nullglob
+benches=("$build"/bin/bench_*)
+if [[ ${#benches[@]} -eq 0 ]]; then
+  echo "bench: no $build/bin/bench_* (configure with -DSHOAL_BUILD_BENCHMARKS=ON)" >&2
+  exit 1
+fi
+for b in "${benches[@]}"; do
+  name=$(basename "$b")
+  echo "bench: $name --benchmark_repetitions=$reps"
+  "$b" --benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true \
+    --benchmark_out="$out/gbench_$name.json" --benchmark_out_format=json
+done
+
+cmd="scripts/bench.sh${*:+ $*} (Google Benchmark: --benchmark_repetitions=$reps)"
+exec python3 "$root/scripts/bench_e2e.py" --build "$build" --gbench "$out" --command "$cmd" "$@"
