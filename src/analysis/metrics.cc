@@ -171,6 +171,13 @@ RunMetrics compute_metrics(const LogContents& log, const Scenario& s, const Metr
       if (d_slot > opt.converge_threshold_m) last_far = time_s;
       f.final_dist_slot_m = d_slot;
       f.final_dist_leader_m = d_lead;
+      const Eigen::Vector3d rel =
+          rot_z(ld.yaw).transpose() * Eigen::Vector3d(me.position[0] - ld.position[0],
+                                                       me.position[1] - ld.position[1],
+                                                       me.position[2] - ld.position[2]);
+      f.final_ahead_m = rel.x();
+      f.final_right_m = rel.y();
+      f.final_below_m = rel.z();
       bool contact = false;
       for (int k = 0; k < t.num_robots && !contact; ++k) {
         if (k != r.id) contact = hulls_touch(me, t.robots[static_cast<size_t>(k)], model);
@@ -299,6 +306,8 @@ std::string metrics_json(const RunMetrics& m) {
       << ", \"converged\": " << (f.converged ? "true" : "false")
       << ", \"final_dist_slot_m\": " << f.final_dist_slot_m
       << ", \"final_dist_leader_m\": " << f.final_dist_leader_m
+      << ", \"final_ahead_m\": " << f.final_ahead_m << ", \"final_right_m\": " << f.final_right_m
+      << ", \"final_below_m\": " << f.final_below_m
       << ", \"collisions\": " << f.collisions << "}";
   }
   o << "\n  ],\n  \"vision\": [";

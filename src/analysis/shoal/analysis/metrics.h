@@ -31,6 +31,8 @@ struct FollowerMetrics {
   bool converged = false;            // within the threshold at the end of the run
   int collisions = 0;                // contacts with any other robot (episodes)
   double final_dist_slot_m = 0.0, final_dist_leader_m = 0.0;
+  // Where the follower ends in its leader's frame (x ahead, y right, z below), m.
+  double final_ahead_m = 0.0, final_right_m = 0.0, final_below_m = 0.0;
 };
 
 struct VisionMetrics {
