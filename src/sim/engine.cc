@@ -48,8 +48,6 @@ void analytic_led_rays(const Scenario& s, const std::vector<RobotState>& states,
   const RobotState& o = states[static_cast<size_t>(observer)];
   const Eigen::Matrix3d o_rot = rot_z(o.yaw_rad);
   const Eigen::Vector3d half(0.5 * m.hull_length_m, 0.5 * m.hull_width_m, 0.5 * m.hull_height_m);
-  // A hull does not hide the LEDs mounted on its own surface: shrink it slightly for them.
-  const Eigen::Vector3d own_half = half - Eigen::Vector3d::Constant(0.002);
   for (size_t r = 0; r < states.size(); ++r) {
     if (static_cast<int>(r) == observer || !leds_on[r]) continue;
     const RobotState& l = states[r];
@@ -65,11 +63,13 @@ void analytic_led_rays(const Scenario& s, const std::vector<RobotState>& states,
         double u, v;
         if (!lens->ray_to_pixel(d_cam, &u, &v)) continue;
         bool occluded = false;
+        // The observer's own hull is behind its lenses; a leader's LEDs stand out of its hull
+        // and are seen from every side, as the renderer draws them. Other hulls occlude.
         for (size_t k = 0; k < states.size() && !occluded; ++k) {
-          if (static_cast<int>(k) == observer) continue;  // own hull is behind the lenses
+          if (static_cast<int>(k) == observer || k == r) continue;
           const RobotState& q = states[k];
           const Eigen::Vector3d c = q.position_m + rot_z(q.yaw_rad) * m.hull_center_m;
-          occluded = segment_hits_box(cam_pos, p, c, k == r ? own_half : half, q.yaw_rad);
+          occluded = segment_hits_box(cam_pos, p, c, half, q.yaw_rad);
         }
         if (occluded) continue;
         seen = true;
