@@ -144,6 +144,7 @@ struct World::Impl {
   int64_t target_us = 0;  // requested time; steps * step_us trails it by less than a step
   uint64_t clamped = 0;
   double surface_offset_z = 0.0;  // highest point of a robot (hull top or LED1) minus centre z
+  double hull_radius_xy = 0.0;    // the hull's horizontal half-diagonal, m
 
   btDefaultCollisionConfiguration collision_config;
   btCollisionDispatcher dispatcher{&collision_config};
@@ -310,9 +311,72 @@ struct World::Impl {
     }
   }
 
+  // Clearance below which Bullet runs the step. Far above every contact threshold (Bullet keeps
+  // and makes contact points within ~1 mm plus margins) and above the few mm a hull moves per step.
+  static constexpr double kFreeFlightClearance_m = 0.02;
+
+  // True when, at the start of the step (where Bullet's narrowphase looks), no hull's bounding
+  // prism comes within kFreeFlightClearance_m of a wall, the floor or another hull's.
+  bool in_free_flight() const {
+    const double c = kFreeFlightClearance_m, rxy = hull_radius_xy;
+    const double hh = 0.5 * model.hull_height_m;
+    const size_t n = robots.size();
+    for (size_t i = 0; i < n; ++i) {
+      const btVector3& p = robots[i].body->getWorldTransform().getOrigin();
+      if (!(p.z() + hh < tank.depth_m - c)) return false;
+      if (tank.type == "box") {
+        if (!(std::fabs(p.x()) + rxy < 0.5 * tank.length_m - c)) return false;
+        if (!(std::fabs(p.y()) + rxy < 0.5 * tank.width_m - c)) return false;
+      } else {
+        // The panels are tangent to the circle of the tank's radius, outside it everywhere else.
+        const double reach = 0.5 * tank.diameter_m - c - rxy;
+        if (!(reach > 0.0 && p.x() * p.x() + p.y() * p.y() < reach * reach)) return false;
+      }
+      for (size_t j = i + 1; j < n; ++j) {
+        const btVector3& q = robots[j].body->getWorldTransform().getOrigin();
+        const double dx = p.x() - q.x(), dy = p.y() - q.y(), gap = 2.0 * rxy + c;
+        if (dx * dx + dy * dy < gap * gap && std::fabs(p.z() - q.z()) < 2.0 * hh + c) return false;
+      }
+    }
+    return true;
+  }
+
+  // One step of a body with no contact, exactly as btDiscreteDynamicsWorld::stepSimulation and
+  // btSequentialImpulseConstraintSolver do it (Bullet 3.24), operation for operation, so that the
+  // bits equal Bullet's: gravity (zero) into the force, damping (zero), velocity += the external
+  // impulse (the solver adds its zero contact delta and zero gyroscopic torque first), then the
+  // exponential-map pose update, then cleared forces. Non-inline Bullet calls run Bullet's code.
+  void free_step(btRigidBody* b) {
+    const double dt = params.step_s;
+    b->applyGravity();
+    b->applyDamping(dt);
+    const btVector3 zero(0.0, 0.0, 0.0);
+    const btVector3 force_impulse = b->getTotalForce() * b->getInvMass() * dt;
+    btVector3 torque_impulse = b->getTotalTorque() * b->getInvInertiaTensorWorld() * dt;
+    torque_impulse += zero;  // the solver's gyroscopic term
+    btVector3 v = b->getLinearVelocity(), w = b->getAngularVelocity();
+    v += zero;  // the solver's contact delta
+    w += zero;
+    b->setLinearVelocity(v + force_impulse);
+    b->setAngularVelocity(w + torque_impulse);
+    b->setHitFraction(1.0);
+    btTransform predicted;
+    b->predictIntegratedTransform(dt, predicted);
+    b->proceedToTransform(predicted);
+    b->clearForces();
+  }
+
   void step() {
     for (Robot& r : robots) apply_forces(r);
-    world.stepSimulation(params.step_s, 0);  // exactly one internal step of step_s
+    if (params.free_flight_fast_path && in_free_flight()) {
+      // Bullet would drop every cached contact point now (all beyond its breaking threshold).
+      for (int i = 0; i < dispatcher.getNumManifolds(); ++i) {
+        dispatcher.getManifoldByIndexInternal(i)->clearManifold();
+      }
+      for (Robot& r : robots) free_step(r.body);
+    } else {
+      world.stepSimulation(params.step_s, 0);  // exactly one internal step of step_s
+    }
     for (Robot& r : robots) {
       enforce_limits(r);
       r.depth_reading_m = read_depth(r);
@@ -333,6 +397,7 @@ World::World(const BluebotModel& robot, const TankSpec& tank, const PhysicsParam
   w.params = p;
   w.step_us = std::llround(p.step_s * 1e6);
   w.surface_offset_z = std::min(-0.5 * robot.hull_height_m, -robot.hull_center_m.z());
+  w.hull_radius_xy = std::hypot(0.5 * robot.hull_length_m, 0.5 * robot.hull_width_m);
   w.world.setGravity(btVector3(0, 0, 0));  // buoyancy net of weight is applied as a force
   w.world.getSolverInfo().m_numIterations = p.solver_iterations;
   w.world.setForceUpdateAllAabbs(false);  // the walls never move: skip their bounding boxes

@@ -351,9 +351,10 @@ TEST(Physics, DepthSensorNoiseIsSeededAndHasTheConfiguredSpread) {
 
 // A fixed 60 s scene: three robots in the small pool under seeded random commands, hitting walls,
 // the floor, the surface and each other.
-uint64_t golden_scene_hash() {
+uint64_t golden_scene_hash(bool fast_path = true) {
   PhysicsParams p;
   p.depth_noise_std_m = 0.002;
+  p.free_flight_fast_path = fast_path;
   World w(model(), small_pool(), p, 42,
           {{{0.0, 0.0, 0.1}, 0.0}, {{0.5, 0.2, 0.3}, 2.5}, {{-0.6, -0.3, 0.05}, -1.2}});
   Rng rng(2024);
@@ -374,6 +375,44 @@ TEST(Physics, FixedSceneHashesToTheGoldenValue) {
   EXPECT_EQ(h, golden_scene_hash()) << "two runs of the same scene differ";
   // Debian 12 x86-64, Bullet 3.24 float64. A change here is a change in the physics: explain it.
   EXPECT_EQ(h, 0x5558cbaf074465b5ull) << std::hex << "got 0x" << h;
+}
+
+// Seven robots in the large cylinder under seeded commands, from open water into the wall and
+// each other; with the free-flight fast path on or off, returning the hash and the steps taken.
+uint64_t cylinder_scene_hash(bool fast_path) {
+  PhysicsParams p;
+  p.free_flight_fast_path = fast_path;
+  std::vector<RobotInit> inits;
+  for (int i = 0; i < 7; ++i) {
+    const double a = 2.0 * kPi * i / 7, r = 0.4 + 0.7 * (i % 4);
+    inits.push_back({{r * std::cos(a), r * std::sin(a), 0.3 + 0.05 * (i % 3)}, a + kPi / 2});
+  }
+  World w(model(), big_cylinder(), p, 3, inits);
+  Rng rng(99);
+  for (int k = 0; k < 60; ++k) {
+    for (int id = 0; id < w.num_robots(); ++id) {
+      w.set_command(id, fins(rng.uniform(0, 3), rng.uniform(0, 10), rng.uniform(0, 10),
+                             rng.uniform() < 0.3 ? 6.0 : 0));
+    }
+    w.advance(1.0);
+  }
+  return w.state_hash();
+}
+
+TEST(Physics, FreeFlightFastPathGivesBulletsBitsExactly) {
+  // The fast path replays Bullet's own contact-free update; the hashes cover every bit of state.
+  EXPECT_EQ(golden_scene_hash(true), golden_scene_hash(false));
+  EXPECT_EQ(cylinder_scene_hash(true), cylinder_scene_hash(false));
+  // One robot swimming a circle in open water: every step takes the fast path.
+  PhysicsParams off;
+  off.free_flight_fast_path = false;
+  World a = one_robot(big_cylinder(), {{0.0, 0.0, 1.0}, 0.3});
+  World b = one_robot(big_cylinder(), {{0.0, 0.0, 1.0}, 0.3}, off);
+  for (World* w : {&a, &b}) {
+    w->set_command(0, fins(3.0, 10.0, 0.0, 3.0));
+    w->advance(20.0);
+  }
+  EXPECT_EQ(a.state_hash(), b.state_hash());
 }
 
 TEST(Physics, BadModelTankOrParamsAreNamed) {
