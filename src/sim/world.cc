@@ -315,6 +315,25 @@ struct World::Impl {
   // and makes contact points within ~1 mm plus margins) and above the few mm a hull moves per step.
   static constexpr double kFreeFlightClearance_m = 0.02;
 
+  // True when two upright hulls' footprints (rectangles) are more than `c` apart along one of
+  // their four edge normals (separating axes), which bounds their distance from below.
+  bool footprints_apart(const btRigidBody* a, const btRigidBody* b, double dx, double dy,
+                        double c) const {
+    const btMatrix3x3& ba = a->getWorldTransform().getBasis();
+    const btMatrix3x3& bb = b->getWorldTransform().getBasis();
+    const double hl = 0.5 * model.hull_length_m, hw = 0.5 * model.hull_width_m;
+    const double axes[4][2] = {{ba[0][0], ba[1][0]}, {-ba[1][0], ba[0][0]},
+                               {bb[0][0], bb[1][0]}, {-bb[1][0], bb[0][0]}};
+    for (const auto& n : axes) {
+      auto extent = [&](const double (&u)[2], const double (&v)[2]) {
+        return hl * std::fabs(n[0] * u[0] + n[1] * u[1]) + hw * std::fabs(n[0] * v[0] + n[1] * v[1]);
+      };
+      const double reach = extent(axes[0], axes[1]) + extent(axes[2], axes[3]);
+      if (std::fabs(n[0] * dx + n[1] * dy) - reach > c) return true;
+    }
+    return false;
+  }
+
   // True when, at the start of the step (where Bullet's narrowphase looks), no hull's bounding
   // prism comes within kFreeFlightClearance_m of a wall, the floor or another hull's.
   bool in_free_flight() const {
@@ -335,7 +354,8 @@ struct World::Impl {
       for (size_t j = i + 1; j < n; ++j) {
         const btVector3& q = robots[j].body->getWorldTransform().getOrigin();
         const double dx = p.x() - q.x(), dy = p.y() - q.y(), gap = 2.0 * rxy + c;
-        if (dx * dx + dy * dy < gap * gap && std::fabs(p.z() - q.z()) < 2.0 * hh + c) return false;
+        if (dx * dx + dy * dy >= gap * gap || std::fabs(p.z() - q.z()) >= 2.0 * hh + c) continue;
+        if (!footprints_apart(robots[i].body, robots[j].body, dx, dy, c)) return false;
       }
     }
     return true;
