@@ -80,6 +80,15 @@ void BM_RenderBothCameras(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderBothCameras)->Arg(64)->Arg(96)->Arg(128)->Unit(benchmark::kMicrosecond);
 
+// The same on the calling thread alone (threads: 1), against the default pool of two.
+void BM_RenderBothCamerasOneThread(benchmark::State& state) {
+  RenderParams p;
+  p.face_px = static_cast<int>(state.range(0));
+  p.threads = 1;
+  run(state, p, /*both_cameras=*/true);
+}
+BENCHMARK(BM_RenderBothCamerasOneThread)->Arg(96)->Unit(benchmark::kMicrosecond);
+
 void BM_RenderBothCamerasWithNoiseAndLamps(benchmark::State& state) {
   RenderParams p;
   p.noise_std = 2.0;

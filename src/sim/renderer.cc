@@ -12,6 +12,7 @@
 #include "shoal/lens.h"
 #include "shoal/sim/render_cube.h"
 #include "shoal/sim/render_gl.h"
+#include "shoal/sim/render_pool.h"
 
 namespace shoal::sim {
 
@@ -33,6 +34,7 @@ RenderParams load_render_params(ConfigNode n) {
   n.get("refractive_index", &p.refractive_index, Range::closed(1.0, 3.0));
   n.get("noise_std", &p.noise_std, Range::closed(0.0, 30.0));
   n.get("exposure", &p.exposure, Range::closed(0.0, 100.0));
+  n.get("threads", &p.threads, Range::closed(1, RenderPool::kMaxThreads));
   std::vector<ConfigNode> lamps = n.list("lamps");
   if (static_cast<int>(lamps.size()) > RenderParams::kMaxLamps) {
     n.fail("lamps", "at most " + std::to_string(RenderParams::kMaxLamps) + " lamps");
@@ -57,6 +59,12 @@ namespace {
 constexpr int kFloats = 4;  // per vertex: x, y, z (world), material code
 constexpr float kMinCameraDepth = 1e-3f;  // the mirror needs the camera below the surface
 constexpr double kFadeStep_m = 0.002;     // resolution of the distance fade table
+// The per-texel and per-pixel loops run in this many chunks of whole rows, claimed by the
+// pool's threads: enough for one thread to take over when the other is slow to start.
+constexpr int kChunks = 8;
+
+// The first row of chunk c of kChunks over `rows` rows (c = kChunks gives rows).
+inline int chunk_row(int c, int rows) { return static_cast<int>(int64_t{rows} * c / kChunks); }
 
 // Material codes written by the rasteriser; the brightness is computed per fisheye pixel.
 enum Material : uint8_t { kNothing = 0, kWall = 1, kFloor = 2, kHull = 3, kMirrored = 4 };
@@ -148,6 +156,8 @@ struct Renderer::Impl {
   double near_m = 0.002, far_m = 20.0;
   double cos_critical = 0.0;
   Eigen::Vector3d hull_half;
+
+  std::unique_ptr<RenderPool> pool;  // started once, with p.threads - 1 workers
 
   const gl::Api* g = nullptr;
   GLuint program = 0, fbo = 0, rb_color = 0, rb_depth = 0;
@@ -257,6 +267,7 @@ struct Renderer::Impl {
                                             -32767L, 32767L));
       }
     }
+    pool = std::make_unique<RenderPool>(p.threads);
     level = {static_cast<float>(p.water_level), static_cast<float>(p.wall_level),
              static_cast<float>(p.floor_level), static_cast<float>(p.hull_level)};
     init_gl();
@@ -633,22 +644,26 @@ struct Renderer::Impl {
     const Eigen::Vector2f q(c * camf.x() + s * camf.y(), -s * camf.x() + c * camf.y());
     const float cyl_c = camf.x() * camf.x() + camf.y() * camf.y() - tank_radius * tank_radius;
     const TankRay* rays = tank_rays.data() + static_cast<size_t>(table) * atlas.size();
-    for (size_t t = 0; t < atlas.size(); ++t) {
-      const TankRay& tr = rays[t];
-      bool wall;
-      const float dist = tank_hit(tr, camf, c, s, q, cyl_c, &wall);
-      const float eye = dist * tr.eye;
-      if (atlas[t] != kNothing) {
-        const float hull_eye = fn / (fl - depth[t] * fmn);
-        if (hull_eye < eye) {
-          eye_depth[t] = hull_eye;
-          continue;
+    const int aw = cube.atlas_width, ah = cube.atlas_height;
+    pool->run(kChunks, [&](int chunk) {
+      const size_t t1 = static_cast<size_t>(chunk_row(chunk + 1, ah)) * aw;
+      for (size_t t = static_cast<size_t>(chunk_row(chunk, ah)) * aw; t < t1; ++t) {
+        const TankRay& tr = rays[t];
+        bool wall;
+        const float dist = tank_hit(tr, camf, c, s, q, cyl_c, &wall);
+        const float eye = dist * tr.eye;
+        if (atlas[t] != kNothing) {
+          const float hull_eye = fn / (fl - depth[t] * fmn);
+          if (hull_eye < eye) {
+            eye_depth[t] = hull_eye;
+            continue;
+          }
         }
+        const bool mirrored = dist * tr.dz < -camf.z();  // met above the surface
+        atlas[t] = static_cast<uint8_t>((wall ? kWall : kFloor) | (mirrored ? kMirrored : 0));
+        eye_depth[t] = eye;
       }
-      const bool mirrored = dist * tr.dz < -camf.z();  // met above the surface
-      atlas[t] = static_cast<uint8_t>((wall ? kWall : kFloor) | (mirrored ? kMirrored : 0));
-      eye_depth[t] = eye;
-    }
+    });
   }
 
   // Distance along a ray from `cam` to the tank (walls or floor, or their mirror images above
@@ -687,26 +702,30 @@ struct Renderer::Impl {
     const float cam_z = static_cast<float>(cam.z());
     const float water = level[0], gain = static_cast<float>(p.exposure);
     const int last = static_cast<int>(fade.size()) - 1;
-    for (int k = 0; k < n; ++k) {
-      const LutEntry e = lut[k];
-      if (e.index < 0) {
-        out[k] = 0;
-        continue;
+    const int w = cube.image_width, h = cube.image_height;
+    pool->run(kChunks, [&](int chunk) {
+      const int k1 = chunk_row(chunk + 1, h) * w;
+      for (int k = chunk_row(chunk, h) * w; k < k1; ++k) {
+        const LutEntry e = lut[k];
+        if (e.index < 0) {
+          out[k] = 0;
+          continue;
+        }
+        const uint8_t code = atlas[e.index];
+        float lv, dist;
+        if ((code & kMirrored) && inv_up[k] > 0.0f) {
+          lv = static_cast<float>(p.window_level);
+          dist = cam_z * inv_up[k];
+          if (!p.lamps.empty()) lv += lamp_light(k, cam, cam_to_world);
+        } else {
+          lv = level[code & 3];
+          dist = eye_depth[e.index] * e.depth_to_range;
+        }
+        const int bin = std::min(last, static_cast<int>(dist * inv_step + 0.5f));
+        const float v = (water + (lv - water) * fade[bin]) * gain;
+        out[k] = static_cast<uint8_t>(std::min(255.0f, std::max(0.0f, v + 0.5f)));
       }
-      const uint8_t code = atlas[e.index];
-      float lv, dist;
-      if ((code & kMirrored) && inv_up[k] > 0.0f) {
-        lv = static_cast<float>(p.window_level);
-        dist = cam_z * inv_up[k];
-        if (!p.lamps.empty()) lv += lamp_light(k, cam, cam_to_world);
-      } else {
-        lv = level[code & 3];
-        dist = eye_depth[e.index] * e.depth_to_range;
-      }
-      const int bin = std::min(last, static_cast<int>(dist * inv_step + 0.5f));
-      const float v = (water + (lv - water) * fade[bin]) * gain;
-      out[k] = static_cast<uint8_t>(std::min(255.0f, std::max(0.0f, v + 0.5f)));
-    }
+    });
   }
 
   // Lamp light along pixel k's ray refracted out through the surface (Snell's law).

@@ -325,6 +325,48 @@ TEST(Render, IdenticalScenesRenderIdenticalBytes) {
   EXPECT_NEAR(std::sqrt(sq / n / 2.0), p.noise_std, 0.3);
 }
 
+// The pool splits the tank and compose loops by rows and the noise stays on the caller: any
+// thread count gives the single-threaded bytes, with noise and lamps on, in both tank shapes.
+TEST(Render, ThreadCountDoesNotChangeABit) {
+  const BluebotModel m = model();
+  RenderParams p;
+  p.noise_std = 2.0;
+  p.lamps.push_back({Eigen::Vector3d(0, 0, -1.0), 0.2, 400});
+  TankSpec box;
+  box.type = "box";
+  box.length_m = 4.0;  // holds the hexagon, which sits at (0.6, -1.3)
+  box.width_m = 3.5;
+  box.depth_m = 1.0;
+  for (const TankSpec& t : {TankSpec{}, box}) {
+    RenderParams p1 = p, p2 = p, p3 = p;
+    p1.threads = 1;
+    p2.threads = 2;
+    p3.threads = 3;
+    Renderer a(m, t, p1, 7), b(m, t, p2, 7), c(m, t, p3, 7);
+    EXPECT_EQ(b.params().threads, 2);
+    std::vector<RobotPose> scene = hexagon_scene();
+    std::vector<uint8_t> ia(a.width() * a.height()), ib(ia.size()), ic(ia.size());
+    for (int frame = 0; frame < 3; ++frame) {
+      for (RobotPose& rp : scene) rp.position_m.x() += 0.01;
+      a.set_scene(scene);
+      b.set_scene(scene);
+      c.set_scene(scene);
+      for (const RobotPose& rp : scene) {
+        for (int cam = 0; cam < 2; ++cam) {
+          a.render(rp.id, cam, ia.data());
+          b.render(rp.id, cam, ib.data());
+          c.render(rp.id, cam, ic.data());
+          ASSERT_EQ(ia, ib) << t.type << " frame " << frame << " robot " << rp.id << " cam " << cam;
+          ASSERT_EQ(ia, ic) << t.type << " frame " << frame << " robot " << rp.id << " cam " << cam;
+        }
+      }
+    }
+  }
+  EXPECT_THROW(load_render_params(ConfigNode::load_string("threads: 0\n", "r.yaml")),
+               ConfigError);
+  EXPECT_EQ(load_render_params(ConfigNode::load_string("threads: 1\n", "r.yaml")).threads, 1);
+}
+
 TEST(Render, CamerasShareTheRobotsCubeOnlyWithinAScene) {
   Renderer r(model(), TankSpec{}, RenderParams{}, 1);
   std::vector<RobotPose> scene = hexagon_scene();

@@ -50,6 +50,9 @@ struct RenderParams {
   std::vector<Lamp> lamps;       // at most kMaxLamps; none by default
   double noise_std = 0.0;        // sensor noise, gray levels (Gaussian, seeded), <= 30; 0 = off
   double exposure = 1.0;         // gain on every brightness before the 8-bit clamp
+  // Threads for the per-texel and per-pixel loops, the caller's included (1: no worker); the
+  // images are the same bytes for any count.
+  int threads = 2;
 
   static constexpr int kMaxLamps = 8;
 };
