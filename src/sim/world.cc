@@ -145,6 +145,7 @@ struct World::Impl {
   uint64_t clamped = 0;
   double surface_offset_z = 0.0;  // highest point of a robot (hull top or LED1) minus centre z
   double hull_radius_xy = 0.0;    // the hull's horizontal half-diagonal, m
+  bool tank_is_box = false;       // else a cylinder
 
   btDefaultCollisionConfiguration collision_config;
   btCollisionDispatcher dispatcher{&collision_config};
@@ -343,7 +344,7 @@ struct World::Impl {
     for (size_t i = 0; i < n; ++i) {
       const btVector3& p = robots[i].body->getWorldTransform().getOrigin();
       if (!(p.z() + hh < tank.depth_m - c)) return false;
-      if (tank.type == "box") {
+      if (tank_is_box) {
         if (!(std::fabs(p.x()) + rxy < 0.5 * tank.length_m - c)) return false;
         if (!(std::fabs(p.y()) + rxy < 0.5 * tank.width_m - c)) return false;
       } else {
@@ -369,7 +370,8 @@ struct World::Impl {
   void free_step(btRigidBody* b) {
     const double dt = params.step_s;
     b->applyGravity();
-    b->applyDamping(dt);
+    // btRigidBody::applyDamping multiplies by pow(1 - damping, dt): with the zero damping of
+    // add_body that is pow(1, dt) = 1 exactly, which changes no bit; skipped (it was 15 % here).
     const btVector3 zero(0.0, 0.0, 0.0);
     const btVector3 force_impulse = b->getTotalForce() * b->getInvMass() * dt;
     btVector3 torque_impulse = b->getTotalTorque() * b->getInvInertiaTensorWorld() * dt;
@@ -417,6 +419,7 @@ World::World(const BluebotModel& robot, const TankSpec& tank, const PhysicsParam
   w.params = p;
   w.step_us = std::llround(p.step_s * 1e6);
   w.surface_offset_z = std::min(-0.5 * robot.hull_height_m, -robot.hull_center_m.z());
+  w.tank_is_box = tank.type == "box";
   w.hull_radius_xy = std::hypot(0.5 * robot.hull_length_m, 0.5 * robot.hull_width_m);
   w.world.setGravity(btVector3(0, 0, 0));  // buoyancy net of weight is applied as a force
   w.world.getSolverInfo().m_numIterations = p.solver_iterations;
