@@ -1,5 +1,6 @@
 #include "shoal/vision/blobs.h"
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 
@@ -8,6 +9,9 @@ namespace {
 
 constexpr uint64_t kOnes = 0x0101010101010101ULL;
 constexpr uint64_t kHighs = 0x8080808080808080ULL;
+constexpr int kMaxParts = 4;  // parts a blob is cut into along the vertical, at most
+// A row-profile valley below kValleyNum / kValleyDen of the lower of its two peaks cuts the blob.
+constexpr int64_t kValleyNum = 1, kValleyDen = 2;
 
 // True when any of the 8 bytes of `x` exceeds t (t <= 127). A carry out of a byte >= 128 can
 // flag its neighbour too, but such a word holds a bright byte anyway, so the answer is right.
@@ -24,6 +28,8 @@ BlobDetector::BlobDetector(int width_px, int height_px, int max_blobs)
   visited_.assign(n, 0);
   queue_.assign(n, 0);
   ring_.assign(n, 0);
+  row_sum_.assign(static_cast<size_t>(height_px), 0);
+  row_seg_.assign(static_cast<size_t>(height_px), 0);
   blobs_.assign(static_cast<size_t>(max_blobs), Blob{});
 }
 
@@ -73,19 +79,85 @@ int BlobDetector::detect(const uint8_t* image, int threshold, int min_px, int ma
             }
           }
         }
-        // Moments about the seed (exact in 64-bit integers), over the blob and its dim ring.
+        const int pixels = tail - start;
+        if (pixels < min_px || pixels > max_px) continue;
+        // Rows of the blob and their light: two LEDs stacked in one blob (their halos touching)
+        // show as two maxima of the row profile with a valley between. The blob is cut at each
+        // such valley row; the valley row's light is shared half and half by its two parts.
+        int vmin = h, vmax = -1;
+        for (int k = start; k < tail; ++k) {
+          const int pv = queue[k] / w;
+          vmin = std::min(vmin, pv);
+          vmax = std::max(vmax, pv);
+        }
+        int64_t* rows = row_sum_.data();
+        int* seg = row_seg_.data();
+        for (int r = vmin; r <= vmax; ++r) rows[r] = 0;
+        for (int k = start; k < tail; ++k) rows[queue[k] / w] += img[queue[k]];
+        int nseg = 1;
+        {
+          int64_t lp = rows[vmin], vval = 0, rp = 0;
+          int vrow = -1;
+          seg[vmin] = 0;
+          for (int r = vmin + 1; r <= vmax; ++r) {
+            const int64_t x = rows[r];
+            seg[r] = 2 * (nseg - 1);
+            if (vrow < 0) {
+              if (x >= lp) {
+                lp = x;
+              } else {
+                vrow = r;
+                vval = x;
+                rp = x;
+              }
+              continue;
+            }
+            if (x < vval) {  // still falling, or fell again after a rise too small to count
+              vrow = r;
+              vval = x;
+              rp = x;
+              continue;
+            }
+            rp = std::max(rp, x);
+            if (nseg < kMaxParts && vval * kValleyDen < kValleyNum * std::min(lp, rp)) {
+              // Cut at vrow: rows after it belong to the new part; vrow itself is shared.
+              seg[vrow] = 2 * (nseg - 1) + 1;  // odd: between part nseg-1 and part nseg
+              for (int q = vrow + 1; q <= r; ++q) seg[q] = 2 * nseg;
+              ++nseg;
+              lp = rp;
+              vrow = -1;
+            }
+          }
+        }
+        // Moments about the seed (exact in 64-bit integers), over each part and its dim ring;
+        // weights doubled so that a shared valley row adds half to each side exactly.
         int nring = 0;
-        int64_t sw = 0, su = 0, sv = 0, suu = 0, suv = 0, svv = 0;
+        int64_t mom[kMaxParts][6] = {};
+        int count[kMaxParts] = {};
         const int su0 = u, sv0 = v;
-        auto accumulate = [&](int p) {
+        auto add_to = [&](int part, int64_t wt, int64_t du, int64_t dv) {
+          int64_t* m = mom[part];
+          m[0] += wt;
+          m[1] += wt * du;
+          m[2] += wt * dv;
+          m[3] += wt * du * du;
+          m[4] += wt * du * dv;
+          m[5] += wt * dv * dv;
+        };
+        auto accumulate = [&](int p, bool bright) {
           const int pv = p / w, pu = p - pv * w;
           const int64_t wt = img[p], du = pu - su0, dv = pv - sv0;
-          sw += wt;
-          su += wt * du;
-          sv += wt * dv;
-          suu += wt * du * du;
-          suv += wt * du * dv;
-          svv += wt * dv * dv;
+          const int r = std::clamp(pv, vmin, vmax);
+          // Ring rows above or below the blob go with the nearest part.
+          const int sg = pv < vmin ? 0 : pv > vmax ? 2 * (nseg - 1) : seg[r];
+          if (sg % 2 == 0) {
+            add_to(sg / 2, 2 * wt, du, dv);
+            if (bright) ++count[sg / 2];
+          } else {
+            add_to(sg / 2, wt, du, dv);
+            add_to(sg / 2 + 1, wt, du, dv);
+            if (bright) ++count[sg / 2];
+          }
         };
         for (int k = start; k < tail; ++k) visited[queue[k]] = 3;  // this blob, for the ring test
         // A dim pixel next to another blob's bright pixel holds light of both: left out.
@@ -103,7 +175,7 @@ int BlobDetector::detect(const uint8_t* image, int threshold, int min_px, int ma
         };
         for (int k = start; k < tail; ++k) {
           const int p = queue[k];
-          accumulate(p);
+          accumulate(p, true);
           const int pv = p / w, pu = p - pv * w;
           const int v0 = pv > 0 ? pv - 1 : 0, v1 = pv < h - 1 ? pv + 1 : h - 1;
           const int u0 = pu > 0 ? pu - 1 : 0, u1 = pu < w - 1 ? pu + 1 : w - 1;
@@ -113,28 +185,31 @@ int BlobDetector::detect(const uint8_t* image, int threshold, int min_px, int ma
               if (!visited[q] && img[q] > 0) {  // dim (else it would be in the blob), unseen
                 visited[q] = 2;
                 ring_[static_cast<size_t>(nring++)] = q;
-                if (!shared(q)) accumulate(q);
+                if (!shared(q)) accumulate(q, false);
               }
             }
           }
         }
         for (int k = 0; k < nring; ++k) visited[ring_[static_cast<size_t>(k)]] = 0;
         for (int k = start; k < tail; ++k) visited[queue[k]] = 1;
-        const int pixels = tail - start;
-        if (pixels < min_px || pixels > max_px) continue;
-        if (count_ >= max_blobs_) {
-          ++overflow_;
-          continue;
+        for (int part = 0; part < nseg; ++part) {
+          if (count_ >= max_blobs_) {
+            ++overflow_;
+            continue;
+          }
+          const int64_t* m = mom[part];
+          if (m[0] <= 0) continue;
+          Blob& b = blobs_[static_cast<size_t>(count_++)];
+          const double iw = 1.0 / static_cast<double>(m[0]);
+          const double mu = static_cast<double>(m[1]) * iw, mv = static_cast<double>(m[2]) * iw;
+          b.u_px = su0 + mu;
+          b.v_px = sv0 + mv;
+          b.cov_uu = static_cast<double>(m[3]) * iw - mu * mu;
+          b.cov_uv = static_cast<double>(m[4]) * iw - mu * mv;
+          b.cov_vv = static_cast<double>(m[5]) * iw - mv * mv;
+          b.pixels = std::max(1, count[part]);
+          b.split = nseg > 1;
         }
-        Blob& b = blobs_[static_cast<size_t>(count_++)];
-        const double iw = 1.0 / static_cast<double>(sw);
-        const double mu = static_cast<double>(su) * iw, mv = static_cast<double>(sv) * iw;
-        b.u_px = su0 + mu;
-        b.v_px = sv0 + mv;
-        b.cov_uu = static_cast<double>(suu) * iw - mu * mu;
-        b.cov_uv = static_cast<double>(suv) * iw - mu * mv;
-        b.cov_vv = static_cast<double>(svv) * iw - mv * mv;
-        b.pixels = pixels;
       }
     }
   }

@@ -45,6 +45,7 @@ Vision::Vision(const BluebotModel& robot, const VisionParams& p)
   }
   led2_drop_m_ = o2.z();
   led3_offset_ = robot.leds_m[2] - robot.leds_m[0];
+  led3_reach_m_ = std::hypot(led3_offset_.x(), led3_offset_.y());
   if (std::hypot(led3_offset_.x(), led3_offset_.y()) < 1e-6) {
     throw std::invalid_argument("vision: LED3 must lie horizontally apart from LED1");
   }
@@ -76,6 +77,7 @@ int Vision::rays_from_camera(int cam, const uint8_t* image, Ray* out) {
     ray.azimuth = bearing_of(ray.dir);
     ray.pitch = pitch_of(ray.dir);
     ray.pixels = b.pixels;
+    ray.split = b.split;
     // The image direction in which the azimuth grows, from a nearby ray.
     const Eigen::Vector3d t(-std::sin(ray.azimuth), std::cos(ray.azimuth), 0.0);
     double u2, v2;
@@ -111,14 +113,17 @@ const LeaderEstimate& Vision::process(const uint8_t* left, const uint8_t* right,
   constexpr uint8_t kMatched = 1, kDropped = 2;
   std::fill(left_flag, left_flag + nl, 0);
   std::fill(right_flag, right_flag + nr, 0);
+  // Only when this camera shows fewer blobs there than the other: two LEDs both cameras resolve
+  // lie within the merge angle of each other and of their twins, and are kept.
   auto mark_merged = [cos_merge](const std::vector<Ray>& mine, int nm, const std::vector<Ray>& other,
                                  int no, uint8_t* flag) {
     for (int i = 0; i < nm; ++i) {
-      int near = 0;
-      for (int j = 0; j < no; ++j) {
-        near += mine[static_cast<size_t>(i)].dir.dot(other[static_cast<size_t>(j)].dir) > cos_merge;
-      }
-      if (near >= 2) flag[i] = kDropped;
+      const Eigen::Vector3d& d = mine[static_cast<size_t>(i)].dir;
+      int near = 0, own = 1;
+      for (int j = 0; j < no; ++j) near += d.dot(other[static_cast<size_t>(j)].dir) > cos_merge;
+      if (near < 2) continue;
+      for (int j = 0; j < nm; ++j) own += j != i && d.dot(mine[static_cast<size_t>(j)].dir) > cos_merge;
+      if (own < near) flag[i] = kDropped;
     }
   };
   mark_merged(cam_rays_[0], nl, cam_rays_[1], nr, left_flag);
@@ -147,6 +152,7 @@ const LeaderEstimate& Vision::process(const uint8_t* left, const uint8_t* right,
       out.pixels = std::max(a.pixels, b.pixels);
       out.across_px2 = std::max(a.across_px2, b.across_px2);
       out.along_px2 = std::max(a.along_px2, b.along_px2);
+      out.split = a.split || b.split;
       ++stats_.duplicates;
     }
   }
@@ -177,6 +183,7 @@ const LeaderEstimate& Vision::process_rays(const Eigen::Vector3d* rays_robot, in
     r.pixels = 1;
     r.across_px2 = 0.0;
     r.along_px2 = 0.0;
+    r.split = false;
   }
   num_rays_ = k;
   merge_radius_rad_ = 0.0;  // each LED once: a missing LED3 is hidden, never merged
@@ -326,6 +333,19 @@ double Vision::hypothesis_cost(const Hypothesis& h) const {
       cost += p_.unexplained_cost;
     }
   }
+  // LED3 sits at LED1's height: below LED2 at the pair's azimuth it is the lower LED of another
+  // reading (this pair is a reflection over a real LED, or a real LED under its reflection),
+  // unless the pair is so far below that LED3 turned toward the observer can look lower than LED2.
+  if (h.led3 >= 0) {
+    const Ray& r3 = rays_[static_cast<size_t>(h.led3)];
+    const double z1 = pr.range_h * pr.tan1, reach = pr.range_h - led3_reach_m_;
+    const bool can_be_lower =
+        reach <= 0.0 || (z1 + led3_offset_.z()) / reach > (z1 + led2_drop_m_) / pr.range_h;
+    if (!can_be_lower && r3.pitch > rays_[static_cast<size_t>(pr.led2)].pitch &&
+        std::fabs(wrap_angle(r3.azimuth - pr.azimuth)) <= p_.pair_azimuth_tol_rad) {
+      cost += p_.unexplained_cost;
+    }
+  }
   return cost;
 }
 
@@ -356,7 +376,8 @@ Vision::Candidate Vision::make_candidate(const Hypothesis& h) const {
   cd.blobs = h.led3 >= 0 ? 3 : 2;
   cd.position = cam_origin_ + Eigen::Vector3d(pr.range_h * std::cos(bearing),
                                               pr.range_h * std::sin(bearing), pr.range_h * pr.tan1);
-  cd.distance_valid = !stacked_pair && !pr.tight;  // else the range is not LED1 to LED2's
+  // Else the range is not LED1 to LED2's, or is pulled by a neighbour's halo.
+  cd.distance_valid = !stacked_pair && !pr.tight && !r1.split && !r2.split;
   if (merge_radius_rad_ > 0.0) {
     // LED3 close to LED1 or LED2 in view shares (or bleeds into) that blob and pulls its
     // centroid's pitch toward its own, weighted by its apparent size (1 / range^2). Unseen, it
@@ -491,6 +512,21 @@ void Vision::parse(int64_t utime, int64_t tick) {
       }
     }
     candidates_[static_cast<size_t>(num_candidates++)] = cd;
+    // What lies straight above the accepted LEDs is their surface reflection (or a lamp): taken,
+    // so it can neither form a second leader nor be mixed into another reading.
+    const double led1_pitch = rays_[static_cast<size_t>(pr.led1)].pitch;
+    for (int k = 0; k < n; ++k) {
+      const Ray& r = rays_[static_cast<size_t>(k)];
+      if (used_[static_cast<size_t>(k)]) continue;
+      bool mirror = r.pitch < led1_pitch &&
+                    std::fabs(wrap_angle(r.azimuth - pr.azimuth)) <= p_.pair_azimuth_tol_rad;
+      if (h.led3 >= 0) {
+        const Ray& r3 = rays_[static_cast<size_t>(h.led3)];
+        mirror = mirror || (r.pitch < r3.pitch &&
+                            std::fabs(wrap_angle(r.azimuth - r3.azimuth)) <= p_.duplicate_tol_rad);
+      }
+      if (mirror) used_[static_cast<size_t>(k)] = 1;
+    }
   }
 
   // Nearest first; ties by bearing so the order never depends on the input order.

@@ -174,8 +174,11 @@ TEST(VisionHeading, SameDepthFrontBackAmbiguityIsFlagged) {
   EXPECT_FALSE(e.leaders[0].heading_valid);
 }
 
-// Disabled: near-surface poses (observer 0.3 m, and leader 0.1 m below the surface at 0.6 and 1 m)
-// still pick a pair mixing real and mirrored LEDs, one reports 2 leaders (issue 5 notes).
+// Disabled: the mirrored LEDs are now rejected (no pair mixes real and mirrored LEDs, never two
+// leaders), but 9 poses (observer 0.3 m with the leader 0.1 m deeper; observer 0.6 / 1 m with the
+// leader 0.1 / 0.4 m deep; bearing 0 / 45 / 100 / -120, LED3 along the line of sight) fail the
+// same way with the mirror images left out: LED3 shares LED1's or LED2's blob, the range is
+// biased 7-15 % and reported distance_valid = false, and this test checks the position anyway.
 TEST(VisionReflections, DISABLED_MirroredLedsAboveAreRejected) {
   const BluebotModel model;
   Vision vision(model, unsmoothed());

@@ -15,16 +15,22 @@ struct Blob {
   double v_px = 0.0;  // centroid row
   double cov_uu = 0.0, cov_uv = 0.0, cov_vv = 0.0;  // intensity-weighted covariance, px^2
   int pixels = 0;     // pixels above the threshold
+  bool split = false; // cut from a larger blob at a valley of its row profile (two LEDs stacked,
+                      // halos touching): each part holds some of the other's halo
 };
 
 // Hand-written pass: a word-at-a-time scan that skips dark runs, then a breadth-first fill of each
-// 8-connected group. Buffers are sized at construction; detect() never allocates.
+// 8-connected group. A group whose light per row has two maxima with a valley below half the
+// lower one between them (LEDs stacked, their halos touching) is cut at the valley row into parts
+// with their own centroids (up to 4 parts; the valley row's light goes half to each side).
+// Buffers are sized at construction; detect() never allocates.
 class BlobDetector {
  public:
   BlobDetector(int width_px, int height_px, int max_blobs);
 
-  // Finds blobs of pixels > threshold whose size lies in [min_px, max_px]; keeps the first
-  // max_blobs in raster order of their first pixel. Returns the number kept.
+  // Finds blobs of pixels > threshold whose size lies in [min_px, max_px] (before any cut); keeps
+  // the first max_blobs in raster order of their first pixel, parts top to bottom. Returns the
+  // number kept.
   int detect(const uint8_t* image, int threshold, int min_px, int max_px);
 
   const Blob* blobs() const { return blobs_.data(); }
@@ -36,6 +42,8 @@ class BlobDetector {
   std::vector<uint8_t> visited_;
   std::vector<int32_t> queue_;  // every bright pixel of the frame, blob after blob
   std::vector<int32_t> ring_;   // the current blob's dim neighbours
+  std::vector<int64_t> row_sum_;  // the current blob's light per row
+  std::vector<int> row_seg_;      // per row: 2k = part k, 2k + 1 = shared by parts k and k + 1
   std::vector<Blob> blobs_;
   int count_ = 0;
   int overflow_ = 0;

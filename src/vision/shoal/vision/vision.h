@@ -112,6 +112,8 @@ class Vision {
                         // exact rays): at most ~0.3 for one LED, more when a second LED merged
                         // into it sits beside it
     double along_px2;   // the variance along the vertical (the rest of the trace), px^2
+    bool split;         // a part of a blob cut at a valley: its centroid holds some of its
+                        // neighbour's halo, so a range from it is not trusted (bearing is)
   };
   // A vertical pair: LED1 (upper) and LED2 (lower), range in closed form.
   struct Pair {
@@ -157,6 +159,7 @@ class Vision {
   Eigen::Vector3d cam_origin_;  // the cameras' common point in the robot frame
   double led2_drop_m_;          // LED2 below LED1
   Eigen::Vector3d led3_offset_; // LED3 - LED1 in the leader's frame
+  double led3_reach_m_ = 0.0;   // LED3's horizontal distance from LED1
   BlobDetector detector_;
   std::vector<Ray> rays_, cam_rays_[2];
   std::vector<int> order_;
