@@ -1,4 +1,5 @@
-// The physics step (forces, Bullet step, surface and upright limits) for 1, 7 and 50 robots
+// The physics step (forces, Bullet step or the free-flight fast path, surface and upright limits;
+// `free_flight` is the fraction of steps on the fast path) for 1, 7 and 50 robots
 // swimming under changing commands in the large cylinder, at the default step: each batch is
 // 10 s of simulation (1000 steps at 10 ms).
 #include <benchmark/benchmark.h>
@@ -23,7 +24,7 @@ void BM_PhysicsStep(benchmark::State& state) {
     robots.push_back({{r * std::cos(a), r * std::sin(a), 0.3 + 0.02 * (i % 7)}, a + shoal::kPi / 2});
   }
   shoal::Rng rng(7);
-  int64_t steps = 0;
+  int64_t steps = 0, free_steps = 0;
   for (auto _ : state) {
     // A fresh scene per batch, so every batch times the same 10 s: robots cruising, turning,
     // diving, some reaching the wall, not all piled up against it.
@@ -39,17 +40,20 @@ void BM_PhysicsStep(benchmark::State& state) {
     };
     command();
     w.advance(1.0);  // warm up: robots moving, contacts formed
+    const int64_t free_before = w.free_flight_steps();
     state.ResumeTiming();
     for (int k = 0; k < 10; ++k) {
       command();
       w.advance(1.0);
     }
     steps += w.steps() - std::llround(1.0 / params.step_s);
+    free_steps += w.free_flight_steps() - free_before;
     benchmark::DoNotOptimize(w.state_hash());
   }
   // CPU seconds per internal step (shown with an SI prefix, e.g. 25u = 25 microseconds).
   state.counters["per_step"] = benchmark::Counter(
       static_cast<double>(steps), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["free_flight"] = static_cast<double>(free_steps) / static_cast<double>(steps);
   state.SetItemsProcessed(steps * n);  // robot-steps
 }
 BENCHMARK(BM_PhysicsStep)->Arg(1)->Arg(7)->Arg(50)->Unit(benchmark::kMillisecond);

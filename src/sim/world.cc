@@ -141,6 +141,7 @@ struct World::Impl {
   PhysicsParams params;
   int64_t step_us = 0;
   int64_t steps = 0;
+  int64_t free_steps = 0;  // steps taken by the free-flight fast path
   int64_t target_us = 0;  // requested time; steps * step_us trails it by less than a step
   uint64_t clamped = 0;
   double surface_offset_z = 0.0;  // highest point of a robot (hull top or LED1) minus centre z
@@ -396,6 +397,7 @@ struct World::Impl {
         dispatcher.getManifoldByIndexInternal(i)->clearManifold();
       }
       for (Robot& r : robots) free_step(r.body);
+      ++free_steps;
     } else {
       world.stepSimulation(params.step_s, 0);  // exactly one internal step of step_s
     }
@@ -478,6 +480,7 @@ void World::advance(double duration_s) {
 
 int64_t World::time_us() const { return impl_->steps * impl_->step_us; }
 int64_t World::steps() const { return impl_->steps; }
+int64_t World::free_flight_steps() const { return impl_->free_steps; }
 
 RobotState World::state(int id) const {
   const Impl::Robot& r = impl_->robot(id);

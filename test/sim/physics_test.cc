@@ -396,6 +396,10 @@ uint64_t cylinder_scene_hash(bool fast_path) {
     }
     w.advance(1.0);
   }
+  if (fast_path) {  // both paths are exercised: open water and contacts
+    EXPECT_GT(w.free_flight_steps(), w.steps() / 10);
+    EXPECT_LT(w.free_flight_steps(), w.steps() * 9 / 10);
+  }
   return w.state_hash();
 }
 
@@ -412,6 +416,8 @@ TEST(Physics, FreeFlightFastPathGivesBulletsBitsExactly) {
     w->set_command(0, fins(3.0, 10.0, 0.0, 3.0));
     w->advance(20.0);
   }
+  EXPECT_EQ(a.free_flight_steps(), a.steps());
+  EXPECT_EQ(b.free_flight_steps(), 0);
   EXPECT_EQ(a.state_hash(), b.state_hash());
 }
 

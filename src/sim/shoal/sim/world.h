@@ -91,6 +91,7 @@ class World {
   void advance(double duration_s);
   int64_t time_us() const;      // simulation time = steps() * step
   int64_t steps() const;        // internal steps taken
+  int64_t free_flight_steps() const;  // of those, steps taken by the free-flight fast path
   RobotState state(int id) const;
   // A fresh pressure reading of LED1's depth (noise from robot `id`'s own seeded stream); it
   // also becomes the robot's depth_reading_m. The world refreshes every reading once per step.
