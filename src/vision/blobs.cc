@@ -1,6 +1,7 @@
 #include "shoal/vision/blobs.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
@@ -28,8 +29,8 @@ BlobDetector::BlobDetector(int width_px, int height_px, int max_blobs)
   visited_.assign(n, 0);
   queue_.assign(n, 0);
   ring_.assign(n, 0);
-  row_sum_.assign(static_cast<size_t>(height_px), 0);
-  row_seg_.assign(static_cast<size_t>(height_px), 0);
+  row_sum_.assign(static_cast<size_t>(width_px + height_px), 0);
+  row_seg_.assign(static_cast<size_t>(width_px + height_px), 0);
   blobs_.assign(static_cast<size_t>(max_blobs), Blob{});
 }
 
@@ -81,25 +82,53 @@ int BlobDetector::detect(const uint8_t* image, int threshold, int min_px, int ma
         }
         const int pixels = tail - start;
         if (pixels < min_px || pixels > max_px) continue;
-        // Rows of the blob and their light: two LEDs stacked in one blob (their halos touching)
-        // show as two maxima of the row profile with a valley between. The blob is cut at each
-        // such valley row; the valley row's light is shared half and half by its two parts.
-        int vmin = h, vmax = -1;
-        for (int k = start; k < tail; ++k) {
-          const int pv = queue[k] / w;
-          vmin = std::min(vmin, pv);
-          vmax = std::max(vmax, pv);
-        }
+        // The blob's light binned by row, and failing a cut there along its major axis (1 px
+        // bins): two LEDs in one blob (their halos touching) show as two maxima with a valley
+        // between. The blob is cut at each valley below half the lower of its two maxima; the
+        // valley bin's light is shared half and half by its two parts.
+        double ax = 0.0, ay = 1.0, pmin = 0.0;
         int64_t* rows = row_sum_.data();
         int* seg = row_seg_.data();
-        for (int r = vmin; r <= vmax; ++r) rows[r] = 0;
-        for (int k = start; k < tail; ++k) rows[queue[k] / w] += img[queue[k]];
-        int nseg = 1;
-        {
-          int64_t lp = rows[vmin], vval = 0, rp = 0;
+        auto bin_of = [&](int p) {
+          const int pv = p / w, pu = p - pv * w;
+          return static_cast<int>(std::floor(ax * pu + ay * pv - pmin));
+        };
+        int nseg = 1, vmax = 0;
+        for (int pass = 0; pass < 2 && nseg == 1; ++pass) {
+          if (pass == 1) {
+            double s0 = 0, s1 = 0, s2 = 0, s11 = 0, s12 = 0, s22 = 0;
+            for (int k = start; k < tail; ++k) {
+              const int p = queue[k], pv = p / w, pu = p - pv * w;
+              const double wt = img[p], du = pu - u, dv = pv - v;
+              s0 += wt;
+              s1 += wt * du;
+              s2 += wt * dv;
+              s11 += wt * du * du;
+              s12 += wt * du * dv;
+              s22 += wt * dv * dv;
+            }
+            const double mu = s1 / s0, mv = s2 / s0;
+            const double cuu = s11 / s0 - mu * mu, cuv = s12 / s0 - mu * mv;
+            const double cvv = s22 / s0 - mv * mv;
+            const double ang = 0.5 * std::atan2(2.0 * cuv, cuu - cvv);
+            ax = std::cos(ang);
+            ay = std::sin(ang);
+          }
+          double pmax = -1e300;
+          pmin = 1e300;
+          for (int k = start; k < tail; ++k) {
+            const int p = queue[k], pv = p / w, pu = p - pv * w;
+            const double t = ax * pu + ay * pv;
+            pmin = std::min(pmin, t);
+            pmax = std::max(pmax, t);
+          }
+          vmax = std::min(static_cast<int>(row_sum_.size()), static_cast<int>(pmax - pmin) + 1) - 1;
+          for (int r = 0; r <= vmax; ++r) rows[r] = 0;
+          for (int k = start; k < tail; ++k) rows[std::clamp(bin_of(queue[k]), 0, vmax)] += img[queue[k]];
+          int64_t lp = rows[0], vval = 0, rp = 0;
           int vrow = -1;
-          seg[vmin] = 0;
-          for (int r = vmin + 1; r <= vmax; ++r) {
+          seg[0] = 0;
+          for (int r = 1; r <= vmax; ++r) {
             const int64_t x = rows[r];
             seg[r] = 2 * (nseg - 1);
             if (vrow < 0) {
@@ -120,7 +149,7 @@ int BlobDetector::detect(const uint8_t* image, int threshold, int min_px, int ma
             }
             rp = std::max(rp, x);
             if (nseg < kMaxParts && vval * kValleyDen < kValleyNum * std::min(lp, rp)) {
-              // Cut at vrow: rows after it belong to the new part; vrow itself is shared.
+              // Cut at vrow: bins after it belong to the new part; vrow itself is shared.
               seg[vrow] = 2 * (nseg - 1) + 1;  // odd: between part nseg-1 and part nseg
               for (int q = vrow + 1; q <= r; ++q) seg[q] = 2 * nseg;
               ++nseg;
@@ -147,9 +176,8 @@ int BlobDetector::detect(const uint8_t* image, int threshold, int min_px, int ma
         auto accumulate = [&](int p, bool bright) {
           const int pv = p / w, pu = p - pv * w;
           const int64_t wt = img[p], du = pu - su0, dv = pv - sv0;
-          const int r = std::clamp(pv, vmin, vmax);
-          // Ring rows above or below the blob go with the nearest part.
-          const int sg = pv < vmin ? 0 : pv > vmax ? 2 * (nseg - 1) : seg[r];
+          // Ring pixels beyond either end of the axis go with the nearest part.
+          const int sg = seg[std::clamp(bin_of(p), 0, vmax)];
           if (sg % 2 == 0) {
             add_to(sg / 2, 2 * wt, du, dv);
             if (bright) ++count[sg / 2];

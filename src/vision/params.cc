@@ -27,6 +27,7 @@ std::string VisionParams::check() const {
   if (!(blob_merge_rad >= 0.0)) return bad("blob_merge", "must be >= 0");
   if (!(merged_max_range_error > 0.0)) return bad("merged_max_range_error", "must be > 0");
   if (!(led_radius_m >= 0.0)) return bad("led_radius_m", "must be >= 0");
+  if (!(rim_margin_px >= 0.0)) return bad("rim_margin_px", "must be >= 0");
   if (!(min_pair_separation_rad >= 0.0)) return bad("min_pair_separation", "must be >= 0");
   if (!(missing_led3_cost >= 0.0)) return bad("missing_led3_cost", "must be >= 0");
   if (!(unexplained_cost >= 0.0)) return bad("unexplained_cost", "must be >= 0");
@@ -57,6 +58,7 @@ VisionParams load_vision_params(ConfigNode node) {
   node.get_deg("blob_merge_deg", &p.blob_merge_rad, Range::closed(0, 30));
   node.get("merged_max_range_error", &p.merged_max_range_error, Range::positive());
   node.get("led_radius_m", &p.led_radius_m, Range::non_negative());
+  node.get("rim_margin_px", &p.rim_margin_px, Range::non_negative());
   node.get_deg("min_pair_separation_deg", &p.min_pair_separation_rad, Range::closed(0, 30));
   node.get("missing_led3_cost", &p.missing_led3_cost, Range::non_negative());
   node.get("unexplained_cost", &p.unexplained_cost, Range::non_negative());

@@ -20,7 +20,8 @@ constexpr int kMergeSamples = 180;
 // Widening across azimuth beyond one LED's spot (<= ~0.3 px^2): a merged neighbour >~1.2 px aside.
 constexpr double kAcrossWideningPx2 = 0.35;
 // Stretch along the vertical beyond across it: two LEDs stacked in one blob >~1.5 px apart.
-constexpr double kStackedPx2 = 0.6;     // headings tried when LED3 may hide in another LED's blob
+constexpr double kStackedPx2 = 0.6;
+constexpr double kStackedRatio = 1.9;  // ... and its along variance this many times its across     // headings tried when LED3 may hide in another LED's blob
 
 double mean_azimuth(double a, double b) {
   return std::atan2(std::sin(a) + std::sin(b), std::cos(a) + std::cos(b));
@@ -72,6 +73,7 @@ int Vision::rays_from_camera(int cam, const uint8_t* image, Ray* out) {
     const Blob& b = detector_.blobs()[i];
     Eigen::Vector3d r;
     if (!lens_.pixel_to_ray(b.u_px, b.v_px, &r)) continue;  // outside the field of view
+    if (p_.rim_margin_px > 0.0 && near_rim(cam, r, b.u_px, b.v_px)) continue;
     Ray& ray = out[k++];
     ray.dir = (cam_to_robot_[cam] * r).normalized();
     ray.azimuth = bearing_of(ray.dir);
@@ -92,6 +94,21 @@ int Vision::rays_from_camera(int cam, const uint8_t* image, Ray* out) {
     }
   }
   return k;
+}
+
+bool Vision::near_rim(int cam, const Eigen::Vector3d& r, double u, double v) const {
+  // The rim point at this blob's azimuth about the optical axis.
+  const double rho = std::hypot(r.x(), r.y());
+  if (!(rho > 0.0)) return false;
+  const double rim = 0.5 * lens_.params().fov_rad - 1e-6;
+  const Eigen::Vector3d edge(std::sin(rim) * r.x() / rho, std::sin(rim) * r.y() / rho, std::cos(rim));
+  double ue, ve;
+  if (!lens_.ray_to_pixel(edge, &ue, &ve)) return false;  // the rim lies outside the image here
+  if (std::hypot(u - ue, v - ve) > p_.rim_margin_px) return false;
+  // Only when the other camera sees this direction too.
+  const Eigen::Vector3d robot = cam_to_robot_[cam] * r;
+  double uo, vo;
+  return lens_.ray_to_pixel(cam_to_robot_[1 - cam].transpose() * robot, &uo, &vo);
 }
 
 const LeaderEstimate& Vision::process(const uint8_t* left, const uint8_t* right, int64_t utime,
@@ -356,7 +373,11 @@ Vision::Candidate Vision::make_candidate(const Hypothesis& h) const {
   // LED3, which pulls its azimuth: take LED2's, unless LED2's is the one widened across azimuth.
   const Ray& r1 = rays_[static_cast<size_t>(pr.led1)];
   const Ray& r2 = rays_[static_cast<size_t>(pr.led2)];
-  auto stacked = [](const Ray& r) { return r.along_px2 - r.across_px2 > kStackedPx2; };
+  // Stacked: stretched along the vertical, and clearly more than across it (a neighbour seen
+  // diagonally stretches a blob both ways about equally).
+  auto stacked = [](const Ray& r) {
+    return r.along_px2 - r.across_px2 > kStackedPx2 && r.along_px2 > kStackedRatio * r.across_px2;
+  };
   double bearing = pr.azimuth;
   bool stacked_pair = false;
   if (h.led3 < 0) {

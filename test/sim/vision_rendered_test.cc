@@ -32,11 +32,11 @@ double maxv(const std::vector<double>& v) {
   return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
 }
 
-// Disabled: 10 of 960 poses give a bearing 2 to 7 degrees off, all two-blob readings with
-// distance_valid = false: at bearing 100-140 degrees one LED is hidden or haloed into another,
-// and at bearing -20 degrees a left blob pairs with the right camera's rim blob. Beyond 1 m the
-// LED halos merge the pair into one blob, so the leader is rarely seen (issue 5 notes).
-TEST(VisionOnRenderedImages, DISABLED_AccuracyOverGridOfPoses) {
+// With the default look (led_level 800: the LED saturates a 3-4 px wide core with a halo ~2 px
+// above the threshold) neighbouring LEDs touch: the blob pass cuts such blobs at their valleys,
+// and readings from cut parts give a bearing but distance_valid = false. Beyond 1 m the LEDs merge
+// past cutting and the leader is rarely seen. Floors are the counts measured on this grid.
+TEST(VisionOnRenderedImages, AccuracyOverGridOfPoses) {
   const BluebotModel model = load_bluebot_file(SHOAL_SOURCE_DIR "/config/bluebot.yaml");
   TankSpec tank;  // deep and wide: the walls and floor stay far, the surface mirrors far above
   tank.type = "cylinder";
@@ -93,7 +93,12 @@ TEST(VisionOnRenderedImages, DISABLED_AccuracyOverGridOfPoses) {
   }
   std::printf("rendered  poses  seen  range-valid  dist%% max/med  bearing deg max/med  heading: valid"
               "  deg max/med  extra leaders\n");
-  for (const Band& band : bands) {
+  const int seen_floor[] = {320, 263, 55, 1};
+  const int range_floor[] = {276, 92, 0, 0};
+  for (size_t k = 0; k < bands.size(); ++k) {
+    const Band& band = bands[k];
+    EXPECT_GE(band.seen, seen_floor[k]) << band.max_d;
+    EXPECT_GE(band.range_valid, range_floor[k]) << band.max_d;
     std::printf("<= %.1f m  %5d  %4d  %5d        %5.2f / %4.2f     %5.2f / %4.2f          %5d  %5.2f / %4.2f  %d\n",
                 band.max_d, band.poses, band.seen, band.range_valid, 100 * maxv(band.dist_err),
                 100 * median(band.dist_err), maxv(band.bearing_err), median(band.bearing_err),

@@ -88,8 +88,8 @@ TEST(VisionAccuracy, SynthesisedImagesOverGridOfPoses) {
   // Floors measured on this grid, to catch regressions (the ratios are what the vision honestly
   // reports; the error bounds above are the issue's). At 2 m the pair is ~2.3 px apart and often
   // merges into one blob (not seen), and LED3 may bias the pair (distance_valid = false).
-  const double seen_floor[] = {0.99, 0.99, 0.9, 0.6};
-  const double range_floor[] = {0.95, 0.85, 0.65, 0.1};
+  const double seen_floor[] = {0.99, 0.99, 0.99, 0.91};
+  const double range_floor[] = {0.97, 0.87, 0.70, 0.15};
   for (size_t k = 0; k < bands.size(); ++k) {
     const Band& band = bands[k];
     std::printf("<= %.1f m  %5d  %4d  %5d        %5.2f / %4.2f     %5.2f / %4.2f          %5d  %5.2f / %4.2f\n",

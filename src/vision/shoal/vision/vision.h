@@ -32,6 +32,9 @@ struct VisionParams {
   int min_blob_px = 1;             // blobs with fewer pixels are noise
   int max_blob_px = 1500;          // larger blobs are lamps or glare, not LEDs
   int max_blobs_per_camera = 32;   // storage; further blobs are counted as overflow and ignored
+  double rim_margin_px = 2.0;      // a blob this close to the fisheye circle's rim, in a direction
+                                   // the other camera also sees, is left to that camera (the lens
+                                   // model is least accurate there and the rim cuts the spot)
   // Rays and LED parsing.
   double duplicate_tol_rad = 0.0262;     // 1.5 deg: a left and a right ray closer than this are one LED
   double pair_azimuth_tol_rad = 0.0873;  // 5 deg: LED1 and LED2 azimuths agree within this
@@ -142,6 +145,9 @@ class Vision {
     Eigen::Vector3d position;  // LED1, robot frame
   };
   int rays_from_camera(int cam, const uint8_t* image, Ray* out);
+  // A blob at pixel (u, v), camera-frame ray r, within rim_margin_px of the fisheye circle's rim
+  // in a direction the other camera also sees.
+  bool near_rim(int cam, const Eigen::Vector3d& r, double u, double v) const;
   void parse(int64_t utime, int64_t tick);
   void add_hypotheses(int pair_index);
   double hypothesis_cost(const Hypothesis& h) const;
