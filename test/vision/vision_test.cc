@@ -175,10 +175,10 @@ TEST(VisionHeading, SameDepthFrontBackAmbiguityIsFlagged) {
 }
 
 // Disabled: the mirrored LEDs are now rejected (no pair mixes real and mirrored LEDs, never two
-// leaders), but 9 poses (observer 0.3 m with the leader 0.1 m deeper; observer 0.6 / 1 m with the
-// leader 0.1 / 0.4 m deep; bearing 0 / 45 / 100 / -120, LED3 along the line of sight) fail the
-// same way with the mirror images left out: LED3 shares LED1's or LED2's blob, the range is
-// biased 7-15 % and reported distance_valid = false, and this test checks the position anyway.
+// leaders), but 5 poses fail the same way with the mirror images left out (observer 0.3 m, leader
+// 0.4 m, bearing -120, yaw 60; observer 1 m, leader 0.1 / 0.4 m, bearing 0 / 45, yaw 0 / 60: LED3
+// along the line of sight): LED3 shares LED1's or LED2's blob, the range is biased 7-15 % and
+// reported distance_valid = false, and this test checks the position anyway.
 TEST(VisionReflections, DISABLED_MirroredLedsAboveAreRejected) {
   const BluebotModel model;
   Vision vision(model, unsmoothed());
