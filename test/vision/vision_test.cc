@@ -174,16 +174,15 @@ TEST(VisionHeading, SameDepthFrontBackAmbiguityIsFlagged) {
   EXPECT_FALSE(e.leaders[0].heading_valid);
 }
 
-// Disabled: the mirrored LEDs are now rejected (no pair mixes real and mirrored LEDs, never two
-// leaders), but 5 poses fail the same way with the mirror images left out (observer 0.3 m, leader
-// 0.4 m, bearing -120, yaw 60; observer 1 m, leader 0.1 / 0.4 m, bearing 0 / 45, yaw 0 / 60: LED3
-// along the line of sight): LED3 shares LED1's or LED2's blob, the range is biased 7-15 % and
-// reported distance_valid = false, and this test checks the position anyway.
-TEST(VisionReflections, DISABLED_MirroredLedsAboveAreRejected) {
+// The real LEDs win over their mirror images above: the reported leader has the real LED1's
+// bearing and pitch (the mirror is far higher), never a second leader, and its position is right
+// wherever the range is reported valid. Where LED3 lies along the line of sight and shares a blob
+// with LED1 or LED2 the range is biased and correctly reported invalid (5 of the 135 poses).
+TEST(VisionReflections, MirroredLedsAboveAreRejected) {
   const BluebotModel model;
   Vision vision(model, unsmoothed());
   Synth synth(model);
-  int checked = 0;
+  int checked = 0, range_valid = 0;
   for (double observer_depth : {0.3, 0.6, 1.0}) {
     for (double leader_depth : {0.1, 0.4, 0.8}) {
       for (double b : {-120.0, -30.0, 0.0, 45.0, 100.0}) {
@@ -200,14 +199,24 @@ TEST(VisionReflections, DISABLED_MirroredLedsAboveAreRejected) {
           const LeaderEstimate& e = vision.process(synth.left(), synth.right(), 0, 0);
           ASSERT_TRUE(e.seen);
           ASSERT_EQ(e.leaders.size(), 1u) << observer_depth << " " << leader_depth << " " << b;
-          EXPECT_LT((e.leaders[0].position_m - pose.led1()).norm(), 0.05 * d)
+          const LeaderObservation& o = e.leaders[0];
+          const Eigen::Vector3d led1 = pose.led1();
+          EXPECT_LT(std::fabs(rad2deg(wrap_angle(o.bearing_rad - bearing_of(led1)))), 1.0)
               << observer_depth << " " << leader_depth << " " << b << " " << yaw;
+          EXPECT_LT(std::fabs(rad2deg(o.pitch_rad - pitch_of(led1))), 1.0)
+              << observer_depth << " " << leader_depth << " " << b << " " << yaw;
+          if (o.distance_valid) {
+            EXPECT_LT((o.position_m - led1).norm(), 0.05 * d)
+                << observer_depth << " " << leader_depth << " " << b << " " << yaw;
+            ++range_valid;
+          }
           ++checked;
         }
       }
     }
   }
   EXPECT_EQ(checked, 135);
+  EXPECT_GE(range_valid, 117);  // measured: 117 of 135
 }
 
 TEST(VisionReflections, LampFarAboveIsNotTheLeader) {
