@@ -17,7 +17,7 @@ c0=$!
 c1=$!
 sleep 1
 # Sensors only (the processes make the rest); slowly enough that nothing is dropped.
-lcm-logplayer -s 4 -e 'SHOAL_R[0-9]+_(CAM_LEFT|CAM_RIGHT|DEPTH)' -l "$url" "$WORK/run.lcmlog"
+lcm-logplayer -s 2 -e 'SHOAL_R[0-9]+_(CAM_LEFT|CAM_RIGHT|DEPTH)' -l "$url" "$WORK/run.lcmlog"
 sleep 1.5
 kill $vision $c0 $c1 2>/dev/null || true
 wait $vision $c0 $c1 2>/dev/null || true
