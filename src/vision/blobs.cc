@@ -8,6 +8,18 @@
 namespace shoal::vision {
 namespace {
 
+// The 3 x 3 neighbourhood of pixel p, clipped to the image: rows v0..v1, columns u0..u1.
+struct Neighbourhood {
+  int v0, v1, u0, u1;
+  Neighbourhood(int p, int w, int h) {
+    const int v = p / w, u = p - v * w;
+    v0 = v > 0 ? v - 1 : 0;
+    v1 = v < h - 1 ? v + 1 : h - 1;
+    u0 = u > 0 ? u - 1 : 0;
+    u1 = u < w - 1 ? u + 1 : w - 1;
+  }
+};
+
 constexpr uint64_t kOnes = 0x0101010101010101ULL;
 constexpr uint64_t kHighs = 0x8080808080808080ULL;
 constexpr int kMaxParts = 4;  // parts a blob is cut into along the vertical, at most
@@ -67,11 +79,9 @@ int BlobDetector::detect(const uint8_t* image, int threshold, int min_px, int ma
         visited[seed] = 1;
         while (head < tail) {
           const int p = queue[head++];
-          const int pv = p / w, pu = p - pv * w;
-          const int v0 = pv > 0 ? pv - 1 : 0, v1 = pv < h - 1 ? pv + 1 : h - 1;
-          const int u0 = pu > 0 ? pu - 1 : 0, u1 = pu < w - 1 ? pu + 1 : w - 1;
-          for (int nv = v0; nv <= v1; ++nv) {
-            for (int nu = u0; nu <= u1; ++nu) {
+          const Neighbourhood nb(p, w, h);
+          for (int nv = nb.v0; nv <= nb.v1; ++nv) {
+            for (int nu = nb.u0; nu <= nb.u1; ++nu) {
               const int q = nv * w + nu;
               if (!visited[q] && img[q] > threshold) {
                 visited[q] = 1;
@@ -190,11 +200,9 @@ int BlobDetector::detect(const uint8_t* image, int threshold, int min_px, int ma
         for (int k = start; k < tail; ++k) visited[queue[k]] = 3;  // this blob, for the ring test
         // A dim pixel next to another blob's bright pixel holds light of both: left out.
         auto shared = [&](int q) {
-          const int qv = q / w, qu = q - qv * w;
-          const int v0 = qv > 0 ? qv - 1 : 0, v1 = qv < h - 1 ? qv + 1 : h - 1;
-          const int u0 = qu > 0 ? qu - 1 : 0, u1 = qu < w - 1 ? qu + 1 : w - 1;
-          for (int nv = v0; nv <= v1; ++nv) {
-            for (int nu = u0; nu <= u1; ++nu) {
+          const Neighbourhood nb(q, w, h);
+          for (int nv = nb.v0; nv <= nb.v1; ++nv) {
+            for (int nu = nb.u0; nu <= nb.u1; ++nu) {
               const int r = nv * w + nu;
               if (img[r] > threshold && visited[r] != 3) return true;
             }
@@ -204,11 +212,9 @@ int BlobDetector::detect(const uint8_t* image, int threshold, int min_px, int ma
         for (int k = start; k < tail; ++k) {
           const int p = queue[k];
           accumulate(p, true);
-          const int pv = p / w, pu = p - pv * w;
-          const int v0 = pv > 0 ? pv - 1 : 0, v1 = pv < h - 1 ? pv + 1 : h - 1;
-          const int u0 = pu > 0 ? pu - 1 : 0, u1 = pu < w - 1 ? pu + 1 : w - 1;
-          for (int nv = v0; nv <= v1; ++nv) {
-            for (int nu = u0; nu <= u1; ++nu) {
+          const Neighbourhood nb(p, w, h);
+          for (int nv = nb.v0; nv <= nb.v1; ++nv) {
+            for (int nu = nb.u0; nu <= nb.u1; ++nu) {
               const int q = nv * w + nu;
               if (!visited[q] && img[q] > 0) {  // dim (else it would be in the blob), unseen
                 visited[q] = 2;
