@@ -6,6 +6,11 @@
 // robot id must exist in it) or a YAML file whose only key is a `vision:` mapping. Without it the
 // built-in defaults apply. The robot model: --robot-model FILE, else the scenario's, else
 // config/bluebot.yaml next to the build or install tree, else the built-in defaults.
+//
+// The camera channels (and the SHOAL_TICK copy that closes each cycle) come from the robot's
+// camera bus: by default its own (--camera-bus per-robot, the simulator's default), or the main
+// bus (--camera-bus shared, e.g. for lcm-logplayer), or any URL (--camera-url). Estimates and
+// the handshake use the main bus.
 #include <unistd.h>
 
 #include <chrono>
@@ -34,8 +39,12 @@ using Clock = std::chrono::steady_clock;
 
 constexpr const char* kUsage =
     "usage: shoal-vision --robot ID [--config FILE] [--robot-model FILE] [--lcm-url URL]\n"
+    "                    [--camera-bus per-robot|shared | --camera-url URL]\n"
     "  --config FILE       a scenario file, or a YAML file with a `vision:` mapping\n"
-    "  --robot-model FILE  robot model YAML (default: config/bluebot.yaml)";
+    "  --robot-model FILE  robot model YAML (default: config/bluebot.yaml)\n"
+    "  --camera-bus B      where the camera images come from: per-robot (default: the main\n"
+    "                      bus's port + 100 + ID) or shared (the main bus)\n"
+    "  --camera-url URL    take the camera images from this bus instead";
 
 std::string exe_dir() {
   char buf[4096];
@@ -62,7 +71,7 @@ int run(int argc, char** argv) {
   using namespace shoal;
   const app::Flags flags(argc, argv,
                          {{"robot", true}, {"config", true}, {"robot-model", true},
-                          {"lcm-url", true}},
+                          {"lcm-url", true}, {"camera-bus", true}, {"camera-url", true}},
                          kUsage);
   if (flags.has("help")) {
     std::puts(kUsage);
@@ -103,6 +112,19 @@ int run(int argc, char** argv) {
   vision::Vision vision(model, params);
   vision.set_robot_id(robot_id);
   Bus bus(Bus::resolve_url(flags.get("lcm-url")));
+  if (flags.has("camera-bus") && flags.has("camera-url")) {
+    throw app::UsageError("give --camera-bus or --camera-url, not both");
+  }
+  const std::string camera_url =
+      flags.has("camera-url")
+          ? flags.get("camera-url")
+          : camera_bus_url(bus.url(), robot_id,
+                           parse_camera_bus(flags.get("camera-bus", "per-robot")));
+  std::unique_ptr<Bus> own_camera_bus;
+  if (camera_url != bus.url()) own_camera_bus = std::make_unique<Bus>(camera_url);
+  Bus& cam_bus = own_camera_bus ? *own_camera_bus : bus;
+  std::vector<Bus*> buses = {&bus};
+  if (own_camera_bus) buses.push_back(own_camera_bus.get());
   const std::string leader_channel = channels::leader(robot_id);
 
   leader_estimate_t out_msg;
@@ -129,7 +151,7 @@ int run(int argc, char** argv) {
   image_t img_msg[2];
   std::vector<Subscription> subs;
   for (int cam = 0; cam < 2; ++cam) {
-    subs.push_back(bus.subscribe_raw(
+    subs.push_back(cam_bus.subscribe_raw(
         channels::camera(robot_id, cam),
         [&, cam](const std::string&, const void* data, int size) {
           image_t& m = img_msg[cam];
@@ -154,7 +176,7 @@ int run(int argc, char** argv) {
   // Analytic perception: the simulator sends the exact LED directions instead of images.
   led_rays_t rays_msg;
   std::vector<Eigen::Vector3d> rays;
-  subs.push_back(bus.subscribe_raw(
+  subs.push_back(cam_bus.subscribe_raw(
       channels::led_rays(robot_id), [&](const std::string&, const void* data, int size) {
         if (rays_msg.decode(data, 0, size) != size) return false;
         if (rays_msg.robot_id != robot_id || rays_msg.num_rays < 0) return false;
@@ -178,6 +200,7 @@ int run(int argc, char** argv) {
   hello.robot_id = robot_id;
   hello.pid = static_cast<int32_t>(getpid());
   hello.version = kVersion;
+  hello.camera_url = camera_url;
   std::set<std::string> sim_runs;
   bool stop = false;
   subs.push_back(bus.subscribe<hello_t>(channels::kHello, [&](const std::string&, const hello_t& h) {
@@ -187,7 +210,7 @@ int run(int argc, char** argv) {
     hello.utime = h.utime;
     bus.publish(channels::kHello, hello);
   }));
-  subs.push_back(bus.subscribe<tick_t>(channels::kTick, [&](const std::string&, const tick_t& t) {
+  subs.push_back(cam_bus.subscribe<tick_t>(channels::kTick, [&](const std::string&, const tick_t& t) {
     pairer.flush_through_tick(t.tick);  // the sim sends a tick after all of its images
     if (t.final_tick) stop = true;
   }));
@@ -197,7 +220,7 @@ int run(int argc, char** argv) {
   auto last_hello = Clock::now(), last_report = Clock::now();
   uint64_t reported = 0;
   while (!stop && !app::stop_requested()) {
-    bus.handle(100);
+    Bus::handle_any(buses, 100);
     const auto now = Clock::now();
     // Hardware frames: a half-cycle nobody completes is processed alone after one period.
     if (pairer.pending() &&
@@ -210,7 +233,11 @@ int run(int argc, char** argv) {
     }
     if (now - last_report >= std::chrono::seconds(10)) {
       last_report = now;
-      const BusStats& bs = bus.stats();
+      BusStats bs = bus.stats();
+      if (own_camera_bus) {
+        bs.decode_errors += own_camera_bus->stats().decode_errors;
+        bs.handler_errors += own_camera_bus->stats().handler_errors;
+      }
       const uint64_t problems = bad_total + pairer.stats().incomplete + pairer.stats().stale +
                                 bs.decode_errors + bs.handler_errors;
       if (problems != reported) {
@@ -241,7 +268,8 @@ int run(int argc, char** argv) {
       cycles ? total_ms / static_cast<double>(cycles) : 0.0,
       static_cast<unsigned long long>(pairer.stats().incomplete),
       static_cast<unsigned long long>(bad_total),
-      static_cast<unsigned long long>(bus.stats().decode_errors));
+      static_cast<unsigned long long>(
+          bus.stats().decode_errors + (own_camera_bus ? own_camera_bus->stats().decode_errors : 0)));
   return 0;
 }
 

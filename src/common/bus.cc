@@ -45,6 +45,48 @@ std::string Bus::resolve_url(const std::string& flag_value) {
   return kSimBusUrl;
 }
 
+CameraBus parse_camera_bus(const std::string& name) {
+  if (name == "per-robot") return CameraBus::kPerRobot;
+  if (name == "shared") return CameraBus::kShared;
+  throw BusError("camera bus '" + name + "': use per-robot or shared");
+}
+
+const char* camera_bus_name(CameraBus b) { return b == CameraBus::kShared ? "shared" : "per-robot"; }
+
+std::string camera_bus_url(const std::string& main_url, int robot_id, CameraBus b) {
+  const std::string scheme = "udpm://";
+  if (b == CameraBus::kShared || main_url.rfind(scheme, 0) != 0) return main_url;
+  if (robot_id < 0) throw BusError("camera bus: robot id must be >= 0");
+  const size_t q = main_url.find('?');
+  const std::string address = main_url.substr(scheme.size(), q == std::string::npos
+                                                                  ? std::string::npos
+                                                                  : q - scheme.size());
+  const std::string query = q == std::string::npos ? "" : main_url.substr(q);
+  const size_t colon = address.rfind(':');
+  const std::string group = colon == std::string::npos ? address : address.substr(0, colon);
+  long port = kLcmDefaultPort;
+  if (colon != std::string::npos) {
+    const std::string digits = address.substr(colon + 1);
+    char* end = nullptr;
+    port = std::strtol(digits.c_str(), &end, 10);
+    if (digits.empty() || *end != '\0' || port <= 0 || port > 65535) {
+      throw BusError("cannot read the port of the LCM URL '" + main_url + "'");
+    }
+  }
+  if (group.empty()) {
+    throw BusError("the LCM URL '" + main_url + "' names no multicast group; a per-robot camera "
+                   "bus needs one (e.g. udpm://239.255.76.67:7668)");
+  }
+  const long cam_port = port + kCameraPortOffset + robot_id;
+  if (cam_port > 65535) {
+    throw BusError("robot " + std::to_string(robot_id) + "'s camera bus would need port " +
+                   std::to_string(cam_port) + " (main bus port + " +
+                   std::to_string(kCameraPortOffset) + " + robot id): use a lower main port or "
+                   "--camera-bus shared");
+  }
+  return scheme + group + ":" + std::to_string(cam_port) + query;
+}
+
 Bus::Bus(const std::string& url) : url_(url), lcm_(url) {
   if (!lcm_.good()) {
     std::string msg = "cannot open the LCM bus '" + url + "'.";
@@ -102,6 +144,20 @@ int Bus::handle(int timeout_ms) {
       ++n;
       while (lcm_.handleTimeout(0) > 0) ++n;
     }
+  }
+  return n;
+}
+
+int Bus::handle_any(const std::vector<Bus*>& buses, int timeout_ms) {
+  if (buses.size() == 1) return buses[0]->handle(timeout_ms);
+  int n = 0;
+  for (Bus* b : buses) n += b->handle(0);
+  if (n > 0 || timeout_ms <= 0) return n;
+  std::vector<pollfd> fds;
+  for (Bus* b : buses) fds.push_back({b->fileno(), POLLIN, 0});
+  if (::poll(fds.data(), fds.size(), timeout_ms) <= 0) return 0;
+  for (size_t i = 0; i < buses.size(); ++i) {
+    if (fds[i].revents != 0) n += buses[i]->handle(0);
   }
   return n;
 }

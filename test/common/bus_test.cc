@@ -76,6 +76,48 @@ TEST(Bus, UrlPrecedenceIsFlagThenEnvironmentThenSimBus) {
   unsetenv("LCM_DEFAULT_URL");
 }
 
+TEST(Bus, CameraBusIsTheMainGroupOnAPortPerRobot) {
+  const std::string main_url = kSimBusUrl;
+  EXPECT_EQ(camera_bus_url(main_url, 0, CameraBus::kPerRobot),
+            "udpm://239.255.76.67:7768?ttl=0&recv_buf_size=8388608");
+  EXPECT_EQ(camera_bus_url(main_url, 7, CameraBus::kPerRobot),
+            "udpm://239.255.76.67:7775?ttl=0&recv_buf_size=8388608");
+  EXPECT_EQ(camera_bus_url(main_url, 7, CameraBus::kShared), main_url);
+  // No port: LCM's default; no options: none added.
+  EXPECT_EQ(camera_bus_url("udpm://239.255.76.67", 2, CameraBus::kPerRobot),
+            "udpm://239.255.76.67:7769");
+  // Transports without ports have no per-robot variant.
+  EXPECT_EQ(camera_bus_url("memq://", 2, CameraBus::kPerRobot), "memq://");
+  EXPECT_EQ(camera_bus_url("file:///tmp/x.lcmlog?mode=r", 2, CameraBus::kPerRobot),
+            "file:///tmp/x.lcmlog?mode=r");
+  EXPECT_THROW(camera_bus_url("udpm://239.255.76.67:65500", 1, CameraBus::kPerRobot), BusError);
+  EXPECT_THROW(camera_bus_url("udpm://239.255.76.67:port", 1, CameraBus::kPerRobot), BusError);
+  EXPECT_THROW(camera_bus_url("udpm://:7667", 1, CameraBus::kPerRobot), BusError);
+  EXPECT_EQ(parse_camera_bus("shared"), CameraBus::kShared);
+  EXPECT_EQ(parse_camera_bus("per-robot"), CameraBus::kPerRobot);
+  try {
+    parse_camera_bus("private");
+    FAIL();
+  } catch (const BusError& e) {
+    EXPECT_STREQ(e.what(), "camera bus 'private': use per-robot or shared");
+  }
+}
+
+TEST(Bus, HandleAnyDispatchesFromEveryBus) {
+  Bus a("memq://"), b("memq://");
+  int got_a = 0, got_b = 0;
+  auto sa = a.subscribe<depth_t>("A", [&](const std::string&, const depth_t&) { ++got_a; });
+  auto sb = b.subscribe<depth_t>("B", [&](const std::string&, const depth_t&) { ++got_b; });
+  depth_t m{};
+  a.publish("A", m);
+  b.publish("B", m);
+  b.publish("B", m);
+  EXPECT_EQ(Bus::handle_any({&a, &b}, 10), 3);
+  EXPECT_EQ(got_a, 1);
+  EXPECT_EQ(got_b, 2);
+  EXPECT_EQ(Bus::handle_any({&a, &b}, 0), 0);
+}
+
 TEST(Bus, UnopenableBusSaysWhatToDo) {
   try {
     Bus bus("file:///nonexistent/dir/x.log?mode=r");

@@ -9,7 +9,8 @@ s=$SCEN/4_1_side_by_side.yaml
 url='udpm://239.255.76.67:7669?ttl=0&recv_buf_size=8388608'
 lcm-logger --lcm-url="$url" "$WORK/replayed.lcmlog" > /dev/null 2>&1 &
 logger=$!
-"$BIN/shoal-vision" --robot 1 --config $s --lcm-url "$url" > "$WORK/v.out" 2>&1 &
+# lcm-logplayer plays every channel onto one bus: the vision takes its images from there.
+"$BIN/shoal-vision" --robot 1 --config $s --lcm-url "$url" --camera-bus shared > "$WORK/v.out" 2>&1 &
 vision=$!
 "$BIN/shoal-controller" --robot 0 --scenario $s --lcm-url "$url" > "$WORK/c0.out" 2>&1 &
 c0=$!

@@ -23,6 +23,24 @@ class BusError : public std::runtime_error {
 // leaves the host, and a receive buffer large enough for bursts of camera images.
 constexpr const char* kSimBusUrl = "udpm://239.255.76.67:7668?ttl=0&recv_buf_size=8388608";
 
+// Where a robot's camera channels travel (CAM_LEFT, CAM_RIGHT, LED_RAYS, and a copy of SHOAL_TICK
+// that keeps the vision's cycle boundaries in order with its images). A multicast datagram is
+// copied into every socket bound to its group and port, so on one shared bus each 49 KB image
+// reaches every process of the swarm; on a bus per robot it reaches only that robot's vision.
+//   kPerRobot: robot N's camera bus is the main bus's group and options, port + kCameraPortOffset
+//              + N (a main bus that is not udpm:// has no such variant: the main bus is used)
+//   kShared:   the main bus (what lcm-logplayer replays a log onto)
+enum class CameraBus { kPerRobot, kShared };
+constexpr int kCameraPortOffset = 100;
+constexpr int kLcmDefaultPort = 7667;  // LCM's port when a udpm:// URL names none
+
+// "per-robot" or "shared"; throws BusError naming the accepted values.
+CameraBus parse_camera_bus(const std::string& name);
+const char* camera_bus_name(CameraBus b);
+// The URL robot `robot_id`'s camera channels use, given the main bus URL. Throws BusError for a
+// udpm:// URL it cannot read or a port past 65535.
+std::string camera_bus_url(const std::string& main_url, int robot_id, CameraBus b);
+
 struct BusStats {
   uint64_t published = 0;
   uint64_t received = 0;
@@ -95,6 +113,9 @@ class Bus {
   int handle(int timeout_ms);
 
   int fileno() { return lcm_.getFileno(); }
+  // Waits up to timeout_ms until any of the buses has a message, then dispatches what each has
+  // waiting. Returns the number of messages dispatched.
+  static int handle_any(const std::vector<Bus*>& buses, int timeout_ms);
   const BusStats& stats() const { return stats_; }
 
  private:
