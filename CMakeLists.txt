@@ -45,6 +45,7 @@ if(SHOAL_BUILD_SIM)
   # The float64 build of Debian's Bullet: double precision keeps slow, small robots exact.
   pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
   pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+  find_package(PNG REQUIRED)
 endif()
 
 include(ShoalHelpers)

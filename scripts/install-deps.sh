@@ -8,7 +8,7 @@ common=(
   libeigen3-dev libyaml-cpp-dev
   liblcm-dev liblcm-bin libglib2.0-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  # OpenCV: only the modules the vision and the snapshot writer use (libopencv-dev would pull
+  # OpenCV: only the modules the vision and its tests use (libopencv-dev would pull
   # in VTK, Qt, GDAL and MPI, over 200 packages); cmake/FindShoalOpenCV.cmake finds them.
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   # multi-process tests: private network namespaces (unshare, ip)
@@ -16,7 +16,7 @@ common=(
   # shoal-log plot
   python3 python3-numpy python3-matplotlib
 )
-sim=(libbullet-dev libosmesa6-dev libgl-dev)
+sim=(libbullet-dev libosmesa6-dev libgl-dev libpng-dev)
 
 pkgs=("${common[@]}")
 if [[ "${1:-}" != "--robot-only" ]]; then pkgs+=("${sim[@]}"); fi

@@ -4,6 +4,10 @@ file(GLOB sim_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(shoal_sim ${sim_sources})
 add_library(shoal::sim ALIAS shoal_sim)
 target_include_directories(shoal_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# OSMesa: headers only; render_gl.cc opens the library when the first Renderer is made, so that
+# runs without rendered cameras do not load it (and LLVM with it). PNG snapshots use libpng.
+target_include_directories(shoal_sim PRIVATE ${OSMESA_INCLUDE_DIRS})
+target_compile_definitions(shoal_sim PRIVATE SHOAL_OSMESA_LIBDIR="${OSMESA_LIBDIR}")
 target_link_libraries(shoal_sim
   PUBLIC shoal::common shoal::vision shoal::controller
-  PRIVATE PkgConfig::BULLET PkgConfig::OSMESA ShoalOpenCV::opencv)
+  PRIVATE PkgConfig::BULLET PNG::PNG ${CMAKE_DL_LIBS})

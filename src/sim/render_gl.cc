@@ -1,6 +1,7 @@
 #include "shoal/sim/render_gl.h"
 
 #include <GL/osmesa.h>
+#include <dlfcn.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -11,7 +12,47 @@
 namespace shoal::sim::gl {
 namespace {
 
+// libOSMesa is opened on the first Renderer rather than linked: it brings LLVM and a few dozen
+// libraries, a cost every run without rendered cameras (analytic perception, the tools) would
+// otherwise pay at start-up.
+struct OSMesa {
+  decltype(&::OSMesaCreateContextAttribs) create_context_attribs = nullptr;
+  decltype(&::OSMesaMakeCurrent) make_current = nullptr;
+  decltype(&::OSMesaGetCurrentContext) get_current_context = nullptr;
+  decltype(&::OSMesaGetProcAddress) get_proc_address = nullptr;
+};
+
+OSMesa open_osmesa() {
+  void* lib = nullptr;
+  std::string tried;
+  for (const char* name : {"libOSMesa.so.8", SHOAL_OSMESA_LIBDIR "/libOSMesa.so", "libOSMesa.so"}) {
+    lib = dlopen(name, RTLD_NOW | RTLD_LOCAL);
+    if (lib != nullptr) break;
+    const char* err = dlerror();
+    tried += std::string("\n  ") + (err ? err : name);
+  }
+  if (lib == nullptr) {
+    throw std::runtime_error(
+        "renderer: cannot load Mesa's OSMesa library (Debian package libosmesa6); tried:" + tried);
+  }
+  OSMesa m;
+  m.create_context_attribs = reinterpret_cast<decltype(m.create_context_attribs)>(
+      dlsym(lib, "OSMesaCreateContextAttribs"));
+  m.make_current = reinterpret_cast<decltype(m.make_current)>(dlsym(lib, "OSMesaMakeCurrent"));
+  m.get_current_context =
+      reinterpret_cast<decltype(m.get_current_context)>(dlsym(lib, "OSMesaGetCurrentContext"));
+  m.get_proc_address =
+      reinterpret_cast<decltype(m.get_proc_address)>(dlsym(lib, "OSMesaGetProcAddress"));
+  if (!m.create_context_attribs || !m.make_current || !m.get_current_context ||
+      !m.get_proc_address) {
+    throw std::runtime_error("renderer: the OSMesa library lacks OSMesaCreateContextAttribs, "
+                             "OSMesaMakeCurrent, OSMesaGetCurrentContext or OSMesaGetProcAddress");
+  }
+  return m;  // the library stays loaded for the process
+}
+
 struct Context {
+  OSMesa osmesa;
   OSMesaContext ctx = nullptr;
   unsigned char dummy[4] = {0, 0, 0, 0};  // the default framebuffer; rendering goes to FBOs
   Api api;
@@ -21,24 +62,25 @@ struct Context {
 Context* create() {
   auto owned = std::make_unique<Context>();  // lives for the process, shared by every Renderer
   Context* c = owned.get();
+  c->osmesa = open_osmesa();
   // llvmpipe's worker threads cost more in synchronisation than they gain on images this small
   // (bench/render_bench.cc measures both); an explicit LP_NUM_THREADS in the environment wins.
   setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
   const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0,
                          OSMESA_PROFILE, OSMESA_CORE_PROFILE,
                          OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
-  c->ctx = OSMesaCreateContextAttribs(attribs, nullptr);
+  c->ctx = c->osmesa.create_context_attribs(attribs, nullptr);
   if (c->ctx == nullptr) {
     throw std::runtime_error(
         "renderer: OSMesa could not create an OpenGL 3.3 core context (is Mesa's libOSMesa "
         "with llvmpipe installed?)");
   }
-  if (!OSMesaMakeCurrent(c->ctx, c->dummy, GL_UNSIGNED_BYTE, 1, 1)) {
+  if (!c->osmesa.make_current(c->ctx, c->dummy, GL_UNSIGNED_BYTE, 1, 1)) {
     throw std::runtime_error("renderer: OSMesaMakeCurrent failed");
   }
   bool missing = false;
 #define SHOAL_GL_LOAD(name)                                                                      \
-  c->api.name = reinterpret_cast<decltype(&::name)>(OSMesaGetProcAddress(#name));               \
+  c->api.name = reinterpret_cast<decltype(&::name)>(c->osmesa.get_proc_address(#name));               \
   if (c->api.name == nullptr) {                                                                 \
     std::fprintf(stderr, "shoal renderer: OpenGL entry point %s missing\n", #name);             \
     missing = true;                                                                             \
@@ -65,8 +107,8 @@ const Api& context() {
     if (g_context == nullptr) g_context = create();
     c = g_context;
   }
-  if (OSMesaGetCurrentContext() != c->ctx &&
-      !OSMesaMakeCurrent(c->ctx, c->dummy, GL_UNSIGNED_BYTE, 1, 1)) {
+  if (c->osmesa.get_current_context() != c->ctx &&
+      !c->osmesa.make_current(c->ctx, c->dummy, GL_UNSIGNED_BYTE, 1, 1)) {
     throw std::runtime_error("renderer: OSMesaMakeCurrent failed on this thread");
   }
   return c->api;

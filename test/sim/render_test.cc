@@ -3,6 +3,7 @@
 // the closed-form fade of the surface it shows, and identical scenes give identical bytes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +11,8 @@
 #include <new>
 #include <string>
 #include <vector>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include "shoal/frames.h"
 #include "shoal/lens.h"
@@ -438,14 +441,15 @@ TEST(Render, SnapshotsWriteOnePngPerCamera) {
   for (const RobotPose& rp : scene) {
     for (const char* side : {"_left.png", "_right.png"}) {
       const std::string path = dir + "/R" + std::to_string(rp.id) + side;
-      std::FILE* f = std::fopen(path.c_str(), "rb");
-      ASSERT_NE(f, nullptr) << path;
-      unsigned char magic[4] = {0, 0, 0, 0};
-      EXPECT_EQ(std::fread(magic, 1, 4, f), 4u);
-      std::fclose(f);
-      EXPECT_EQ(magic[1], 'P');
-      EXPECT_EQ(magic[2], 'N');
-      EXPECT_EQ(magic[3], 'G');
+      // Read back by an independent decoder: the very bytes the renderer makes.
+      const cv::Mat png = cv::imread(path, cv::IMREAD_UNCHANGED);
+      ASSERT_FALSE(png.empty()) << path;
+      ASSERT_EQ(png.type(), CV_8UC1) << path;
+      ASSERT_EQ(png.cols, r.width());
+      ASSERT_EQ(png.rows, r.height());
+      std::vector<uint8_t> direct(static_cast<size_t>(r.width()) * r.height());
+      r.render(rp.id, side[1] == 'l' ? 0 : 1, direct.data());
+      EXPECT_TRUE(std::equal(direct.begin(), direct.end(), png.data)) << path;
     }
   }
   EXPECT_THROW(write_snapshots(r, scene, "/proc/shoal-no-such-dir"), std::runtime_error);

@@ -111,5 +111,7 @@ class Renderer {
 // Sets the scene to `robots` and writes DIR/R<id>_left.png and DIR/R<id>_right.png for each,
 // creating DIR if needed. Throws std::runtime_error when a file cannot be written.
 void write_snapshots(Renderer& r, const std::vector<RobotPose>& robots, const std::string& dir);
+// Writes an 8-bit gray image as PNG. Throws std::runtime_error naming the file and the reason.
+void write_png_gray(const std::string& path, const uint8_t* pixels, int width, int height);
 
 }  // namespace shoal::sim
