@@ -2,6 +2,9 @@
 // for a follower, its leader estimate), steps the controller once per perception tick (lockstep
 // with the simulator) or on every new input (hardware, tick -1), and publishes fin commands
 // stamped with the inputs' utime and tick. See src/controller/shoal/controller/lockstep.h.
+//
+// It listens only on the robot's bus (see RobotBus in shoal/bus.h; --robot-bus shared for a real
+// robot's bus) and publishes its fin commands and announcements on the main bus.
 #include <unistd.h>
 
 #include <chrono>
@@ -27,10 +30,13 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: shoal-controller --robot ID --scenario FILE [--lcm-url URL] [--seed N]\n"
+    "                        [--robot-bus per-robot|shared | --robot-bus-url URL]\n"
     "                        [--estimate-timeout-s S]\n"
     "  Runs robot ID's controller from the scenario's `controller:` block. Leaders step on\n"
     "  each depth reading; followers on each tick's depth and leader estimate, or without an\n"
-    "  estimate (lost-leader policy) when none arrives within --estimate-timeout-s (1 s).";
+    "  estimate (lost-leader policy) when none arrives within --estimate-timeout-s (1 s).\n"
+    "  Inputs arrive on the robot's bus: per-robot (default: the main bus's port + 100 + ID, as\n"
+    "  the simulator sends them), shared (the main bus: a real robot's bus), or --robot-bus-url.";
 
 double wall_s() {
   using namespace std::chrono;
@@ -44,21 +50,25 @@ int64_t wall_utime() {
 
 class ControllerProcess {
  public:
-  ControllerProcess(const shoal::Scenario& s, int id, const std::string& url, double timeout_s)
+  ControllerProcess(const shoal::Scenario& s, int id, const std::string& url,
+                    const std::string& in_url, double timeout_s)
       : id_(id),
         follower_(s.robot_by_id(id).role == shoal::Role::kFollower),
         controller_(shoal::controller::Controller::from_scenario(s, id)),
         pairer_(follower_, timeout_s),
         timeout_s_(timeout_s),
         bus_(url),
+        own_in_(in_url != bus_.url() ? std::make_unique<shoal::Bus>(in_url) : nullptr),
+        in_(own_in_ ? *own_in_ : bus_),
         fins_channel_(shoal::channels::fins(id)) {
+    hello_.robot_bus_url = in_.url();
     estimate_.leaders.reserve(8);
     estimate_msg_.leaders.reserve(8);
     hello_.role = shoal::hello_t::ROLE_CONTROLLER;
     hello_.robot_id = id;
     hello_.pid = static_cast<int32_t>(getpid());
     hello_.version = shoal::kVersion;
-    subs_.push_back(bus_.subscribe_raw(
+    subs_.push_back(in_.subscribe_raw(
         shoal::channels::depth(id),
         [this](const std::string&, const void* data, int size) {
           if (depth_msg_.decode(data, 0, size) != size) return false;
@@ -66,7 +76,7 @@ class ControllerProcess {
           return true;
         }));
     if (follower_) {
-      subs_.push_back(bus_.subscribe_raw(
+      subs_.push_back(in_.subscribe_raw(
           shoal::channels::leader(id),
           [this](const std::string&, const void* data, int size) {
             if (estimate_msg_.decode(data, 0, size) != size) return false;
@@ -74,7 +84,7 @@ class ControllerProcess {
             return true;
           }));
     }
-    subs_.push_back(bus_.subscribe<shoal::tick_t>(
+    subs_.push_back(in_.subscribe<shoal::tick_t>(
         shoal::channels::kTick,
         [this](const std::string&, const shoal::tick_t& t) {
           if (t.final_tick) {
@@ -82,7 +92,7 @@ class ControllerProcess {
             final_wall_s_ = wall_s();
           }
         }));
-    subs_.push_back(bus_.subscribe<shoal::hello_t>(
+    subs_.push_back(in_.subscribe<shoal::hello_t>(
         shoal::channels::kHello,
         [this](const std::string&, const shoal::hello_t& h) {
           if (h.role == shoal::hello_t::ROLE_SIM && !run_ids_.count(h.run_id)) {
@@ -96,7 +106,7 @@ class ControllerProcess {
   int run() {
     say_hello();
     while (!shoal::app::stop_requested()) {
-      bus_.handle(20);
+      in_.handle(20);
       const double now = wall_s();
       shoal::controller::Cycle c;
       if (pairer_.on_wall(now, &c)) step(c);
@@ -116,7 +126,7 @@ class ControllerProcess {
                  static_cast<unsigned long long>(st.clamps),
                  static_cast<unsigned long long>(pairer_.timeouts()),
                  static_cast<unsigned long long>(pairer_.dropped()),
-                 static_cast<unsigned long long>(bus_.stats().decode_errors + bad_estimates_));
+                 static_cast<unsigned long long>(in_.stats().decode_errors + bad_estimates_));
     return 0;
   }
 
@@ -162,7 +172,9 @@ class ControllerProcess {
   shoal::controller::Controller controller_;
   shoal::controller::InputPairer pairer_;
   double timeout_s_;
-  shoal::Bus bus_;
+  shoal::Bus bus_;                      // publishes only
+  std::unique_ptr<shoal::Bus> own_in_;  // the robot's own bus, when it is not the main bus
+  shoal::Bus& in_;                      // where the inputs arrive
   std::string fins_channel_;
   std::vector<shoal::Subscription> subs_;
   // Reused on every message: no allocation once the estimate's storage has grown.
@@ -186,6 +198,8 @@ int main(int argc, char** argv) {
                                   {{"robot", true},
                                    {"scenario", true},
                                    {"lcm-url", true},
+                                   {"robot-bus", true},
+                                   {"robot-bus-url", true},
                                    {"seed", true},
                                    {"estimate-timeout-s", true}},
                                   kUsage);
@@ -196,8 +210,16 @@ int main(int argc, char** argv) {
     const double timeout_s = flags.get_double("estimate-timeout-s", 1.0);
     if (!(timeout_s > 0.0)) throw shoal::app::UsageError("--estimate-timeout-s must be > 0");
     shoal::app::install_stop_handlers();
-    ControllerProcess process(scenario, id, shoal::Bus::resolve_url(flags.get("lcm-url")),
-                              timeout_s);
+    if (flags.has("robot-bus") && flags.has("robot-bus-url")) {
+      throw shoal::app::UsageError("give --robot-bus or --robot-bus-url, not both");
+    }
+    const std::string url = shoal::Bus::resolve_url(flags.get("lcm-url"));
+    const std::string in_url =
+        flags.has("robot-bus-url")
+            ? flags.get("robot-bus-url")
+            : shoal::robot_bus_url(url, id,
+                                   shoal::parse_robot_bus(flags.get("robot-bus", "per-robot")));
+    ControllerProcess process(scenario, id, url, in_url, timeout_s);
     return process.run();
   });
 }

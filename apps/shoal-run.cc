@@ -25,7 +25,7 @@ namespace {
 const char* kUsage =
     "usage: shoal-run --scenario FILE [--seed N] [--duration S] [--perception analytic|rendered]\n"
     "                 [--realtime [--rate X]] [--log FILE] [--out DIR] [--lcm-url URL]\n"
-    "                 [--camera-bus per-robot|shared] [--metrics] [--quiet]\n"
+    "                 [--robot-bus per-robot|shared] [--metrics] [--quiet]\n"
     "Starts shoal-sim, one shoal-vision per follower and one shoal-controller per robot, records\n"
     "the bus to an LCM log (default DIR/<scenario>-seed<N>.lcmlog, DIR = out), stops them all on\n"
     "exit or Ctrl-C and exits non-zero naming any process that failed. Without --lcm-url the bus\n"
@@ -154,7 +154,7 @@ int run(int argc, char** argv) {
   const Flags f(argc, argv,
                 {{"scenario", true}, {"seed", true}, {"duration", true}, {"perception", true},
                  {"realtime", false}, {"rate", true}, {"log", true}, {"out", true},
-                 {"lcm-url", true}, {"camera-bus", true}, {"metrics", false}, {"quiet", false}},
+                 {"lcm-url", true}, {"robot-bus", true}, {"metrics", false}, {"quiet", false}},
                 kUsage);
   if (f.has("help")) {
     std::fputs(kUsage, stdout);
@@ -184,11 +184,11 @@ int run(int argc, char** argv) {
     std::printf("shoal-run: using the bus %s as it is\n", url.c_str());
   }
   setenv("LCM_DEFAULT_URL", url.c_str(), 1);
-  const std::string camera_bus =
-      shoal::camera_bus_name(shoal::parse_camera_bus(f.get("camera-bus", "per-robot")));
+  const std::string robot_bus =
+      shoal::robot_bus_name(shoal::parse_robot_bus(f.get("robot-bus", "per-robot")));
 
   std::vector<std::string> sim = {bin + "/shoal-sim", "--scenario", scenario_path, "--lcm-url", url,
-                                  "--camera-bus", camera_bus, "--log", log,
+                                  "--robot-bus", robot_bus, "--log", log,
                                   "--seed", std::to_string(s.seed)};
   if (f.has("realtime")) {
     sim.push_back("--realtime");
@@ -218,12 +218,12 @@ int run(int argc, char** argv) {
     if (r.role == shoal::Role::kFollower) {
       start("shoal-vision R" + id,
             {bin + "/shoal-vision", "--robot", id, "--config", scenario_path, "--lcm-url", url,
-             "--camera-bus", camera_bus},
+             "--robot-bus", robot_bus},
             true);
     }
     start("shoal-controller R" + id,
           {bin + "/shoal-controller", "--robot", id, "--scenario", scenario_path, "--lcm-url", url,
-           "--seed", std::to_string(s.seed)},
+           "--robot-bus", robot_bus, "--seed", std::to_string(s.seed)},
           true);
   }
   start("shoal-sim", sim, false);

@@ -13,7 +13,7 @@ namespace {
 const char* kUsage =
     "usage: shoal-sim --scenario FILE [--lockstep | --realtime [--rate X] | --in-process]\n"
     "                 [--duration S] [--seed N] [--perception analytic|rendered]\n"
-    "                 [--lcm-url URL] [--camera-bus per-robot|shared] [--log FILE]\n"
+    "                 [--lcm-url URL] [--robot-bus per-robot|shared] [--log FILE]\n"
     "                 [--handshake-timeout S]\n"
     "                 [--response-timeout S] [--quiet]\n"
     "       shoal-sim --scenario FILE --snapshot DIR [--at S] [--seed N]\n";
@@ -23,7 +23,7 @@ int run(int argc, char** argv) {
   const Flags f(argc, argv,
                 {{"scenario", true}, {"lockstep", false}, {"realtime", false}, {"rate", true},
                  {"in-process", false}, {"duration", true}, {"seed", true}, {"perception", true},
-                 {"lcm-url", true}, {"camera-bus", true}, {"log", true}, {"snapshot", true}, {"at", true},
+                 {"lcm-url", true}, {"robot-bus", true}, {"log", true}, {"snapshot", true}, {"at", true},
                  {"handshake-timeout", true}, {"response-timeout", true}, {"quiet", false}},
                 kUsage);
   if (f.has("help")) {
@@ -45,7 +45,7 @@ int run(int argc, char** argv) {
     throw shoal::app::UsageError("--perception takes analytic or rendered");
   }
   opt.lcm_url = shoal::Bus::resolve_url(f.get("lcm-url"));
-  opt.camera_bus = shoal::camera_bus_name(shoal::parse_camera_bus(f.get("camera-bus", "per-robot")));
+  opt.robot_bus = shoal::robot_bus_name(shoal::parse_robot_bus(f.get("robot-bus", "per-robot")));
   opt.log_path = f.get("log");
   opt.handshake_timeout_s = f.get_double("handshake-timeout", 30.0);
   opt.response_timeout_s = f.get_double("response-timeout", 5.0);

@@ -7,10 +7,10 @@
 // built-in defaults apply. The robot model: --robot-model FILE, else the scenario's, else
 // config/bluebot.yaml next to the build or install tree, else the built-in defaults.
 //
-// The camera channels (and the SHOAL_TICK copy that closes each cycle) come from the robot's
-// camera bus: by default its own (--camera-bus per-robot, the simulator's default), or the main
-// bus (--camera-bus shared, e.g. for lcm-logplayer), or any URL (--camera-url). Estimates and
-// the handshake use the main bus.
+// It listens only on the robot's bus (see RobotBus in shoal/bus.h): by default the robot's own
+// (--robot-bus per-robot, the simulator's default), or the main bus (--robot-bus shared: a real
+// robot, or lcm-logplayer), or any URL (--robot-bus-url). It publishes its estimates and
+// announcements on the main bus, and the estimates on the robot's bus too, for its controller.
 #include <unistd.h>
 
 #include <chrono>
@@ -39,12 +39,13 @@ using Clock = std::chrono::steady_clock;
 
 constexpr const char* kUsage =
     "usage: shoal-vision --robot ID [--config FILE] [--robot-model FILE] [--lcm-url URL]\n"
-    "                    [--camera-bus per-robot|shared | --camera-url URL]\n"
+    "                    [--robot-bus per-robot|shared | --robot-bus-url URL]\n"
     "  --config FILE       a scenario file, or a YAML file with a `vision:` mapping\n"
     "  --robot-model FILE  robot model YAML (default: config/bluebot.yaml)\n"
-    "  --camera-bus B      where the camera images come from: per-robot (default: the main\n"
-    "                      bus's port + 100 + ID) or shared (the main bus)\n"
-    "  --camera-url URL    take the camera images from this bus instead";
+    "  --robot-bus B       where this robot's inputs arrive: per-robot (default: the main\n"
+    "                      bus's port + 100 + ID, as the simulator sends them) or shared (the\n"
+    "                      main bus: a real robot, or lcm-logplayer)\n"
+    "  --robot-bus-url URL listen on this bus instead";
 
 std::string exe_dir() {
   char buf[4096];
@@ -71,7 +72,7 @@ int run(int argc, char** argv) {
   using namespace shoal;
   const app::Flags flags(argc, argv,
                          {{"robot", true}, {"config", true}, {"robot-model", true},
-                          {"lcm-url", true}, {"camera-bus", true}, {"camera-url", true}},
+                          {"lcm-url", true}, {"robot-bus", true}, {"robot-bus-url", true}},
                          kUsage);
   if (flags.has("help")) {
     std::puts(kUsage);
@@ -112,19 +113,18 @@ int run(int argc, char** argv) {
   vision::Vision vision(model, params);
   vision.set_robot_id(robot_id);
   Bus bus(Bus::resolve_url(flags.get("lcm-url")));
-  if (flags.has("camera-bus") && flags.has("camera-url")) {
-    throw app::UsageError("give --camera-bus or --camera-url, not both");
+  if (flags.has("robot-bus") && flags.has("robot-bus-url")) {
+    throw app::UsageError("give --robot-bus or --robot-bus-url, not both");
   }
-  const std::string camera_url =
-      flags.has("camera-url")
-          ? flags.get("camera-url")
-          : camera_bus_url(bus.url(), robot_id,
-                           parse_camera_bus(flags.get("camera-bus", "per-robot")));
-  std::unique_ptr<Bus> own_camera_bus;
-  if (camera_url != bus.url()) own_camera_bus = std::make_unique<Bus>(camera_url);
-  Bus& cam_bus = own_camera_bus ? *own_camera_bus : bus;
-  std::vector<Bus*> buses = {&bus};
-  if (own_camera_bus) buses.push_back(own_camera_bus.get());
+  const std::string in_url =
+      flags.has("robot-bus-url")
+          ? flags.get("robot-bus-url")
+          : robot_bus_url(bus.url(), robot_id, parse_robot_bus(flags.get("robot-bus", "per-robot")));
+  // `bus` only publishes (LCM opens no receive socket until the first subscription); `in` is
+  // where everything this process reads arrives.
+  std::unique_ptr<Bus> own_bus;
+  if (in_url != bus.url()) own_bus = std::make_unique<Bus>(in_url);
+  Bus& in = own_bus ? *own_bus : bus;
   const std::string leader_channel = channels::leader(robot_id);
 
   leader_estimate_t out_msg;
@@ -135,6 +135,7 @@ int run(int argc, char** argv) {
     const LeaderEstimate& e = vision.process(c.left, c.right, c.utime, c.tick);
     to_message(e, &out_msg);
     bus.publish(leader_channel, out_msg);
+    if (own_bus) own_bus->publish(leader_channel, out_msg);
     ++cycles;
     seen += e.seen ? 1 : 0;
     total_ms += e.processing_ms;
@@ -151,7 +152,7 @@ int run(int argc, char** argv) {
   image_t img_msg[2];
   std::vector<Subscription> subs;
   for (int cam = 0; cam < 2; ++cam) {
-    subs.push_back(cam_bus.subscribe_raw(
+    subs.push_back(in.subscribe_raw(
         channels::camera(robot_id, cam),
         [&, cam](const std::string&, const void* data, int size) {
           image_t& m = img_msg[cam];
@@ -176,7 +177,7 @@ int run(int argc, char** argv) {
   // Analytic perception: the simulator sends the exact LED directions instead of images.
   led_rays_t rays_msg;
   std::vector<Eigen::Vector3d> rays;
-  subs.push_back(cam_bus.subscribe_raw(
+  subs.push_back(in.subscribe_raw(
       channels::led_rays(robot_id), [&](const std::string&, const void* data, int size) {
         if (rays_msg.decode(data, 0, size) != size) return false;
         if (rays_msg.robot_id != robot_id || rays_msg.num_rays < 0) return false;
@@ -189,6 +190,7 @@ int run(int argc, char** argv) {
                                                       rays_msg.utime, rays_msg.tick);
         to_message(e, &out_msg);
         bus.publish(leader_channel, out_msg);
+        if (own_bus) own_bus->publish(leader_channel, out_msg);
         ++cycles;
         seen += e.seen ? 1 : 0;
         total_ms += e.processing_ms;
@@ -200,17 +202,17 @@ int run(int argc, char** argv) {
   hello.robot_id = robot_id;
   hello.pid = static_cast<int32_t>(getpid());
   hello.version = kVersion;
-  hello.camera_url = camera_url;
+  hello.robot_bus_url = in_url;
   std::set<std::string> sim_runs;
   bool stop = false;
-  subs.push_back(bus.subscribe<hello_t>(channels::kHello, [&](const std::string&, const hello_t& h) {
+  subs.push_back(in.subscribe<hello_t>(channels::kHello, [&](const std::string&, const hello_t& h) {
     if (h.role != hello_t::ROLE_SIM || sim_runs.count(h.run_id)) return;
     sim_runs.insert(h.run_id);
     hello.run_id = h.run_id;
     hello.utime = h.utime;
     bus.publish(channels::kHello, hello);
   }));
-  subs.push_back(cam_bus.subscribe<tick_t>(channels::kTick, [&](const std::string&, const tick_t& t) {
+  subs.push_back(in.subscribe<tick_t>(channels::kTick, [&](const std::string&, const tick_t& t) {
     pairer.flush_through_tick(t.tick);  // the sim sends a tick after all of its images
     if (t.final_tick) stop = true;
   }));
@@ -220,7 +222,7 @@ int run(int argc, char** argv) {
   auto last_hello = Clock::now(), last_report = Clock::now();
   uint64_t reported = 0;
   while (!stop && !app::stop_requested()) {
-    Bus::handle_any(buses, 100);
+    in.handle(100);
     const auto now = Clock::now();
     // Hardware frames: a half-cycle nobody completes is processed alone after one period.
     if (pairer.pending() &&
@@ -233,11 +235,7 @@ int run(int argc, char** argv) {
     }
     if (now - last_report >= std::chrono::seconds(10)) {
       last_report = now;
-      BusStats bs = bus.stats();
-      if (own_camera_bus) {
-        bs.decode_errors += own_camera_bus->stats().decode_errors;
-        bs.handler_errors += own_camera_bus->stats().handler_errors;
-      }
+      const BusStats& bs = in.stats();
       const uint64_t problems = bad_total + pairer.stats().incomplete + pairer.stats().stale +
                                 bs.decode_errors + bs.handler_errors;
       if (problems != reported) {
@@ -268,8 +266,7 @@ int run(int argc, char** argv) {
       cycles ? total_ms / static_cast<double>(cycles) : 0.0,
       static_cast<unsigned long long>(pairer.stats().incomplete),
       static_cast<unsigned long long>(bad_total),
-      static_cast<unsigned long long>(
-          bus.stats().decode_errors + (own_camera_bus ? own_camera_bus->stats().decode_errors : 0)));
+      static_cast<unsigned long long>(in.stats().decode_errors));
   return 0;
 }
 

@@ -45,18 +45,18 @@ std::string Bus::resolve_url(const std::string& flag_value) {
   return kSimBusUrl;
 }
 
-CameraBus parse_camera_bus(const std::string& name) {
-  if (name == "per-robot") return CameraBus::kPerRobot;
-  if (name == "shared") return CameraBus::kShared;
-  throw BusError("camera bus '" + name + "': use per-robot or shared");
+RobotBus parse_robot_bus(const std::string& name) {
+  if (name == "per-robot") return RobotBus::kPerRobot;
+  if (name == "shared") return RobotBus::kShared;
+  throw BusError("robot bus '" + name + "': use per-robot or shared");
 }
 
-const char* camera_bus_name(CameraBus b) { return b == CameraBus::kShared ? "shared" : "per-robot"; }
+const char* robot_bus_name(RobotBus b) { return b == RobotBus::kShared ? "shared" : "per-robot"; }
 
-std::string camera_bus_url(const std::string& main_url, int robot_id, CameraBus b) {
+std::string robot_bus_url(const std::string& main_url, int robot_id, RobotBus b) {
   const std::string scheme = "udpm://";
-  if (b == CameraBus::kShared || main_url.rfind(scheme, 0) != 0) return main_url;
-  if (robot_id < 0) throw BusError("camera bus: robot id must be >= 0");
+  if (b == RobotBus::kShared || main_url.rfind(scheme, 0) != 0) return main_url;
+  if (robot_id < 0) throw BusError("robot bus: robot id must be >= 0");
   const size_t q = main_url.find('?');
   const std::string address = main_url.substr(scheme.size(), q == std::string::npos
                                                                   ? std::string::npos
@@ -74,15 +74,15 @@ std::string camera_bus_url(const std::string& main_url, int robot_id, CameraBus 
     }
   }
   if (group.empty()) {
-    throw BusError("the LCM URL '" + main_url + "' names no multicast group; a per-robot camera "
-                   "bus needs one (e.g. udpm://239.255.76.67:7668)");
+    throw BusError("the LCM URL '" + main_url + "' names no multicast group; a bus per robot "
+                   "needs one (e.g. udpm://239.255.76.67:7668)");
   }
-  const long cam_port = port + kCameraPortOffset + robot_id;
+  const long cam_port = port + kRobotPortOffset + robot_id;
   if (cam_port > 65535) {
-    throw BusError("robot " + std::to_string(robot_id) + "'s camera bus would need port " +
+    throw BusError("robot " + std::to_string(robot_id) + "'s bus would need port " +
                    std::to_string(cam_port) + " (main bus port + " +
-                   std::to_string(kCameraPortOffset) + " + robot id): use a lower main port or "
-                   "--camera-bus shared");
+                   std::to_string(kRobotPortOffset) + " + robot id): use a lower main port or "
+                   "--robot-bus shared");
   }
   return scheme + group + ":" + std::to_string(cam_port) + query;
 }

@@ -75,36 +75,39 @@ class Recorder {
   lcm::LogFile log_;
 };
 
-// Encodes a message once and sends it to the bus and/or the log. Camera channels go to the
-// robot's camera bus where it has one of its own (see CameraBus in bus.h).
+// Encodes a message once and sends it to the bus and/or the log. A robot's own channels go to
+// its robot bus where it has one (see RobotBus in bus.h).
 class Outbox {
  public:
   Outbox(Bus* bus, Recorder* rec, RunStats* st) : bus_(bus), rec_(rec), st_(st) {}
   // False when nothing would be sent anywhere (an in-process run without a log).
   bool active() const { return bus_ || rec_; }
-  // Robot `id`'s camera bus (nullptr: the main bus). Owned by the caller.
-  void set_camera_bus(int id, Bus* b) {
-    if (cam_.size() <= static_cast<size_t>(id)) cam_.resize(static_cast<size_t>(id) + 1, nullptr);
-    cam_[static_cast<size_t>(id)] = b;
+  // Robot `id`'s own bus (nullptr: the main bus). Owned by the caller.
+  void set_robot_bus(int id, Bus* b) {
+    if (robot_.size() <= static_cast<size_t>(id)) robot_.resize(static_cast<size_t>(id) + 1, nullptr);
+    robot_[static_cast<size_t>(id)] = b;
   }
+  // To the main bus.
   template <class M>
   void send(const std::string& channel, const M& m, int64_t utime) {
     send_on(bus_, channel, m, utime);
   }
+  // To robot `id`'s bus, and to the main bus too when `also_main` (and the two differ).
   template <class M>
-  void send_camera(int id, const std::string& channel, const M& m, int64_t utime) {
-    Bus* cb = camera_bus(id);
-    send_on(cb ? cb : bus_, channel, m, utime);
+  void send_robot(int id, const std::string& channel, const M& m, int64_t utime, bool also_main) {
+    Bus* rb = robot_bus(id);
+    send_on(rb ? rb : bus_, channel, m, utime);
+    if (rb && also_main && bus_) bus_->publish_raw(channel, buf_.data(), static_cast<int>(buf_.size()));
   }
-  // Publishes the last message sent once more on robot `id`'s own camera bus, if it has one
-  // (not logged again).
-  void repeat_on_camera_bus(int id) {
-    if (Bus* cb = camera_bus(id)) cb->publish_raw(last_channel_, buf_.data(), static_cast<int>(buf_.size()));
+  // Publishes the last message sent once more on robot `id`'s own bus, if it has one (not
+  // logged again).
+  void repeat_on_robot_bus(int id) {
+    if (Bus* rb = robot_bus(id)) rb->publish_raw(last_channel_, buf_.data(), static_cast<int>(buf_.size()));
   }
 
  private:
-  Bus* camera_bus(int id) const {
-    return static_cast<size_t>(id) < cam_.size() ? cam_[static_cast<size_t>(id)] : nullptr;
+  Bus* robot_bus(int id) const {
+    return static_cast<size_t>(id) < robot_.size() ? robot_[static_cast<size_t>(id)] : nullptr;
   }
   template <class M>
   void send_on(Bus* bus, const std::string& channel, const M& m, int64_t utime) {
@@ -121,7 +124,7 @@ class Outbox {
   Bus* bus_;
   Recorder* rec_;
   RunStats* st_;
-  std::vector<Bus*> cam_;
+  std::vector<Bus*> robot_;
   std::vector<uint8_t> buf_;
   std::string last_channel_;
 };
@@ -214,19 +217,19 @@ double send_sensors(Engine& e, int id, Outbox& out, Scratch& sc, RunStats* st) {
     if (e.rendered()) {
       // The robot's cameras are captured right, then left.
       fill_image(e, id, 1, &sc.image);
-      out.send_camera(id, channels::cam_right(id), sc.image, e.time_us());
+      out.send_robot(id, channels::cam_right(id), sc.image, e.time_us(), false);
       fill_image(e, id, 0, &sc.image);
-      out.send_camera(id, channels::cam_left(id), sc.image, e.time_us());
+      out.send_robot(id, channels::cam_left(id), sc.image, e.time_us(), false);
     } else {
       fill_rays(e.led_rays(id), e, id, &sc.rays);
-      out.send_camera(id, channels::led_rays(id), sc.rays, e.time_us());
+      out.send_robot(id, channels::led_rays(id), sc.rays, e.time_us(), false);
     }
   }
   sc.depth.utime = e.time_us();
   sc.depth.tick = e.tick();
   sc.depth.robot_id = id;
   sc.depth.depth_m = e.depth_reading(id);
-  out.send(channels::depth(id), sc.depth, e.time_us());
+  out.send_robot(id, channels::depth(id), sc.depth, e.time_us(), true);
   return sc.depth.depth_m;
 }
 
@@ -335,14 +338,14 @@ class BusRun {
     if (!opt.log_path.empty()) rec_ = std::make_unique<Recorder>(opt.log_path);
     out_ = std::make_unique<Outbox>(&bus_, rec_.get(), &st_);
     const size_t n = s.robots.size();
-    const CameraBus cb = parse_camera_bus(opt.camera_bus);
-    camera_url_.resize(n);
+    const RobotBus rb = parse_robot_bus(opt.robot_bus);
+    robot_bus_url_.resize(n);
     for (const RobotSpec& r : s.robots) {
-      const std::string url = camera_bus_url(bus_.url(), r.id, cb);
-      camera_url_[static_cast<size_t>(r.id)] = url;
-      if (r.role != Role::kFollower || url == bus_.url()) continue;
-      camera_buses_.push_back(std::make_unique<Bus>(url));  // publish only: no receive socket
-      out_->set_camera_bus(r.id, camera_buses_.back().get());
+      const std::string url = robot_bus_url(bus_.url(), r.id, rb);
+      robot_bus_url_[static_cast<size_t>(r.id)] = url;
+      if (url == bus_.url()) continue;
+      robot_buses_.push_back(std::make_unique<Bus>(url));  // publish only: no receive socket
+      out_->set_robot_bus(r.id, robot_buses_.back().get());
     }
     latest_.resize(n);
     answered_tick_.assign(n, -1);
@@ -397,9 +400,12 @@ class BusRun {
       }
       if (opt_.mode == "realtime") wait_for_wall_time(e_.time_us());
       for (int id : e_.due()) send_sensors(e_, id, *out_, sc, &st_);
-      e_.fill_truth(&sc.truth);
-      out_->send(channels::kTruth, sc.truth, e_.time_us());
-      send_tick(sc, false);
+      {
+        StageTimer t(&st_, "publish");
+        e_.fill_truth(&sc.truth);
+        out_->send(channels::kTruth, sc.truth, e_.time_us());
+        send_tick(sc, false);
+      }
       if (opt_.mode == "lockstep") {
         StageTimer t(&st_, "waiting for fin commands");
         collect_lockstep();
@@ -429,6 +435,18 @@ class BusRun {
   void on_hello(const hello_t& m) {
     if (m.robot_id < 0 || m.robot_id >= static_cast<int>(s_.robots.size())) return;
     const size_t i = static_cast<size_t>(m.robot_id);
+    if ((m.role == hello_t::ROLE_CONTROLLER || m.role == hello_t::ROLE_VISION) &&
+        m.robot_bus_url != robot_bus_url_[i]) {
+      // It would wait for inputs that never come: say so instead of timing out.
+      const std::string what =
+          std::string(m.role == hello_t::ROLE_VISION ? "shoal-vision" : "shoal-controller") +
+          " --robot " + std::to_string(m.robot_id) + " listens on " +
+          (m.robot_bus_url.empty() ? "an unnamed bus" : m.robot_bus_url) + ", but this sim sends "
+          "robot " + std::to_string(m.robot_id) + "'s inputs on " + robot_bus_url_[i] +
+          ": start both with the same --robot-bus (per-robot or shared)";
+      if (bus_mismatch_.insert(what).second) event(what);
+      return;
+    }
     if (m.role == hello_t::ROLE_CONTROLLER) {
       ctrl_last_hello_[i] = wall();
       // A returning controller is expected again from the next tick on: it missed this one's
@@ -438,16 +456,6 @@ class BusRun {
         event("controller R" + std::to_string(m.robot_id) + " rejoined at t = " + sim_time_str());
       }
     } else if (m.role == hello_t::ROLE_VISION) {
-      if (m.camera_url != camera_url_[i]) {
-        // It would wait for images that never come: say so instead of timing out.
-        const std::string what = "shoal-vision --robot " + std::to_string(m.robot_id) +
-                                 " takes its camera channels from " +
-                                 (m.camera_url.empty() ? "an unnamed bus" : m.camera_url) +
-                                 ", but this sim sends them on " + camera_url_[i] +
-                                 ": start both with the same --camera-bus (per-robot or shared)";
-        if (camera_mismatch_.insert(what).second) event(what);
-        return;
-      }
       vision_last_hello_[i] = wall();
       if (vision_silent_[i]) {
         vision_silent_[i] = false;
@@ -497,22 +505,24 @@ class BusRun {
     me.run_id = run_id_for(s_);
     const double deadline = wall() + opt_.handshake_timeout_s;
     double next_hello = 0.0;
-    std::fprintf(stderr, "shoal-sim: waiting for %zu controllers and %d visions on %s (camera "
-                 "channels: %s)\n",
+    const std::string robot_buses =
+        robot_buses_.empty()
+            ? "the same bus"
+            : "a bus per robot, port + " + std::to_string(kRobotPortOffset) + " + id";
+    std::fprintf(stderr,
+                 "shoal-sim: waiting for %zu controllers and %d visions on %s (robot inputs: "
+                 "%s)\n",
                  s_.robots.size(), static_cast<int>(s_.robots.size()) - s_.num_leaders(),
-                 bus_.url().c_str(),
-                 camera_buses_.empty() ? "the same bus"
-                                       : ("a bus per robot, port + " +
-                                          std::to_string(kCameraPortOffset) + " + id")
-                                             .c_str());
+                 bus_.url().c_str(), robot_buses.c_str());
     while (true) {
       if (wall() >= next_hello) {
         me.utime = 0;
         bus_.publish(channels::kHello, me);
+        for (auto& rb : robot_buses_) rb->publish(channels::kHello, me);
         next_hello = wall() + 0.2;
       }
       bus_.handle(50);
-      if (!camera_mismatch_.empty()) throw std::runtime_error(*camera_mismatch_.begin());
+      if (!bus_mismatch_.empty()) throw std::runtime_error(*bus_mismatch_.begin());
       const std::vector<std::string> missing = missing_processes();
       if (missing.empty()) break;
       if (wall() > deadline) {
@@ -557,12 +567,12 @@ class BusRun {
     t.lockstep = opt_.mode == "lockstep";
     t.final_tick = final_tick;
     out_->send(channels::kTick, t, e_.time_us());
-    // A vision on its own camera bus takes its cycle boundaries from there, in order with its
-    // images (two sockets keep no order between them).
+    // A robot's processes listen on its own bus: the tick goes there too, after its inputs
+    // (two sockets keep no order between them).
     if (final_tick) {
-      for (const RobotSpec& r : s_.robots) out_->repeat_on_camera_bus(r.id);
+      for (const RobotSpec& r : s_.robots) out_->repeat_on_robot_bus(r.id);
     } else {
-      for (int id : e_.due()) out_->repeat_on_camera_bus(id);
+      for (int id : e_.due()) out_->repeat_on_robot_bus(id);
     }
   }
 
@@ -648,9 +658,9 @@ class BusRun {
   RunStats st_;
   std::unique_ptr<Recorder> rec_;
   std::unique_ptr<Outbox> out_;
-  std::vector<std::unique_ptr<Bus>> camera_buses_;
-  std::vector<std::string> camera_url_;  // per robot id: where its vision must listen
-  std::set<std::string> camera_mismatch_;
+  std::vector<std::unique_ptr<Bus>> robot_buses_;
+  std::vector<std::string> robot_bus_url_;  // per robot id: where its processes must listen
+  std::set<std::string> bus_mismatch_;
   std::vector<Subscription> subs_;
   std::set<std::string> own_;
   std::vector<FinCommand> latest_;

@@ -76,30 +76,30 @@ TEST(Bus, UrlPrecedenceIsFlagThenEnvironmentThenSimBus) {
   unsetenv("LCM_DEFAULT_URL");
 }
 
-TEST(Bus, CameraBusIsTheMainGroupOnAPortPerRobot) {
+TEST(Bus, RobotBusIsTheMainGroupOnAPortPerRobot) {
   const std::string main_url = kSimBusUrl;
-  EXPECT_EQ(camera_bus_url(main_url, 0, CameraBus::kPerRobot),
+  EXPECT_EQ(robot_bus_url(main_url, 0, RobotBus::kPerRobot),
             "udpm://239.255.76.67:7768?ttl=0&recv_buf_size=8388608");
-  EXPECT_EQ(camera_bus_url(main_url, 7, CameraBus::kPerRobot),
+  EXPECT_EQ(robot_bus_url(main_url, 7, RobotBus::kPerRobot),
             "udpm://239.255.76.67:7775?ttl=0&recv_buf_size=8388608");
-  EXPECT_EQ(camera_bus_url(main_url, 7, CameraBus::kShared), main_url);
+  EXPECT_EQ(robot_bus_url(main_url, 7, RobotBus::kShared), main_url);
   // No port: LCM's default; no options: none added.
-  EXPECT_EQ(camera_bus_url("udpm://239.255.76.67", 2, CameraBus::kPerRobot),
+  EXPECT_EQ(robot_bus_url("udpm://239.255.76.67", 2, RobotBus::kPerRobot),
             "udpm://239.255.76.67:7769");
   // Transports without ports have no per-robot variant.
-  EXPECT_EQ(camera_bus_url("memq://", 2, CameraBus::kPerRobot), "memq://");
-  EXPECT_EQ(camera_bus_url("file:///tmp/x.lcmlog?mode=r", 2, CameraBus::kPerRobot),
+  EXPECT_EQ(robot_bus_url("memq://", 2, RobotBus::kPerRobot), "memq://");
+  EXPECT_EQ(robot_bus_url("file:///tmp/x.lcmlog?mode=r", 2, RobotBus::kPerRobot),
             "file:///tmp/x.lcmlog?mode=r");
-  EXPECT_THROW(camera_bus_url("udpm://239.255.76.67:65500", 1, CameraBus::kPerRobot), BusError);
-  EXPECT_THROW(camera_bus_url("udpm://239.255.76.67:port", 1, CameraBus::kPerRobot), BusError);
-  EXPECT_THROW(camera_bus_url("udpm://:7667", 1, CameraBus::kPerRobot), BusError);
-  EXPECT_EQ(parse_camera_bus("shared"), CameraBus::kShared);
-  EXPECT_EQ(parse_camera_bus("per-robot"), CameraBus::kPerRobot);
+  EXPECT_THROW(robot_bus_url("udpm://239.255.76.67:65500", 1, RobotBus::kPerRobot), BusError);
+  EXPECT_THROW(robot_bus_url("udpm://239.255.76.67:port", 1, RobotBus::kPerRobot), BusError);
+  EXPECT_THROW(robot_bus_url("udpm://:7667", 1, RobotBus::kPerRobot), BusError);
+  EXPECT_EQ(parse_robot_bus("shared"), RobotBus::kShared);
+  EXPECT_EQ(parse_robot_bus("per-robot"), RobotBus::kPerRobot);
   try {
-    parse_camera_bus("private");
+    parse_robot_bus("private");
     FAIL();
   } catch (const BusError& e) {
-    EXPECT_STREQ(e.what(), "camera bus 'private': use per-robot or shared");
+    EXPECT_STREQ(e.what(), "robot bus 'private': use per-robot or shared");
   }
 }
 

@@ -5,4 +5,4 @@ shoal_netns_test(e2e_equivalence_rendered TIMEOUT 600 COMMAND bash ${e2e}/equiva
 shoal_netns_test(e2e_equivalence_analytic TIMEOUT 600 COMMAND bash ${e2e}/equivalence.sh analytic)
 shoal_netns_test(e2e_kill_controller TIMEOUT 300 COMMAND bash ${e2e}/kill_controller.sh)
 shoal_netns_test(e2e_replay TIMEOUT 600 COMMAND bash ${e2e}/replay.sh)
-shoal_netns_test(e2e_camera_bus TIMEOUT 300 COMMAND bash ${e2e}/camera_bus.sh)
+shoal_netns_test(e2e_robot_bus TIMEOUT 300 COMMAND bash ${e2e}/robot_bus.sh)

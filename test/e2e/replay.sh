@@ -9,12 +9,12 @@ s=$SCEN/4_1_side_by_side.yaml
 url='udpm://239.255.76.67:7669?ttl=0&recv_buf_size=8388608'
 lcm-logger --lcm-url="$url" "$WORK/replayed.lcmlog" > /dev/null 2>&1 &
 logger=$!
-# lcm-logplayer plays every channel onto one bus: the vision takes its images from there.
-"$BIN/shoal-vision" --robot 1 --config $s --lcm-url "$url" --camera-bus shared > "$WORK/v.out" 2>&1 &
+# lcm-logplayer plays every channel onto one bus: the processes take their inputs from there.
+"$BIN/shoal-vision" --robot 1 --config $s --lcm-url "$url" --robot-bus shared > "$WORK/v.out" 2>&1 &
 vision=$!
-"$BIN/shoal-controller" --robot 0 --scenario $s --lcm-url "$url" > "$WORK/c0.out" 2>&1 &
+"$BIN/shoal-controller" --robot 0 --scenario $s --lcm-url "$url" --robot-bus shared > "$WORK/c0.out" 2>&1 &
 c0=$!
-"$BIN/shoal-controller" --robot 1 --scenario $s --lcm-url "$url" > "$WORK/c1.out" 2>&1 &
+"$BIN/shoal-controller" --robot 1 --scenario $s --lcm-url "$url" --robot-bus shared > "$WORK/c1.out" 2>&1 &
 c1=$!
 sleep 1
 # Sensors only (the processes make the rest); slowly enough that nothing is dropped.

@@ -23,23 +23,26 @@ class BusError : public std::runtime_error {
 // leaves the host, and a receive buffer large enough for bursts of camera images.
 constexpr const char* kSimBusUrl = "udpm://239.255.76.67:7668?ttl=0&recv_buf_size=8388608";
 
-// Where a robot's camera channels travel (CAM_LEFT, CAM_RIGHT, LED_RAYS, and a copy of SHOAL_TICK
-// that keeps the vision's cycle boundaries in order with its images). A multicast datagram is
-// copied into every socket bound to its group and port, so on one shared bus each 49 KB image
-// reaches every process of the swarm; on a bus per robot it reaches only that robot's vision.
-//   kPerRobot: robot N's camera bus is the main bus's group and options, port + kCameraPortOffset
-//              + N (a main bus that is not udpm:// has no such variant: the main bus is used)
-//   kShared:   the main bus (what lcm-logplayer replays a log onto)
-enum class CameraBus { kPerRobot, kShared };
-constexpr int kCameraPortOffset = 100;
+// Robot buses. On one bus shared by the swarm every process wakes for every message, and each
+// 49 KB camera image is copied into every process's socket (the kernel copies a multicast
+// datagram into every socket bound to its group and port). So robot N's processes listen on a
+// bus of its own: its camera channels (CAM_LEFT, CAM_RIGHT, LED_RAYS), its DEPTH and LEADER,
+// and copies of SHOAL_TICK and the sim's SHOAL_HELLO, in the order the sim sends them. They
+// publish on the main bus (FINS, LEADER, HELLO), where the sim and the tools listen, and the
+// sim sends DEPTH there too: the main bus carries everything but the images.
+//   kPerRobot: robot N's bus is the main bus's group and options on port + kRobotPortOffset + N
+//              (a main bus that is not udpm:// has no such variant: the main bus is used)
+//   kShared:   everything on the main bus (a real robot's bus, or lcm-logplayer replaying a log)
+enum class RobotBus { kPerRobot, kShared };
+constexpr int kRobotPortOffset = 100;
 constexpr int kLcmDefaultPort = 7667;  // LCM's port when a udpm:// URL names none
 
 // "per-robot" or "shared"; throws BusError naming the accepted values.
-CameraBus parse_camera_bus(const std::string& name);
-const char* camera_bus_name(CameraBus b);
-// The URL robot `robot_id`'s camera channels use, given the main bus URL. Throws BusError for a
+RobotBus parse_robot_bus(const std::string& name);
+const char* robot_bus_name(RobotBus b);
+// The URL of robot `robot_id`'s bus, given the main bus URL. Throws BusError for a
 // udpm:// URL it cannot read or a port past 65535.
-std::string camera_bus_url(const std::string& main_url, int robot_id, CameraBus b);
+std::string robot_bus_url(const std::string& main_url, int robot_id, RobotBus b);
 
 struct BusStats {
   uint64_t published = 0;

@@ -18,7 +18,7 @@ struct RunOptions {
   double rate = 1.0;               // real time only: simulated seconds per wall second
   double duration_s = -1.0;        // < 0: the scenario's
   std::string lcm_url;             // resolved URL (not used in process)
-  std::string camera_bus = "per-robot";  // "per-robot" or "shared": see CameraBus in bus.h
+  std::string robot_bus = "per-robot";  // "per-robot" or "shared": see RobotBus in bus.h
   std::string log_path;            // LCM log to write; empty: none
   double handshake_timeout_s = 30.0;  // lockstep: wait this long for every process to announce
   double response_timeout_s = 5.0;    // lockstep: wait this long for a tick's fin commands
