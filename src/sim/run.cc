@@ -416,11 +416,12 @@ class BusRun {
       progress.update(static_cast<double>(e_.time_us()) * 1e-6);
     }
     send_tick(sc, true);
-    // Let the processes see the final tick and drain their last messages into the log.
+    // The loop's wall time ends here: what follows is not simulation.
     const auto t_end = SteadyClock::now();
+    // Let the processes see the final tick and drain their last messages into the log.
     while (std::chrono::duration<double>(SteadyClock::now() - t_end).count() < 0.2) bus_.handle(20);
     st_.sim_time_s = static_cast<double>(e_.time_us()) * 1e-6;
-    st_.wall_time_s = seconds_since(t_start);
+    st_.wall_time_s = std::chrono::duration<double>(t_end - t_start).count();
     st_.received = bus_.stats().received;
     st_.dropped = bus_.stats().decode_errors + bus_.stats().handler_errors;
     st_.clamped = e_.world().clamped_commands();
