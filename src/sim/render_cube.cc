@@ -125,11 +125,7 @@ CubeLayout build_cube_layout(const FisheyeLens& lens, int face_px,
     const CubeFace& cf = c.faces[slot[face[q]]];
     const int i = std::clamp(static_cast<int>(std::floor((ab[q].x() - cf.a0) / step)), 0, cf.w - 1);
     const int j = std::clamp(static_cast<int>(std::floor((ab[q].y() - cf.b0) / step)), 0, cf.h - 1);
-    LutEntry& e = c.lut[q];
-    e.index = (cf.y0 + j) * c.atlas_width + cf.x0 + i;
-    // The float ray as the single-view layout always used it, rotated.
-    const Eigen::Vector3d ray = view_to_cube[q / n] * c.rays[q % n].cast<double>();
-    e.depth_to_range = static_cast<float>(1.0 / ray.dot(cf.f));
+    c.lut[q].index = (cf.y0 + j) * c.atlas_width + cf.x0 + i;
   }
 
   // Densest spacing between neighbouring pixels: bounds a blob's footprint in pixels.

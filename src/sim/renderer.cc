@@ -66,14 +66,14 @@ constexpr int kChunks = 8;
 // The first row of chunk c of kChunks over `rows` rows (c = kChunks gives rows).
 inline int chunk_row(int c, int rows) { return static_cast<int>(int64_t{rows} * c / kChunks); }
 
-// Material codes written by the rasteriser; the brightness is computed per fisheye pixel.
+// Material codes written by the rasteriser; the brightness is computed per texel.
 enum Material : uint8_t { kNothing = 0, kWall = 1, kFloor = 2, kHull = 3, kMirrored = 4 };
 
 // The rasteriser only decides which hull each texel shows (material and depth): llvmpipe's cost
 // goes with triangles and fragment-shader work, and a flat shader is several times cheaper than
 // shading the fade, Snell's window and lamps per fragment (bench/render_bench.cc). The tank is
-// not rasterised: its walls and floor are intersected per pixel in closed form (compose), which
-// is exact and cheaper than the many partly covered blocks of its large triangles.
+// not rasterised: its walls and floor are intersected per texel in closed form (draw_cube),
+// which is exact and cheaper than the many partly covered blocks of its large triangles.
 const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in float a_code;
@@ -171,14 +171,12 @@ struct Renderer::Impl {
   std::vector<Eigen::Vector3d> hull_cam;     // per hull and mirror hull, camera frame (scratch)
   std::vector<uint64_t> frames;              // images rendered, per (robot id, camera)
   std::vector<int16_t> noise_table;          // 65536 normal draws * noise_std * 256
-  std::vector<uint8_t> atlas;                // material per texel
+  std::vector<uint8_t> atlas;                // material per texel, as rasterised
   std::vector<float> depth;                  // window depth per texel, [0, 1]
-  std::vector<float> eye_depth;              // eye depth per texel, metres
+  std::vector<uint8_t> shade;                // gray level per texel: what its pixels show
   uint64_t scene_version = 0;                // set_scene calls so far
   int cube_slot = -1;                        // the robot whose shared cube is in the atlas...
   uint64_t cube_version = 0;                 // ...for this scene_version
-  std::vector<float> inv_up;                 // per pixel: 1 / upward cosine inside the critical
-                                             // cone, 0 elsewhere (camera y is world z)
   std::vector<float> fade;                   // exp(-distance / visibility) per kFadeStep
   // Per texel centre of the cube, its ray in the robot frame: the yaw-invariant parts of the
   // closed-form tank intersection (robots never pitch or roll).
@@ -219,12 +217,7 @@ struct Renderer::Impl {
     hull_mesh(m, &hull_verts, &hull_idx);
     atlas.resize(static_cast<size_t>(cube.atlas_width) * cube.atlas_height);
     depth.resize(atlas.size());
-    eye_depth.resize(atlas.size());
-    inv_up.assign(cube.rays.size(), 0.0f);
-    for (size_t k = 0; k < cube.rays.size(); ++k) {
-      const double up = -cube.rays[k].y();
-      if (cube.lut[k].index >= 0 && up > cos_critical) inv_up[k] = static_cast<float>(1.0 / up);
-    }
+    shade.resize(atlas.size());
     if (t.type == "box") {
       box_tank = true;
       tank_half_x = static_cast<float>(0.5 * t.length_m);
@@ -549,7 +542,7 @@ struct Renderer::Impl {
       cube_version = scene_version;
     }
     const Clock::time_point t1 = Clock::now();
-    compose(shared_cube ? camera : 0, cam, cam_to_world, out);
+    compose(shared_cube ? camera : 0, out);
     draw_leds(slot, cam, cam_to_world.transpose(), out);
     if (p.noise_std > 0.0) add_noise(robot_id, camera, out);
     const Clock::time_point t2 = Clock::now();
@@ -559,8 +552,8 @@ struct Renderer::Impl {
   }
 
   // Rasterises the hulls into the cube centred on `cam`, its frame rotated into the world by
-  // cube_to_world, reads back material and eye depth per texel and puts the tank (closed form,
-  // tank_rays table `table`) behind the hulls.
+  // cube_to_world, reads back material and depth per texel, puts the tank (closed form,
+  // tank_rays table `table`) behind the hulls and shades each texel (shade_texel).
   void draw_cube(int slot, int table, const Eigen::Vector3d& cam,
                  const Eigen::Matrix3d& cube_to_world) {
     g = &gl::context();
@@ -651,19 +644,45 @@ struct Renderer::Impl {
         const TankRay& tr = rays[t];
         bool wall;
         const float dist = tank_hit(tr, camf, c, s, q, cyl_c, &wall);
-        const float eye = dist * tr.eye;
+        uint8_t code = static_cast<uint8_t>((wall ? kWall : kFloor) |
+                                            (dist * tr.dz < -camf.z() ? kMirrored : 0));
+        float range = dist;
         if (atlas[t] != kNothing) {
           const float hull_eye = fn / (fl - depth[t] * fmn);
-          if (hull_eye < eye) {
-            eye_depth[t] = hull_eye;
-            continue;
+          if (hull_eye < dist * tr.eye) {
+            code = atlas[t];
+            range = hull_eye / tr.eye;
           }
         }
-        const bool mirrored = dist * tr.dz < -camf.z();  // met above the surface
-        atlas[t] = static_cast<uint8_t>((wall ? kWall : kFloor) | (mirrored ? kMirrored : 0));
-        eye_depth[t] = eye;
+        shade[t] = shade_texel(tr, code, range, cam, c, s);
       }
     });
+  }
+
+  // Gray level of a texel showing material `code` at `range` along its ray tr (robot frame,
+  // the robot's yaw (c, s)): the material's level fading into the water with the range; where
+  // the ray meets a mirror image inside the critical cone it leaves through the surface
+  // instead, showing the room (and lamps) fading over the underwater part of the ray. Every
+  // pixel in the texel shows this level.
+  uint8_t shade_texel(const TankRay& tr, uint8_t code, float range, const Eigen::Vector3d& cam,
+                      float c, float s) const {
+    float lv = level[code & 3];
+    const float up = -tr.dz;  // world z is down; robots never pitch or roll
+    if ((code & kMirrored) && up > static_cast<float>(cos_critical)) {
+      const float cam_z = static_cast<float>(cam.z());
+      lv = static_cast<float>(p.window_level);
+      range = cam_z / up;
+      if (!p.lamps.empty()) {
+        lv += lamp_light(Eigen::Vector3d(c * tr.rx - s * tr.ry, s * tr.rx + c * tr.ry, tr.dz),
+                         cam);
+      }
+    }
+    const float inv_step = static_cast<float>(1.0 / kFadeStep_m);
+    const int last = static_cast<int>(fade.size()) - 1;
+    const int bin = std::min(last, static_cast<int>(range * inv_step + 0.5f));
+    const float water = level[0];
+    const float v = (water + (lv - water) * fade[bin]) * static_cast<float>(p.exposure);
+    return static_cast<uint8_t>(std::min(255.0f, std::max(0.0f, v + 0.5f)));
   }
 
   // Distance along a ray from `cam` to the tank (walls or floor, or their mirror images above
@@ -691,46 +710,23 @@ struct Renderer::Impl {
     return std::min(t_wall, t_floor);
   }
 
-  // Brightness per fisheye pixel from what its texel shows: the material's level fading into
-  // the water with the distance; through the surface inside the critical cone, the room (and
-  // lamps) fading over the underwater part of the ray.
-  void compose(int view, const Eigen::Vector3d& cam, const Eigen::Matrix3d& cam_to_world,
-               uint8_t* out) const {
+  // Per fisheye pixel, the gray level of the texel it falls in.
+  void compose(int view, uint8_t* out) const {
     const int n = cube.image_width * cube.image_height;
     const LutEntry* lut = cube.lut.data() + static_cast<size_t>(view) * n;
-    const float inv_step = static_cast<float>(1.0 / kFadeStep_m);
-    const float cam_z = static_cast<float>(cam.z());
-    const float water = level[0], gain = static_cast<float>(p.exposure);
-    const int last = static_cast<int>(fade.size()) - 1;
     const int w = cube.image_width, h = cube.image_height;
     pool->run(kChunks, [&](int chunk) {
       const int k1 = chunk_row(chunk + 1, h) * w;
       for (int k = chunk_row(chunk, h) * w; k < k1; ++k) {
-        const LutEntry e = lut[k];
-        if (e.index < 0) {
-          out[k] = 0;
-          continue;
-        }
-        const uint8_t code = atlas[e.index];
-        float lv, dist;
-        if ((code & kMirrored) && inv_up[k] > 0.0f) {
-          lv = static_cast<float>(p.window_level);
-          dist = cam_z * inv_up[k];
-          if (!p.lamps.empty()) lv += lamp_light(k, cam, cam_to_world);
-        } else {
-          lv = level[code & 3];
-          dist = eye_depth[e.index] * e.depth_to_range;
-        }
-        const int bin = std::min(last, static_cast<int>(dist * inv_step + 0.5f));
-        const float v = (water + (lv - water) * fade[bin]) * gain;
-        out[k] = static_cast<uint8_t>(std::min(255.0f, std::max(0.0f, v + 0.5f)));
+        const int32_t t = lut[k].index;
+        out[k] = t < 0 ? 0 : shade[t];
       }
     });
   }
 
-  // Lamp light along pixel k's ray refracted out through the surface (Snell's law).
-  float lamp_light(int k, const Eigen::Vector3d& cam, const Eigen::Matrix3d& cam_to_world) const {
-    const Eigen::Vector3d d = cam_to_world * cube.rays[k].cast<double>();
+  // Lamp light along the world-frame unit ray d from `cam` refracted out through the surface
+  // (Snell's law).
+  float lamp_light(const Eigen::Vector3d& d, const Eigen::Vector3d& cam) const {
     const Eigen::Vector3d s = cam + d * (cam.z() / -d.z());
     const double horiz = std::hypot(d.x(), d.y());
     const double sin_air = std::min(1.0, p.refractive_index * horiz);

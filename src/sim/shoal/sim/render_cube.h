@@ -24,11 +24,9 @@ struct CubeFace {
   int x0 = 0, y0 = 0, w = 0, h = 0;
 };
 
-// Where a fisheye pixel samples the target: the texel its ray falls in (nearest), and the
-// factor from the face's eye depth to the distance along the ray.
+// Where a fisheye pixel samples the target: the texel its ray falls in (nearest).
 struct LutEntry {
-  int32_t index = -1;         // -1: pixel outside the field of view
-  float depth_to_range = 0.0;  // 1 / cos(angle between the ray and the face's axis)
+  int32_t index = -1;  // -1: pixel outside the field of view
 };
 
 struct CubeLayout {

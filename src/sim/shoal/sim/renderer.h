@@ -1,12 +1,15 @@
 // The cameras: each robot's two fisheye views, rendered offscreen with OSMesa.
 //
-// Method: the tank, the floor, the other robots' hulls and their mirror images in the water
-// surface are rasterised into the faces of a cube map centred on the camera (only the faces and
-// the parts of faces the lens sees), then resampled into the fisheye image through a lookup
-// table precomputed from the shared lens model (FisheyeLens::pixel_to_ray). The LEDs and their
-// surface reflections are not rasterised: each is projected with FisheyeLens::ray_to_pixel,
-// tested for occlusion against the hulls analytically, and drawn as a blob in the fisheye image,
-// so a blob's centroid is the lens model's projection of the LED.
+// Method: the other robots' hulls and their mirror images in the water surface are rasterised
+// into the faces of a cube map centred on the camera (only the faces and the parts of faces the
+// lens sees; when a robot's two cameras share a centre, one cube serves both); the tank's walls
+// and floor are intersected per texel in closed form behind them. Each texel is shaded once
+// (fade with range, Snell's window, lamps, exposure) into a gray level, and the fisheye image
+// gathers its pixels' texels (nearest) through a lookup table precomputed from the shared lens
+// model (FisheyeLens::pixel_to_ray). The LEDs and their surface reflections are not
+// rasterised: each is projected with FisheyeLens::ray_to_pixel, tested for occlusion against
+// the hulls analytically, and drawn as a blob in the fisheye image, so a blob's centroid is the
+// lens model's projection of the LED.
 //
 // Brightness is in gray levels of the 8-bit image at exposure 1 (emitters may exceed 255: they
 // saturate). World frame: origin at the tank centre on the water surface, z = depth (down).
@@ -72,8 +75,8 @@ struct RobotPose {
 // Cumulative wall time spent, for benchmarks and logs.
 struct RenderStats {
   uint64_t images = 0;
-  double gl_s = 0.0;       // drawing the cube faces and reading them back
-  double compose_s = 0.0;  // lookup-table resampling, LEDs, reflections, noise
+  double gl_s = 0.0;       // drawing the cube faces, reading them back, shading the texels
+  double compose_s = 0.0;  // lookup-table gather, LEDs, reflections, noise
 };
 
 class Renderer {
