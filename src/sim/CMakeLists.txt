@@ -7,3 +7,8 @@ target_include_directories(shoal_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shoal_sim
   PUBLIC shoal::common shoal::vision shoal::controller
   PRIVATE PkgConfig::BULLET PkgConfig::OSMESA ShoalOpenCV::opencv)
+# The renderer's per-texel pass is written for the vectoriser (structure of arrays, selects):
+# GCC's -O2 cost model leaves it scalar, sqrtf's errno keeps it so, and so does trapping math,
+# which forbids computing both sides of a select. The results are the same IEEE operations.
+set_source_files_properties(renderer.cc PROPERTIES
+  COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")

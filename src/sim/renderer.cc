@@ -63,6 +63,9 @@ constexpr double kFadeStep_m = 0.002;     // resolution of the distance fade tab
 // pool's threads: enough for one thread to take over when the other is slow to start.
 constexpr int kChunks = 8;
 
+// The per-texel pass works in blocks of at most this many texels of a row (stack buffer).
+constexpr int kTexelBlock = 128;
+
 // The first row of chunk c of kChunks over `rows` rows (c = kChunks gives rows).
 inline int chunk_row(int c, int rows) { return static_cast<int>(int64_t{rows} * c / kChunks); }
 
@@ -179,15 +182,22 @@ struct Renderer::Impl {
   uint64_t cube_version = 0;                 // ...for this scene_version
   std::vector<float> fade;                   // exp(-distance / visibility) per kFadeStep
   // Per texel centre of the cube, its ray in the robot frame: the yaw-invariant parts of the
-  // closed-form tank intersection (robots never pitch or roll).
-  struct TankRay {
-    float rx, ry, dz;      // robot-frame unit ray; dz is also world z (down)
-    float a, inv_a;        // rx^2 + ry^2 and its inverse, large for a vertical ray
-    float inv_dz;          // 1 / dz, large for a horizontal ray
-    float eye;             // eye depth per unit distance along the ray (cosine to the face axis)
+  // closed-form tank intersection (robots never pitch or roll). Structure of arrays, each
+  // `tables` * texels long (per camera, one after the other, when each camera has its own
+  // cube), so that the per-texel pass vectorises.
+  struct TankRays {
+    std::vector<float> rx, ry, dz;  // robot-frame unit ray; dz is also world z (down)
+    std::vector<float> a, inv_a;    // rx^2 + ry^2 and its inverse, large for a vertical ray
+    std::vector<float> inv_dz;      // 1 / dz, large for a horizontal ray
+    std::vector<float> eye;         // eye depth per unit range (cosine to the face axis)
+  } tank_rays;
+  // The texels some pixel samples, as runs [begin, end) of atlas indices, row by row (one per
+  // face and row); spans of row y are span_row[y] .. span_row[y + 1] - 1.
+  struct Span {
+    int32_t begin, end;
   };
-  std::vector<TankRay> tank_rays;            // per texel; per camera, one after the other, when
-                                             // each camera has its own cube
+  std::vector<Span> spans;
+  std::vector<int32_t> span_row;
   bool box_tank = false;
   float tank_half_x = 0, tank_half_y = 0, tank_radius = 0, tank_depth = 0;
   std::array<float, 4> level{};              // gray level per material (index: code & 3)
@@ -231,23 +241,53 @@ struct Renderer::Impl {
     tank_depth = static_cast<float>(t.depth_m);
     const size_t texels = static_cast<size_t>(cube.atlas_width) * cube.atlas_height;
     const int tables = shared_cube ? 1 : 2;
-    tank_rays.resize(tables * texels);
+    TankRays& tr = tank_rays;
+    for (std::vector<float>* v : {&tr.rx, &tr.ry, &tr.dz, &tr.a, &tr.inv_a, &tr.inv_dz, &tr.eye}) {
+      v->assign(tables * texels, 0.0f);
+    }
     for (int c = 0; c < tables; ++c) {
       const Eigen::Matrix3d to_robot = shared_cube ? Eigen::Matrix3d::Identity()
                                                    : camera_to_robot(m.cameras[c].azimuth_rad);
-      TankRay* table = tank_rays.data() + c * texels;
-      for (size_t k = 0; k < texels; ++k) table[k] = tank_ray(Eigen::Vector3d(0, 0, 1), 1.0);
       for (const CubeFace& f : cube.faces) {
         for (int j = 0; j < f.h; ++j) {
           for (int i = 0; i < f.w; ++i) {
             const Eigen::Vector3d d = f.f + (f.a0 + (i + 0.5) * f.step) * f.r +
                                       (f.b0 + (j + 0.5) * f.step) * f.u;
-            table[(f.y0 + j) * cube.atlas_width + f.x0 + i] =
-                tank_ray(to_robot * d.normalized(), 1.0 / d.norm());
+            const Eigen::Vector3d u = to_robot * d.normalized();
+            const size_t k = c * texels + (f.y0 + j) * cube.atlas_width + f.x0 + i;
+            const double a = std::max(u.x() * u.x() + u.y() * u.y(), 1e-12);
+            tr.rx[k] = static_cast<float>(u.x());
+            tr.ry[k] = static_cast<float>(u.y());
+            tr.dz[k] = static_cast<float>(u.z());
+            tr.a[k] = static_cast<float>(a);
+            tr.inv_a[k] = static_cast<float>(1.0 / a);
+            tr.inv_dz[k] = static_cast<float>(std::abs(u.z()) > 1e-9 ? 1.0 / u.z() : 1e9);
+            tr.eye[k] = static_cast<float>(1.0 / d.norm());
           }
         }
       }
     }
+    // Per face and row, the run from the first to the last texel any view's pixel samples.
+    std::vector<uint8_t> used(texels, 0);
+    for (const LutEntry& e : cube.lut) {
+      if (e.index >= 0) used[e.index] = 1;
+    }
+    span_row.assign(cube.atlas_height + 1, 0);
+    for (int y = 0; y < cube.atlas_height; ++y) {
+      span_row[y] = static_cast<int32_t>(spans.size());
+      for (const CubeFace& f : cube.faces) {
+        if (y < f.y0 || y >= f.y0 + f.h) continue;
+        int32_t b = -1, e = -1;
+        for (int x = f.x0; x < f.x0 + f.w; ++x) {
+          const int32_t k = y * cube.atlas_width + x;
+          if (!used[k]) continue;
+          if (b < 0) b = k;
+          e = k + 1;
+        }
+        if (b >= 0) spans.push_back({b, e});
+      }
+    }
+    span_row[cube.atlas_height] = static_cast<int32_t>(spans.size());
     fade.resize(static_cast<size_t>(std::ceil(far_m / kFadeStep_m)) + 2);
     for (size_t i = 0; i < fade.size(); ++i) {
       fade[i] = static_cast<float>(std::exp(-(static_cast<double>(i) * kFadeStep_m) / p.visibility_m));
@@ -275,19 +315,6 @@ struct Renderer::Impl {
     g->glDeleteVertexArrays(1, &vao_hull);
     const GLuint bufs[2] = {vbo_hull, ebo_hull};
     g->glDeleteBuffers(2, bufs);
-  }
-
-  static TankRay tank_ray(const Eigen::Vector3d& d, double eye) {
-    const double a = std::max(d.x() * d.x() + d.y() * d.y(), 1e-12);
-    TankRay tr;
-    tr.rx = static_cast<float>(d.x());
-    tr.ry = static_cast<float>(d.y());
-    tr.dz = static_cast<float>(d.z());
-    tr.a = static_cast<float>(a);
-    tr.inv_a = static_cast<float>(1.0 / a);
-    tr.inv_dz = static_cast<float>(std::abs(d.z()) > 1e-9 ? 1.0 / d.z() : 1e9);
-    tr.eye = static_cast<float>(eye);
-    return tr;
   }
 
   GLuint compile(GLenum type, const char* src) {
@@ -553,7 +580,7 @@ struct Renderer::Impl {
 
   // Rasterises the hulls into the cube centred on `cam`, its frame rotated into the world by
   // cube_to_world, reads back material and depth per texel, puts the tank (closed form,
-  // tank_rays table `table`) behind the hulls and shades each texel (shade_texel).
+  // tank_rays table `table`) behind the hulls and shades each texel (shade_span).
   void draw_cube(int slot, int table, const Eigen::Vector3d& cam,
                  const Eigen::Matrix3d& cube_to_world) {
     g = &gl::context();
@@ -619,95 +646,136 @@ struct Renderer::Impl {
       }
     }
     g->glBindVertexArray(0);
-    if (draws == 0) {  // no hull in view: the cleared target, without reading it back
-      std::fill(atlas.begin(), atlas.end(), kNothing);
-    } else {
+    if (draws > 0) {  // else no hull in view: the cleared target, without reading it back
       g->glPixelStorei(GL_PACK_ALIGNMENT, 1);
       g->glReadPixels(0, 0, cube.atlas_width, cube.atlas_height, GL_RED, GL_UNSIGNED_BYTE,
                       atlas.data());
       g->glReadPixels(0, 0, cube.atlas_width, cube.atlas_height, GL_DEPTH_COMPONENT, GL_FLOAT,
                       depth.data());
     }
-    const float fn = static_cast<float>(far_m * near_m), fl = static_cast<float>(far_m);
-    const float fmn = static_cast<float>(far_m - near_m);
     const Eigen::Matrix3d& rot = robots[slot].rot;  // the robot's yaw
-    const float c = static_cast<float>(rot(0, 0)), s = static_cast<float>(rot(1, 0));
-    const Eigen::Vector3f camf = cam.cast<float>();
+    TexelPass tp;
+    tp.c = static_cast<float>(rot(0, 0));
+    tp.s = static_cast<float>(rot(1, 0));
+    tp.cam = cam;
+    tp.cam_x = static_cast<float>(cam.x());
+    tp.cam_y = static_cast<float>(cam.y());
+    tp.cam_z = static_cast<float>(cam.z());
     // The camera in the robot frame (for a per-camera cube, its table holds robot-frame rays).
-    const Eigen::Vector2f q(c * camf.x() + s * camf.y(), -s * camf.x() + c * camf.y());
-    const float cyl_c = camf.x() * camf.x() + camf.y() * camf.y() - tank_radius * tank_radius;
-    const TankRay* rays = tank_rays.data() + static_cast<size_t>(table) * atlas.size();
-    const int aw = cube.atlas_width, ah = cube.atlas_height;
+    tp.q_x = tp.c * tp.cam_x + tp.s * tp.cam_y;
+    tp.q_y = -tp.s * tp.cam_x + tp.c * tp.cam_y;
+    tp.cyl_c = tp.cam_x * tp.cam_x + tp.cam_y * tp.cam_y - tank_radius * tank_radius;
+    tp.ray = static_cast<size_t>(table) * atlas.size();
+    const bool hulls = draws > 0, lamps = !p.lamps.empty();
+    // One instance of the pass per case, so that the vectorised loop has no branch on them.
+    using Pass = void (Impl::*)(const TexelPass&, int32_t, int32_t);
+    static constexpr Pass kPass[2][2][2] = {
+        {{&Impl::shade_span<false, false, false>, &Impl::shade_span<false, false, true>},
+         {&Impl::shade_span<false, true, false>, &Impl::shade_span<false, true, true>}},
+        {{&Impl::shade_span<true, false, false>, &Impl::shade_span<true, false, true>},
+         {&Impl::shade_span<true, true, false>, &Impl::shade_span<true, true, true>}}};
+    const Pass pass = kPass[box_tank][hulls][lamps];
+    const int ah = cube.atlas_height;
     pool->run(kChunks, [&](int chunk) {
-      const size_t t1 = static_cast<size_t>(chunk_row(chunk + 1, ah)) * aw;
-      for (size_t t = static_cast<size_t>(chunk_row(chunk, ah)) * aw; t < t1; ++t) {
-        const TankRay& tr = rays[t];
-        bool wall;
-        const float dist = tank_hit(tr, camf, c, s, q, cyl_c, &wall);
-        uint8_t code = static_cast<uint8_t>((wall ? kWall : kFloor) |
-                                            (dist * tr.dz < -camf.z() ? kMirrored : 0));
-        float range = dist;
-        if (atlas[t] != kNothing) {
-          const float hull_eye = fn / (fl - depth[t] * fmn);
-          if (hull_eye < dist * tr.eye) {
-            code = atlas[t];
-            range = hull_eye / tr.eye;
-          }
-        }
-        shade[t] = shade_texel(tr, code, range, cam, c, s);
+      const int32_t s1 = span_row[chunk_row(chunk + 1, ah)];
+      for (int32_t k = span_row[chunk_row(chunk, ah)]; k < s1; ++k) {
+        (this->*pass)(tp, spans[k].begin, spans[k].end);
       }
     });
   }
 
-  // Gray level of a texel showing material `code` at `range` along its ray tr (robot frame,
-  // the robot's yaw (c, s)): the material's level fading into the water with the range; where
-  // the ray meets a mirror image inside the critical cone it leaves through the surface
-  // instead, showing the room (and lamps) fading over the underwater part of the ray. Every
-  // pixel in the texel shows this level.
-  uint8_t shade_texel(const TankRay& tr, uint8_t code, float range, const Eigen::Vector3d& cam,
-                      float c, float s) const {
-    float lv = level[code & 3];
-    const float up = -tr.dz;  // world z is down; robots never pitch or roll
-    if ((code & kMirrored) && up > static_cast<float>(cos_critical)) {
-      const float cam_z = static_cast<float>(cam.z());
-      lv = static_cast<float>(p.window_level);
-      range = cam_z / up;
-      if (!p.lamps.empty()) {
-        lv += lamp_light(Eigen::Vector3d(c * tr.rx - s * tr.ry, s * tr.rx + c * tr.ry, tr.dz),
-                         cam);
+  // What the per-texel pass needs of the frame: the cube's centre and the robot's yaw.
+  struct TexelPass {
+    Eigen::Vector3d cam;        // world
+    float cam_x, cam_y, cam_z;  // the same, single precision
+    float c, s;                 // the robot's yaw, cosine and sine
+    float q_x, q_y;             // the camera in the robot frame
+    float cyl_c;                // |cam_xy|^2 - radius^2 (cylindrical tank), < 0 inside
+    size_t ray;                 // the cube's first entry in tank_rays
+  };
+
+  // Shades texels [begin, end) of one atlas row: intersects each texel's ray with the tank
+  // (walls or floor, or their mirror images above the surface) in closed form, puts it behind
+  // the rasterised hull where one is nearer (kHulls), and computes the gray level: the
+  // material's level fading into the water with the range; where the ray meets a mirror image
+  // inside the critical cone it leaves through the surface instead, showing the room (and lamps,
+  // kLamps) fading over the underwater part of the ray. Every pixel in the texel shows this
+  // level. Selects rather than branches, so that GCC vectorises the loop (kLamps aside).
+  template <bool kBox, bool kHulls, bool kLamps>
+  void shade_span(const TexelPass& tp, int32_t begin, int32_t end) {
+    const float* rx = tank_rays.rx.data() + tp.ray;
+    const float* ry = tank_rays.ry.data() + tp.ray;
+    const float* dz = tank_rays.dz.data() + tp.ray;
+    const float* ra = tank_rays.a.data() + tp.ray;
+    const float* inv_a = tank_rays.inv_a.data() + tp.ray;
+    const float* inv_dz = tank_rays.inv_dz.data() + tp.ray;
+    const float* eye = tank_rays.eye.data() + tp.ray;
+    const uint8_t* code = atlas.data();
+    const float* win_depth = depth.data();
+    const float* fade_at = fade.data();
+    const int last = static_cast<int>(fade.size()) - 1;
+    const float fn = static_cast<float>(far_m * near_m), fl = static_cast<float>(far_m);
+    const float fmn = static_cast<float>(far_m - near_m);
+    const float c = tp.c, s = tp.s, cam_x = tp.cam_x, cam_y = tp.cam_y, cam_z = tp.cam_z;
+    const float q_x = tp.q_x, q_y = tp.q_y, cyl_c = tp.cyl_c;
+    const float half_x = tank_half_x, half_y = tank_half_y, floor_z = tank_depth;
+    const float cos_c = static_cast<float>(cos_critical);
+    const float water = level[0], wall_lv = level[kWall], floor_lv = level[kFloor];
+    const float hull_lv = level[kHull], window_lv = static_cast<float>(p.window_level);
+    const float gain = static_cast<float>(p.exposure);
+    const float inv_step = static_cast<float>(1.0 / kFadeStep_m);
+    // The levels go to a stack buffer first: nothing the loop reads can alias it, so GCC needs
+    // no run-time alias checks to vectorise.
+    float v[kTexelBlock];
+    for (int32_t b = begin; b < end; b += kTexelBlock) {
+      const int n = std::min<int32_t>(kTexelBlock, end - b);
+      for (int i = 0; i < n; ++i) {
+        const int32_t t = b + i;
+        float t_wall;
+        if constexpr (kBox) {
+          const float dx = c * rx[t] - s * ry[t], dy = s * rx[t] + c * ry[t];
+          const float tx = ((dx > 0 ? half_x : -half_x) - cam_x) / dx;
+          const float ty = ((dy > 0 ? half_y : -half_y) - cam_y) / dy;
+          t_wall = std::min(std::abs(dx) > 1e-9f ? tx : 1e9f, std::abs(dy) > 1e-9f ? ty : 1e9f);
+        } else {
+          // |p + t d| = radius in the horizontal plane; the camera is inside: the larger root.
+          const float bq = q_x * rx[t] + q_y * ry[t];
+          // cyl_c < 0 inside the tank, so the discriminant is positive.
+          t_wall = (std::sqrt(std::max(0.0f, bq * bq - cyl_c * ra[t])) - bq) * inv_a[t];
+        }
+        const float t_floor = ((inv_dz[t] > 0.0f ? floor_z : -floor_z) - cam_z) * inv_dz[t];
+        const float dist = std::min(t_wall, t_floor);
+        bool mirrored = dist * dz[t] < -cam_z;  // met above the surface
+        float lv = t_wall < t_floor ? wall_lv : floor_lv;
+        float range = dist;
+        if constexpr (kHulls) {
+          // The code widened to the floats' width, and the conditions combined with & and |
+          // rather than && and ?: on bools: vector masks of one lane width.
+          const int32_t material = code[t];
+          const float hull_eye = fn / (fl - win_depth[t] * fmn);
+          const bool hull = (material != kNothing) & (hull_eye < dist * eye[t]);
+          mirrored = (hull & ((material & kMirrored) != 0)) | (!hull & mirrored);
+          lv = hull ? hull_lv : lv;
+          range = hull ? hull_eye / eye[t] : range;
+        }
+        const float up = -dz[t];  // world z is down
+        const bool window = mirrored & (up > cos_c);
+        lv = window ? window_lv : lv;
+        range = window ? cam_z / up : range;
+        if constexpr (kLamps) {
+          if (window) {
+            lv += lamp_light(Eigen::Vector3d(c * rx[t] - s * ry[t], s * rx[t] + c * ry[t], dz[t]),
+                             tp.cam);
+          }
+        }
+        const int bin = std::clamp(static_cast<int>(range * inv_step + 0.5f), 0, last);
+        v[i] = (water + (lv - water) * fade_at[bin]) * gain;
+      }
+      uint8_t* out = shade.data() + b;
+      for (int i = 0; i < n; ++i) {
+        out[i] = static_cast<uint8_t>(std::min(255.0f, std::max(0.0f, v[i] + 0.5f)));
       }
     }
-    const float inv_step = static_cast<float>(1.0 / kFadeStep_m);
-    const int last = static_cast<int>(fade.size()) - 1;
-    const int bin = std::min(last, static_cast<int>(range * inv_step + 0.5f));
-    const float water = level[0];
-    const float v = (water + (lv - water) * fade[bin]) * static_cast<float>(p.exposure);
-    return static_cast<uint8_t>(std::min(255.0f, std::max(0.0f, v + 0.5f)));
-  }
-
-  // Distance along a ray from `cam` to the tank (walls or floor, or their mirror images above
-  // the surface), and whether it meets a mirror image; tr is the ray in the robot frame, (c, s)
-  // the robot's yaw as cosine and sine, q the camera position in the robot frame.
-  float tank_hit(const TankRay& tr, const Eigen::Vector3f& cam, float c, float s,
-                 const Eigen::Vector2f& q, float cyl_c, bool* wall) const {
-    float t_wall;
-    if (!box_tank) {
-      // |p + t d| = radius in the horizontal plane; the camera is inside: the larger root.
-      const float b = q.x() * tr.rx + q.y() * tr.ry;
-      // cyl_c < 0 inside the tank, so the discriminant is positive.
-      t_wall = (std::sqrt(std::max(0.0f, b * b - cyl_c * tr.a)) - b) * tr.inv_a;
-    } else {
-      const float dx = c * tr.rx - s * tr.ry, dy = s * tr.rx + c * tr.ry;
-      const float big = 1e9f;
-      const float tx = std::abs(dx) > 1e-9f ? ((dx > 0 ? tank_half_x : -tank_half_x) - cam.x()) / dx
-                                             : big;
-      const float ty = std::abs(dy) > 1e-9f ? ((dy > 0 ? tank_half_y : -tank_half_y) - cam.y()) / dy
-                                             : big;
-      t_wall = std::min(tx, ty);
-    }
-    const float t_floor = ((tr.inv_dz > 0.0f ? tank_depth : -tank_depth) - cam.z()) * tr.inv_dz;
-    *wall = t_wall < t_floor;
-    return std::min(t_wall, t_floor);
   }
 
   // Per fisheye pixel, the gray level of the texel it falls in.
