@@ -176,7 +176,9 @@ struct Renderer::Impl {
   std::vector<int16_t> noise_table;          // 65536 normal draws * noise_std * 256
   std::vector<uint8_t> atlas;                // material per texel, as rasterised
   std::vector<float> depth;                  // window depth per texel, [0, 1]
-  std::vector<uint8_t> shade;                // gray level per texel: what its pixels show
+  // Gray level per texel, what its pixels show, after one 0 for the pixels outside the field
+  // of view (lookup index -1): shade[1 + texel].
+  std::vector<uint8_t> shade;
   uint64_t scene_version = 0;                // set_scene calls so far
   int cube_slot = -1;                        // the robot whose shared cube is in the atlas...
   uint64_t cube_version = 0;                 // ...for this scene_version
@@ -227,7 +229,7 @@ struct Renderer::Impl {
     hull_mesh(m, &hull_verts, &hull_idx);
     atlas.resize(static_cast<size_t>(cube.atlas_width) * cube.atlas_height);
     depth.resize(atlas.size());
-    shade.resize(atlas.size());
+    shade.assign(1 + atlas.size(), 0);
     if (t.type == "box") {
       box_tank = true;
       tank_half_x = static_cast<float>(0.5 * t.length_m);
@@ -284,7 +286,14 @@ struct Renderer::Impl {
           if (b < 0) b = k;
           e = k + 1;
         }
-        if (b >= 0) spans.push_back({b, e});
+        if (b < 0) continue;
+        // A multiple of 4 texels where the face allows: the vectorised loop then needs no
+        // scalar remainder (the extra texels are shaded and never sampled).
+        const int32_t row0 = y * cube.atlas_width + f.x0, row1 = row0 + f.w;
+        const int32_t len = std::min<int32_t>((e - b + 3) / 4 * 4, f.w);
+        e = std::min(row1, b + len);
+        b = std::max(row0, e - len);
+        spans.push_back({b, e});
       }
     }
     span_row[cube.atlas_height] = static_cast<int32_t>(spans.size());
@@ -665,65 +674,66 @@ struct Renderer::Impl {
     tp.q_x = tp.c * tp.cam_x + tp.s * tp.cam_y;
     tp.q_y = -tp.s * tp.cam_x + tp.c * tp.cam_y;
     tp.cyl_c = tp.cam_x * tp.cam_x + tp.cam_y * tp.cam_y - tank_radius * tank_radius;
-    tp.ray = static_cast<size_t>(table) * atlas.size();
+    const size_t first = static_cast<size_t>(table) * atlas.size();
+    tp.rx = tank_rays.rx.data() + first;
+    tp.ry = tank_rays.ry.data() + first;
+    tp.dz = tank_rays.dz.data() + first;
+    tp.a = tank_rays.a.data() + first;
+    tp.inv_a = tank_rays.inv_a.data() + first;
+    tp.inv_dz = tank_rays.inv_dz.data() + first;
+    tp.eye = tank_rays.eye.data() + first;
+    tp.half_x = tank_half_x;
+    tp.half_y = tank_half_y;
+    tp.floor_z = tank_depth;
+    tp.cos_critical = static_cast<float>(cos_critical);
+    tp.water_lv = level[0];
+    tp.wall_lv = level[kWall];
+    tp.floor_lv = level[kFloor];
+    tp.window_lv = static_cast<float>(p.window_level);
+    tp.gain = static_cast<float>(p.exposure);
+    tp.fade = fade.data();
+    tp.last_bin = static_cast<int>(fade.size()) - 1;
     const bool hulls = draws > 0, lamps = !p.lamps.empty();
     // One instance of the pass per case, so that the vectorised loop has no branch on them.
-    using Pass = void (Impl::*)(const TexelPass&, int32_t, int32_t);
-    static constexpr Pass kPass[2][2][2] = {
-        {{&Impl::shade_span<false, false, false>, &Impl::shade_span<false, false, true>},
-         {&Impl::shade_span<false, true, false>, &Impl::shade_span<false, true, true>}},
-        {{&Impl::shade_span<true, false, false>, &Impl::shade_span<true, false, true>},
-         {&Impl::shade_span<true, true, false>, &Impl::shade_span<true, true, true>}}};
-    const Pass pass = kPass[box_tank][hulls][lamps];
+    using Pass = void (Impl::*)(const TexelPass&, int32_t, int32_t, bool);
+    static constexpr Pass kPass[2][2] = {
+        {&Impl::shade_span<false, false>, &Impl::shade_span<false, true>},
+        {&Impl::shade_span<true, false>, &Impl::shade_span<true, true>}};
+    const Pass pass = kPass[box_tank][lamps];
     const int ah = cube.atlas_height;
     pool->run(kChunks, [&](int chunk) {
       const int32_t s1 = span_row[chunk_row(chunk + 1, ah)];
       for (int32_t k = span_row[chunk_row(chunk, ah)]; k < s1; ++k) {
-        (this->*pass)(tp, spans[k].begin, spans[k].end);
+        (this->*pass)(tp, spans[k].begin, spans[k].end, hulls);
       }
     });
   }
 
-  // What the per-texel pass needs of the frame: the cube's centre and the robot's yaw.
+  // What the per-texel pass needs: the cube's centre, the robot's yaw, the cube's ray table,
+  // and copies of the renderer's constants. The pass reads them from a local copy, not from
+  // the renderer: a load from memory under a condition (a select's operand) keeps GCC from
+  // vectorising, a local's fields become registers.
   struct TexelPass {
     Eigen::Vector3d cam;        // world
     float cam_x, cam_y, cam_z;  // the same, single precision
     float c, s;                 // the robot's yaw, cosine and sine
     float q_x, q_y;             // the camera in the robot frame
     float cyl_c;                // |cam_xy|^2 - radius^2 (cylindrical tank), < 0 inside
-    size_t ray;                 // the cube's first entry in tank_rays
+    const float *rx, *ry, *dz, *a, *inv_a, *inv_dz, *eye;  // the cube's part of tank_rays
+    float half_x, half_y, floor_z;  // the tank
+    float cos_critical;
+    float water_lv, wall_lv, floor_lv, window_lv, gain;
+    const float* fade;
+    int last_bin;
   };
 
-  // Shades texels [begin, end) of one atlas row: intersects each texel's ray with the tank
-  // (walls or floor, or their mirror images above the surface) in closed form, puts it behind
-  // the rasterised hull where one is nearer (kHulls), and computes the gray level: the
-  // material's level fading into the water with the range; where the ray meets a mirror image
-  // inside the critical cone it leaves through the surface instead, showing the room (and lamps,
-  // kLamps) fading over the underwater part of the ray. Every pixel in the texel shows this
-  // level. Selects rather than branches, so that GCC vectorises the loop (kLamps aside).
-  template <bool kBox, bool kHulls, bool kLamps>
-  void shade_span(const TexelPass& tp, int32_t begin, int32_t end) {
-    const float* rx = tank_rays.rx.data() + tp.ray;
-    const float* ry = tank_rays.ry.data() + tp.ray;
-    const float* dz = tank_rays.dz.data() + tp.ray;
-    const float* ra = tank_rays.a.data() + tp.ray;
-    const float* inv_a = tank_rays.inv_a.data() + tp.ray;
-    const float* inv_dz = tank_rays.inv_dz.data() + tp.ray;
-    const float* eye = tank_rays.eye.data() + tp.ray;
-    const uint8_t* code = atlas.data();
-    const float* win_depth = depth.data();
-    const float* fade_at = fade.data();
-    const int last = static_cast<int>(fade.size()) - 1;
-    const float fn = static_cast<float>(far_m * near_m), fl = static_cast<float>(far_m);
-    const float fmn = static_cast<float>(far_m - near_m);
-    const float c = tp.c, s = tp.s, cam_x = tp.cam_x, cam_y = tp.cam_y, cam_z = tp.cam_z;
-    const float q_x = tp.q_x, q_y = tp.q_y, cyl_c = tp.cyl_c;
-    const float half_x = tank_half_x, half_y = tank_half_y, floor_z = tank_depth;
-    const float cos_c = static_cast<float>(cos_critical);
-    const float water = level[0], wall_lv = level[kWall], floor_lv = level[kFloor];
-    const float hull_lv = level[kHull], window_lv = static_cast<float>(p.window_level);
-    const float gain = static_cast<float>(p.exposure);
-    const float inv_step = static_cast<float>(1.0 / kFadeStep_m);
+  // Shades texels [begin, end) of one atlas row. First the tank alone, for every texel: a loop
+  // written with selects rather than branches and on 32-bit lanes only, so that GCC vectorises
+  // it (lamps aside); then, where the rasteriser drew a hull (a small part of the texels), the
+  // hull instead if it is nearer than the tank. Every pixel in a texel shows its level.
+  template <bool kBox, bool kLamps>
+  void shade_span(const TexelPass& pass, int32_t begin, int32_t end, bool hulls) {
+    const TexelPass tp = pass;
     // The levels go to a stack buffer first: nothing the loop reads can alias it, so GCC needs
     // no run-time alias checks to vectorise.
     float v[kTexelBlock];
@@ -731,63 +741,91 @@ struct Renderer::Impl {
       const int n = std::min<int32_t>(kTexelBlock, end - b);
       for (int i = 0; i < n; ++i) {
         const int32_t t = b + i;
-        float t_wall;
-        if constexpr (kBox) {
-          const float dx = c * rx[t] - s * ry[t], dy = s * rx[t] + c * ry[t];
-          const float tx = ((dx > 0 ? half_x : -half_x) - cam_x) / dx;
-          const float ty = ((dy > 0 ? half_y : -half_y) - cam_y) / dy;
-          t_wall = std::min(std::abs(dx) > 1e-9f ? tx : 1e9f, std::abs(dy) > 1e-9f ? ty : 1e9f);
-        } else {
-          // |p + t d| = radius in the horizontal plane; the camera is inside: the larger root.
-          const float bq = q_x * rx[t] + q_y * ry[t];
-          // cyl_c < 0 inside the tank, so the discriminant is positive.
-          t_wall = (std::sqrt(std::max(0.0f, bq * bq - cyl_c * ra[t])) - bq) * inv_a[t];
-        }
-        const float t_floor = ((inv_dz[t] > 0.0f ? floor_z : -floor_z) - cam_z) * inv_dz[t];
-        const float dist = std::min(t_wall, t_floor);
-        bool mirrored = dist * dz[t] < -cam_z;  // met above the surface
-        float lv = t_wall < t_floor ? wall_lv : floor_lv;
-        float range = dist;
-        if constexpr (kHulls) {
-          // The code widened to the floats' width, and the conditions combined with & and |
-          // rather than && and ?: on bools: vector masks of one lane width.
-          const int32_t material = code[t];
-          const float hull_eye = fn / (fl - win_depth[t] * fmn);
-          const bool hull = (material != kNothing) & (hull_eye < dist * eye[t]);
-          mirrored = (hull & ((material & kMirrored) != 0)) | (!hull & mirrored);
-          lv = hull ? hull_lv : lv;
-          range = hull ? hull_eye / eye[t] : range;
-        }
-        const float up = -dz[t];  // world z is down
-        const bool window = mirrored & (up > cos_c);
-        lv = window ? window_lv : lv;
-        range = window ? cam_z / up : range;
-        if constexpr (kLamps) {
-          if (window) {
-            lv += lamp_light(Eigen::Vector3d(c * rx[t] - s * ry[t], s * rx[t] + c * ry[t], dz[t]),
-                             tp.cam);
-          }
-        }
-        const int bin = std::clamp(static_cast<int>(range * inv_step + 0.5f), 0, last);
-        v[i] = (water + (lv - water) * fade_at[bin]) * gain;
+        bool wall;
+        const float dist = tank_distance<kBox>(tp, t, &wall);
+        const bool mirrored = dist * tp.dz[t] < -tp.cam_z;  // met above the surface
+        v[i] = texel_level<kLamps>(tp, t, wall ? tp.wall_lv : tp.floor_lv, dist, mirrored);
       }
-      uint8_t* out = shade.data() + b;
-      for (int i = 0; i < n; ++i) {
-        out[i] = static_cast<uint8_t>(std::min(255.0f, std::max(0.0f, v[i] + 0.5f)));
-      }
+      uint8_t* out = shade.data() + 1 + b;
+      for (int i = 0; i < n; ++i) out[i] = gray(v[i]);
+    }
+    if (!hulls) return;
+    const float fn = static_cast<float>(far_m * near_m), fl = static_cast<float>(far_m);
+    const float fmn = static_cast<float>(far_m - near_m);
+    for (int32_t t = begin; t < end; ++t) {
+      if (atlas[t] == kNothing) continue;
+      bool wall;
+      const float dist = tank_distance<kBox>(tp, t, &wall);
+      const float hull_eye = fn / (fl - depth[t] * fmn);  // eye depth from window depth
+      if (!(hull_eye < dist * tp.eye[t])) continue;
+      shade[1 + t] = gray(texel_level<kLamps>(tp, t, level[kHull], hull_eye / tp.eye[t],
+                                          (atlas[t] & kMirrored) != 0));
     }
   }
 
-  // Per fisheye pixel, the gray level of the texel it falls in.
+  // Distance along texel t's ray from the camera to the tank (walls or floor, or their mirror
+  // images above the surface), and whether it meets a wall.
+  template <bool kBox>
+  float tank_distance(const TexelPass& tp, int32_t t, bool* wall) const {
+    float t_wall;
+    if constexpr (kBox) {
+      const float dx = tp.c * tp.rx[t] - tp.s * tp.ry[t], dy = tp.s * tp.rx[t] + tp.c * tp.ry[t];
+      const float tx = ((dx > 0 ? tp.half_x : -tp.half_x) - tp.cam_x) / dx;
+      const float ty = ((dy > 0 ? tp.half_y : -tp.half_y) - tp.cam_y) / dy;
+      t_wall = std::min(std::abs(dx) > 1e-9f ? tx : 1e9f, std::abs(dy) > 1e-9f ? ty : 1e9f);
+    } else {
+      // |p + t d| = radius in the horizontal plane; the camera is inside: the larger root.
+      const float b = tp.q_x * tp.rx[t] + tp.q_y * tp.ry[t];
+      // cyl_c < 0 inside the tank, so the discriminant is positive.
+      t_wall = (std::sqrt(std::max(0.0f, b * b - tp.cyl_c * tp.a[t])) - b) * tp.inv_a[t];
+    }
+    const float t_floor = ((tp.inv_dz[t] > 0.0f ? tp.floor_z : -tp.floor_z) - tp.cam_z) *
+                          tp.inv_dz[t];
+    *wall = t_wall < t_floor;
+    return std::min(t_wall, t_floor);
+  }
+
+  // Brightness (before the 8-bit clamp) of texel t showing a material of level lv at `range`
+  // along its ray: the level fading into the water with the range; where the ray meets a
+  // mirror image inside the critical cone it leaves through the surface instead, showing the
+  // room (and lamps) fading over the underwater part of the ray.
+  template <bool kLamps>
+  float texel_level(const TexelPass& tp, int32_t t, float lv, float range, bool mirrored) const {
+    const float up = -tp.dz[t];  // world z is down
+    const bool window = mirrored & (up > tp.cos_critical);  // &: no branch
+    lv = window ? tp.window_lv : lv;
+    range = window ? tp.cam_z / up : range;
+    if constexpr (kLamps) {
+      if (window) {
+        const float rx = tp.rx[t], ry = tp.ry[t];
+        lv += lamp_light(Eigen::Vector3d(tp.c * rx - tp.s * ry, tp.s * rx + tp.c * ry, -up),
+                         tp.cam);
+      }
+    }
+    const float inv_step = static_cast<float>(1.0 / kFadeStep_m);
+    const int bin = std::clamp(static_cast<int>(range * inv_step + 0.5f), 0, tp.last_bin);
+    return (tp.water_lv + (lv - tp.water_lv) * tp.fade[bin]) * tp.gain;
+  }
+
+  static uint8_t gray(float v) {
+    return static_cast<uint8_t>(std::min(255.0f, std::max(0.0f, v + 0.5f)));
+  }
+
+  // Per fisheye pixel, the gray level of the texel it falls in (0 outside the field of view).
   void compose(int view, uint8_t* out) const {
     const int n = cube.image_width * cube.image_height;
     const LutEntry* lut = cube.lut.data() + static_cast<size_t>(view) * n;
+    const uint8_t* texel = shade.data() + 1;  // texel[-1] is 0
     const int w = cube.image_width, h = cube.image_height;
     pool->run(kChunks, [&](int chunk) {
+      // The pointers in locals: a byte store may alias anything, so GCC would reload them from
+      // the closure for every pixel.
+      const LutEntry* from = lut;
+      const uint8_t* shades = texel;
+      uint8_t* to = out;
       const int k1 = chunk_row(chunk + 1, h) * w;
       for (int k = chunk_row(chunk, h) * w; k < k1; ++k) {
-        const int32_t t = lut[k].index;
-        out[k] = t < 0 ? 0 : shade[t];
+        to[k] = shades[from[k].index];
       }
     });
   }
