@@ -63,6 +63,15 @@ constexpr double kFadeStep_m = 0.002;     // resolution of the distance fade tab
 // pool's threads: enough for one thread to take over when the other is slow to start.
 constexpr int kChunks = 8;
 
+// The per-texel pass is compiled for baseline x86-64 (4 lanes) and for AVX2 (8 lanes, gathers),
+// picked at load time for the CPU at hand. AVX2 without FMA: the same IEEE operations, so the
+// same bytes.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define SHOAL_TEXEL_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define SHOAL_TEXEL_CLONES
+#endif
+
 // The per-texel pass works in blocks of at most this many texels of a row (stack buffer).
 constexpr int kTexelBlock = 128;
 
@@ -732,7 +741,8 @@ struct Renderer::Impl {
   // it (lamps aside); then, where the rasteriser drew a hull (a small part of the texels), the
   // hull instead if it is nearer than the tank. Every pixel in a texel shows its level.
   template <bool kBox, bool kLamps>
-  void shade_span(const TexelPass& pass, int32_t begin, int32_t end, bool hulls) {
+  SHOAL_TEXEL_CLONES void shade_span(const TexelPass& pass, int32_t begin, int32_t end,
+                                     bool hulls) {
     const TexelPass tp = pass;
     // The levels go to a stack buffer first: nothing the loop reads can alias it, so GCC needs
     // no run-time alias checks to vectorise.
