@@ -181,6 +181,7 @@ struct Renderer::Impl {
   std::vector<float> hull_scratch;           // world-frame vertices of every hull and its mirror
   std::vector<Robot> robots;
   std::vector<Eigen::Vector3d> hull_cam;     // per hull and mirror hull, camera frame (scratch)
+  std::vector<uint8_t> hull_wanted;          // per hull and mirror hull: may show (scratch)
   std::vector<uint64_t> frames;              // images rendered, per (robot id, camera)
   std::vector<int16_t> noise_table;          // 65536 normal draws * noise_std * 256
   std::vector<uint8_t> atlas;                // material per texel, as rasterised
@@ -409,6 +410,7 @@ struct Renderer::Impl {
     ++scene_version;
     robots.resize(poses.size());
     hull_cam.resize(2 * poses.size());
+    hull_wanted.resize(2 * poses.size());
     int max_id = -1;
     for (size_t i = 0; i < poses.size(); ++i) {
       if (poses[i].id < 0) {
@@ -617,13 +619,26 @@ struct Renderer::Impl {
     const GLsizei per_hull = static_cast<GLsizei>(hull_idx.size());
     const double n = near_m, f = far_m;
     const Eigen::Matrix3d world_to_cam = cube_to_world.transpose();
+    const double radius = hull_half.maxCoeff();
+    // A mirror hull wholly above the surface and, seen from the camera, wholly inside the
+    // critical cone changes no texel: whatever it covers there would be a mirror image inside
+    // the cone (anything underwater is nearer along a ray going up), which shows Snell's window
+    // all the same. Not drawing it saves llvmpipe a draw; the margin of a texel covers the
+    // rasteriser's snapping of the hull's edges.
+    const double critical = std::acos(cos_critical) - 2.0 / p.face_px;
     // Hull and mirror-hull centres in the cube's frame, for culling against each face.
     for (size_t j = 0; j < robots.size(); ++j) {
       const Eigen::Vector3d& hc = robots[j].hull_center;
+      const Eigen::Vector3d mirror = Eigen::Vector3d(hc.x(), hc.y(), -hc.z()) - cam;
       hull_cam[2 * j] = world_to_cam * (hc - cam);
-      hull_cam[2 * j + 1] = world_to_cam * (Eigen::Vector3d(hc.x(), hc.y(), -hc.z()) - cam);
+      hull_cam[2 * j + 1] = world_to_cam * mirror;
+      hull_wanted[2 * j] = static_cast<int>(j) != slot;  // not the camera's own hull
+      const double range = mirror.norm();
+      const bool in_window = hc.z() > radius && range > radius &&
+                             std::acos(std::clamp(-mirror.z() / range, -1.0, 1.0)) +
+                                     std::asin(radius / range) < critical;
+      hull_wanted[2 * j + 1] = static_cast<int>(j) != slot && !in_window;
     }
-    const double radius = hull_half.maxCoeff();
     int draws = 0;
     for (const CubeFace& face : cube.faces) {
       // View: rows right, up, -forward of the face in the world; translation to the camera.
@@ -652,16 +667,29 @@ struct Renderer::Impl {
       const Eigen::Vector3d planes[4] = {
           (face.r - face.a0 * face.f).normalized(), (a1 * face.f - face.r).normalized(),
           (face.u - face.b0 * face.f).normalized(), (b1 * face.f - face.u).normalized()};
+      // Hulls next to each other in the index buffer in one draw: llvmpipe's cost per draw is
+      // about twice that of a hull's triangles.
+      size_t run = 0, run_end = 0;  // the hulls [run, run_end) wait to be drawn
+      auto flush = [&] {
+        if (run_end == run) return;
+        g->glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(per_hull * (run_end - run)),
+                          GL_UNSIGNED_INT,
+                          reinterpret_cast<const void*>(sizeof(uint32_t) * per_hull * run));
+        draws += static_cast<int>(run_end - run);
+      };
       for (size_t h = 0; h < hull_cam.size(); ++h) {
-        if (static_cast<int>(h / 2) == slot) continue;  // the camera's own hull
+        if (!hull_wanted[h]) continue;
         const Eigen::Vector3d& c = hull_cam[h];
         bool inside = c.dot(face.f) > -radius;
         for (const Eigen::Vector3d& pl : planes) inside = inside && pl.dot(c) > -radius;
         if (!inside) continue;
-        g->glDrawElements(GL_TRIANGLES, per_hull, GL_UNSIGNED_INT,
-                          reinterpret_cast<const void*>(sizeof(uint32_t) * per_hull * h));
-        ++draws;
+        if (h != run_end) {
+          flush();
+          run = h;
+        }
+        run_end = h + 1;
       }
+      flush();
     }
     g->glBindVertexArray(0);
     if (draws > 0) {  // else no hull in view: the cleared target, without reading it back
