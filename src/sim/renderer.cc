@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -203,8 +204,8 @@ struct Renderer::Impl {
     std::vector<float> inv_dz;      // 1 / dz, large for a horizontal ray
     std::vector<float> eye;         // eye depth per unit range (cosine to the face axis)
   } tank_rays;
-  // The texels some pixel samples, as runs [begin, end) of atlas indices, row by row (one per
-  // face and row); spans of row y are span_row[y] .. span_row[y + 1] - 1.
+  // The texels some pixel samples, as runs [begin, end) of atlas indices, row by row (at most
+  // one per face and row); spans of row y are span_row[y] .. span_row[y + 1] - 1.
   struct Span {
     int32_t begin, end;
   };
@@ -303,7 +304,12 @@ struct Renderer::Impl {
         const int32_t len = std::min<int32_t>((e - b + 3) / 4 * 4, f.w);
         e = std::min(row1, b + len);
         b = std::max(row0, e - len);
-        spans.push_back({b, e});
+        // Faces side by side in the atlas whose runs meet make one run: less set-up per texel.
+        if (spans.size() > static_cast<size_t>(span_row[y]) && spans.back().end == b) {
+          spans.back().end = e;
+        } else {
+          spans.push_back({b, e});
+        }
       }
     }
     span_row[cube.atlas_height] = static_cast<int32_t>(spans.size());
@@ -790,14 +796,25 @@ struct Renderer::Impl {
     if (!hulls) return;
     const float fn = static_cast<float>(far_m * near_m), fl = static_cast<float>(far_m);
     const float fmn = static_cast<float>(far_m - near_m);
+    const float hull_lv = level[kHull];
+    // In locals: a byte store may alias anything, so GCC would reload the members per texel.
+    const uint8_t* code = atlas.data();
+    const float* window_depth = depth.data();
+    uint8_t* out = shade.data() + 1;
     for (int32_t t = begin; t < end; ++t) {
-      if (atlas[t] == kNothing) continue;
+      // Most texels show no hull: eight at a time.
+      uint64_t eight;
+      if (t + 8 <= end && (std::memcpy(&eight, code + t, 8), eight == 0)) {
+        t += 7;
+        continue;
+      }
+      if (code[t] == kNothing) continue;
       bool wall;
       const float dist = tank_distance<kBox>(tp, t, &wall);
-      const float hull_eye = fn / (fl - depth[t] * fmn);  // eye depth from window depth
+      const float hull_eye = fn / (fl - window_depth[t] * fmn);  // eye depth from window depth
       if (!(hull_eye < dist * tp.eye[t])) continue;
-      shade[1 + t] = gray(texel_level<kLamps>(tp, t, level[kHull], hull_eye / tp.eye[t],
-                                          (atlas[t] & kMirrored) != 0));
+      out[t] = gray(texel_level<kLamps>(tp, t, hull_lv, hull_eye / tp.eye[t],
+                                        (code[t] & kMirrored) != 0));
     }
   }
 
