@@ -772,8 +772,9 @@ struct Renderer::Impl {
 
   // Shades texels [begin, end) of one atlas row. First the tank alone, for every texel: a loop
   // written with selects rather than branches and on 32-bit lanes only, so that GCC vectorises
-  // it (lamps aside); then, where the rasteriser drew a hull (a small part of the texels), the
-  // hull instead if it is nearer than the tank. Every pixel in a texel shows its level.
+  // it, then the lamps for the texels in Snell's window; then, where the rasteriser drew a hull
+  // (a small part of the texels), the hull instead if it is nearer than the tank. Every pixel
+  // in a texel shows its level.
   template <bool kBox, bool kLamps>
   SHOAL_TEXEL_CLONES void shade_span(const TexelPass& pass, int32_t begin, int32_t end,
                                      bool hulls) {
@@ -781,6 +782,7 @@ struct Renderer::Impl {
     // The levels go to a stack buffer first: nothing the loop reads can alias it, so GCC needs
     // no run-time alias checks to vectorise.
     float v[kTexelBlock];
+    int32_t window[kTexelBlock];  // with lamps: the texel shows Snell's window
     for (int32_t b = begin; b < end; b += kTexelBlock) {
       const int n = std::min<int32_t>(kTexelBlock, end - b);
       for (int i = 0; i < n; ++i) {
@@ -788,7 +790,14 @@ struct Renderer::Impl {
         bool wall;
         const float dist = tank_distance<kBox>(tp, t, &wall);
         const bool mirrored = dist * tp.dz[t] < -tp.cam_z;  // met above the surface
-        v[i] = texel_level<kLamps>(tp, t, wall ? tp.wall_lv : tp.floor_lv, dist, mirrored);
+        v[i] = texel_level<false>(tp, t, wall ? tp.wall_lv : tp.floor_lv, dist, mirrored);
+        if constexpr (kLamps) window[i] = mirrored & (-tp.dz[t] > tp.cos_critical);
+      }
+      // The lamps in a scalar pass over the window's texels only, the loop above stays vector.
+      if constexpr (kLamps) {
+        for (int i = 0; i < n; ++i) {
+          if (window[i]) v[i] = texel_level<true>(tp, b + i, 0.0f, 0.0f, /*mirrored=*/true);
+        }
       }
       uint8_t* out = shade.data() + 1 + b;
       for (int i = 0; i < n; ++i) out[i] = gray(v[i]);
