@@ -64,9 +64,9 @@ constexpr double kFadeStep_m = 0.002;     // resolution of the distance fade tab
 // pool's threads: enough for one thread to take over when the other is slow to start.
 constexpr int kChunks = 8;
 
-// The per-texel pass is compiled for baseline x86-64 (4 lanes) and for AVX2 (8 lanes, gathers),
-// picked at load time for the CPU at hand. AVX2 without FMA: the same IEEE operations, so the
-// same bytes.
+// The per-texel pass is compiled for baseline x86-64 (4 lanes) and for AVX2 (8 lanes), picked
+// at load time for the CPU at hand. AVX2 without FMA: the same IEEE operations, so the same
+// bytes.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define SHOAL_TEXEL_CLONES __attribute__((target_clones("avx2", "default")))
 #else
@@ -811,11 +811,13 @@ struct Renderer::Impl {
     const float* window_depth = depth.data();
     uint8_t* out = shade.data() + 1;
     for (int32_t t = begin; t < end; ++t) {
-      // Most texels show no hull: eight at a time.
-      uint64_t eight;
-      if (t + 8 <= end && (std::memcpy(&eight, code + t, 8), eight == 0)) {
-        t += 7;
-        continue;
+      if (t + 8 <= end) {  // most texels show no hull: skip them eight at a time
+        uint64_t eight;
+        std::memcpy(&eight, code + t, sizeof eight);
+        if (eight == 0) {
+          t += 7;
+          continue;
+        }
       }
       if (code[t] == kNothing) continue;
       bool wall;
