@@ -11,3 +11,8 @@ target_compile_definitions(shoal_sim PRIVATE SHOAL_OSMESA_LIBDIR="${OSMESA_LIBDI
 target_link_libraries(shoal_sim
   PUBLIC shoal::common shoal::vision shoal::controller
   PRIVATE PkgConfig::BULLET PNG::PNG ${CMAKE_DL_LIBS})
+# The renderer's per-texel pass is written for the vectoriser (structure of arrays, selects):
+# GCC's -O2 cost model leaves it scalar, sqrtf's errno keeps it so, and so does trapping math,
+# which forbids computing both sides of a select. The results are the same IEEE operations.
+set_source_files_properties(renderer.cc PROPERTIES
+  COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -63,17 +64,29 @@ constexpr double kFadeStep_m = 0.002;     // resolution of the distance fade tab
 // pool's threads: enough for one thread to take over when the other is slow to start.
 constexpr int kChunks = 8;
 
+// The per-texel pass is compiled for baseline x86-64 (4 lanes) and for AVX2 (8 lanes), picked
+// at load time for the CPU at hand. AVX2 without FMA: the same IEEE operations, so the same
+// bytes.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define SHOAL_TEXEL_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define SHOAL_TEXEL_CLONES
+#endif
+
+// The per-texel pass works in blocks of at most this many texels of a row (stack buffer).
+constexpr int kTexelBlock = 128;
+
 // The first row of chunk c of kChunks over `rows` rows (c = kChunks gives rows).
 inline int chunk_row(int c, int rows) { return static_cast<int>(int64_t{rows} * c / kChunks); }
 
-// Material codes written by the rasteriser; the brightness is computed per fisheye pixel.
+// Material codes written by the rasteriser; the brightness is computed per texel.
 enum Material : uint8_t { kNothing = 0, kWall = 1, kFloor = 2, kHull = 3, kMirrored = 4 };
 
 // The rasteriser only decides which hull each texel shows (material and depth): llvmpipe's cost
 // goes with triangles and fragment-shader work, and a flat shader is several times cheaper than
 // shading the fade, Snell's window and lamps per fragment (bench/render_bench.cc). The tank is
-// not rasterised: its walls and floor are intersected per pixel in closed form (compose), which
-// is exact and cheaper than the many partly covered blocks of its large triangles.
+// not rasterised: its walls and floor are intersected per texel in closed form (draw_cube),
+// which is exact and cheaper than the many partly covered blocks of its large triangles.
 const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in float a_code;
@@ -169,27 +182,35 @@ struct Renderer::Impl {
   std::vector<float> hull_scratch;           // world-frame vertices of every hull and its mirror
   std::vector<Robot> robots;
   std::vector<Eigen::Vector3d> hull_cam;     // per hull and mirror hull, camera frame (scratch)
+  std::vector<uint8_t> hull_wanted;          // per hull and mirror hull: may show (scratch)
   std::vector<uint64_t> frames;              // images rendered, per (robot id, camera)
   std::vector<int16_t> noise_table;          // 65536 normal draws * noise_std * 256
-  std::vector<uint8_t> atlas;                // material per texel
+  std::vector<uint8_t> atlas;                // material per texel, as rasterised
   std::vector<float> depth;                  // window depth per texel, [0, 1]
-  std::vector<float> eye_depth;              // eye depth per texel, metres
+  // Gray level per texel, what its pixels show, after one 0 for the pixels outside the field
+  // of view (lookup index -1): shade[1 + texel].
+  std::vector<uint8_t> shade;
   uint64_t scene_version = 0;                // set_scene calls so far
   int cube_slot = -1;                        // the robot whose shared cube is in the atlas...
   uint64_t cube_version = 0;                 // ...for this scene_version
-  std::vector<float> inv_up;                 // per pixel: 1 / upward cosine inside the critical
-                                             // cone, 0 elsewhere (camera y is world z)
   std::vector<float> fade;                   // exp(-distance / visibility) per kFadeStep
   // Per texel centre of the cube, its ray in the robot frame: the yaw-invariant parts of the
-  // closed-form tank intersection (robots never pitch or roll).
-  struct TankRay {
-    float rx, ry, dz;      // robot-frame unit ray; dz is also world z (down)
-    float a, inv_a;        // rx^2 + ry^2 and its inverse, large for a vertical ray
-    float inv_dz;          // 1 / dz, large for a horizontal ray
-    float eye;             // eye depth per unit distance along the ray (cosine to the face axis)
+  // closed-form tank intersection (robots never pitch or roll). Structure of arrays, each
+  // `tables` * texels long (per camera, one after the other, when each camera has its own
+  // cube), so that the per-texel pass vectorises.
+  struct TankRays {
+    std::vector<float> rx, ry, dz;  // robot-frame unit ray; dz is also world z (down)
+    std::vector<float> a, inv_a;    // rx^2 + ry^2 and its inverse, large for a vertical ray
+    std::vector<float> inv_dz;      // 1 / dz, large for a horizontal ray
+    std::vector<float> eye;         // eye depth per unit range (cosine to the face axis)
+  } tank_rays;
+  // The texels some pixel samples, as runs [begin, end) of atlas indices, row by row (at most
+  // one per face and row); spans of row y are span_row[y] .. span_row[y + 1] - 1.
+  struct Span {
+    int32_t begin, end;
   };
-  std::vector<TankRay> tank_rays;            // per texel; per camera, one after the other, when
-                                             // each camera has its own cube
+  std::vector<Span> spans;
+  std::vector<int32_t> span_row;
   bool box_tank = false;
   float tank_half_x = 0, tank_half_y = 0, tank_radius = 0, tank_depth = 0;
   std::array<float, 4> level{};              // gray level per material (index: code & 3)
@@ -219,12 +240,7 @@ struct Renderer::Impl {
     hull_mesh(m, &hull_verts, &hull_idx);
     atlas.resize(static_cast<size_t>(cube.atlas_width) * cube.atlas_height);
     depth.resize(atlas.size());
-    eye_depth.resize(atlas.size());
-    inv_up.assign(cube.rays.size(), 0.0f);
-    for (size_t k = 0; k < cube.rays.size(); ++k) {
-      const double up = -cube.rays[k].y();
-      if (cube.lut[k].index >= 0 && up > cos_critical) inv_up[k] = static_cast<float>(1.0 / up);
-    }
+    shade.assign(1 + atlas.size(), 0);
     if (t.type == "box") {
       box_tank = true;
       tank_half_x = static_cast<float>(0.5 * t.length_m);
@@ -238,23 +254,65 @@ struct Renderer::Impl {
     tank_depth = static_cast<float>(t.depth_m);
     const size_t texels = static_cast<size_t>(cube.atlas_width) * cube.atlas_height;
     const int tables = shared_cube ? 1 : 2;
-    tank_rays.resize(tables * texels);
+    TankRays& tr = tank_rays;
+    for (std::vector<float>* v : {&tr.rx, &tr.ry, &tr.dz, &tr.a, &tr.inv_a, &tr.inv_dz, &tr.eye}) {
+      v->assign(tables * texels, 0.0f);
+    }
     for (int c = 0; c < tables; ++c) {
       const Eigen::Matrix3d to_robot = shared_cube ? Eigen::Matrix3d::Identity()
                                                    : camera_to_robot(m.cameras[c].azimuth_rad);
-      TankRay* table = tank_rays.data() + c * texels;
-      for (size_t k = 0; k < texels; ++k) table[k] = tank_ray(Eigen::Vector3d(0, 0, 1), 1.0);
       for (const CubeFace& f : cube.faces) {
         for (int j = 0; j < f.h; ++j) {
           for (int i = 0; i < f.w; ++i) {
             const Eigen::Vector3d d = f.f + (f.a0 + (i + 0.5) * f.step) * f.r +
                                       (f.b0 + (j + 0.5) * f.step) * f.u;
-            table[(f.y0 + j) * cube.atlas_width + f.x0 + i] =
-                tank_ray(to_robot * d.normalized(), 1.0 / d.norm());
+            const Eigen::Vector3d u = to_robot * d.normalized();
+            const size_t k = c * texels + (f.y0 + j) * cube.atlas_width + f.x0 + i;
+            const double a = std::max(u.x() * u.x() + u.y() * u.y(), 1e-12);
+            tr.rx[k] = static_cast<float>(u.x());
+            tr.ry[k] = static_cast<float>(u.y());
+            tr.dz[k] = static_cast<float>(u.z());
+            tr.a[k] = static_cast<float>(a);
+            tr.inv_a[k] = static_cast<float>(1.0 / a);
+            tr.inv_dz[k] = static_cast<float>(std::abs(u.z()) > 1e-9 ? 1.0 / u.z() : 1e9);
+            tr.eye[k] = static_cast<float>(1.0 / d.norm());
           }
         }
       }
     }
+    // Per face and row, the run from the first to the last texel any view's pixel samples.
+    std::vector<uint8_t> used(texels, 0);
+    for (const LutEntry& e : cube.lut) {
+      if (e.index >= 0) used[e.index] = 1;
+    }
+    span_row.assign(cube.atlas_height + 1, 0);
+    for (int y = 0; y < cube.atlas_height; ++y) {
+      span_row[y] = static_cast<int32_t>(spans.size());
+      for (const CubeFace& f : cube.faces) {
+        if (y < f.y0 || y >= f.y0 + f.h) continue;
+        int32_t b = -1, e = -1;
+        for (int x = f.x0; x < f.x0 + f.w; ++x) {
+          const int32_t k = y * cube.atlas_width + x;
+          if (!used[k]) continue;
+          if (b < 0) b = k;
+          e = k + 1;
+        }
+        if (b < 0) continue;
+        // A multiple of 4 texels where the face allows: the vectorised loop then needs no
+        // scalar remainder (the extra texels are shaded and never sampled).
+        const int32_t row0 = y * cube.atlas_width + f.x0, row1 = row0 + f.w;
+        const int32_t len = std::min<int32_t>((e - b + 3) / 4 * 4, f.w);
+        e = std::min(row1, b + len);
+        b = std::max(row0, e - len);
+        // Faces side by side in the atlas whose runs meet make one run: less set-up per texel.
+        if (spans.size() > static_cast<size_t>(span_row[y]) && spans.back().end == b) {
+          spans.back().end = e;
+        } else {
+          spans.push_back({b, e});
+        }
+      }
+    }
+    span_row[cube.atlas_height] = static_cast<int32_t>(spans.size());
     fade.resize(static_cast<size_t>(std::ceil(far_m / kFadeStep_m)) + 2);
     for (size_t i = 0; i < fade.size(); ++i) {
       fade[i] = static_cast<float>(std::exp(-(static_cast<double>(i) * kFadeStep_m) / p.visibility_m));
@@ -282,19 +340,6 @@ struct Renderer::Impl {
     g->glDeleteVertexArrays(1, &vao_hull);
     const GLuint bufs[2] = {vbo_hull, ebo_hull};
     g->glDeleteBuffers(2, bufs);
-  }
-
-  static TankRay tank_ray(const Eigen::Vector3d& d, double eye) {
-    const double a = std::max(d.x() * d.x() + d.y() * d.y(), 1e-12);
-    TankRay tr;
-    tr.rx = static_cast<float>(d.x());
-    tr.ry = static_cast<float>(d.y());
-    tr.dz = static_cast<float>(d.z());
-    tr.a = static_cast<float>(a);
-    tr.inv_a = static_cast<float>(1.0 / a);
-    tr.inv_dz = static_cast<float>(std::abs(d.z()) > 1e-9 ? 1.0 / d.z() : 1e9);
-    tr.eye = static_cast<float>(eye);
-    return tr;
   }
 
   GLuint compile(GLenum type, const char* src) {
@@ -371,6 +416,7 @@ struct Renderer::Impl {
     ++scene_version;
     robots.resize(poses.size());
     hull_cam.resize(2 * poses.size());
+    hull_wanted.resize(2 * poses.size());
     int max_id = -1;
     for (size_t i = 0; i < poses.size(); ++i) {
       if (poses[i].id < 0) {
@@ -549,7 +595,7 @@ struct Renderer::Impl {
       cube_version = scene_version;
     }
     const Clock::time_point t1 = Clock::now();
-    compose(shared_cube ? camera : 0, cam, cam_to_world, out);
+    compose(shared_cube ? camera : 0, out);
     draw_leds(slot, cam, cam_to_world.transpose(), out);
     if (p.noise_std > 0.0) add_noise(robot_id, camera, out);
     const Clock::time_point t2 = Clock::now();
@@ -559,8 +605,8 @@ struct Renderer::Impl {
   }
 
   // Rasterises the hulls into the cube centred on `cam`, its frame rotated into the world by
-  // cube_to_world, reads back material and eye depth per texel and puts the tank (closed form,
-  // tank_rays table `table`) behind the hulls.
+  // cube_to_world, reads back material and depth per texel, puts the tank (closed form,
+  // tank_rays table `table`) behind the hulls and shades each texel (shade_span).
   void draw_cube(int slot, int table, const Eigen::Vector3d& cam,
                  const Eigen::Matrix3d& cube_to_world) {
     g = &gl::context();
@@ -579,13 +625,26 @@ struct Renderer::Impl {
     const GLsizei per_hull = static_cast<GLsizei>(hull_idx.size());
     const double n = near_m, f = far_m;
     const Eigen::Matrix3d world_to_cam = cube_to_world.transpose();
+    const double radius = hull_half.maxCoeff();
+    // A mirror hull wholly above the surface and, seen from the camera, wholly inside the
+    // critical cone changes no texel: whatever it covers there would be a mirror image inside
+    // the cone (anything underwater is nearer along a ray going up), which shows Snell's window
+    // all the same. Not drawing it saves llvmpipe a draw; the margin of a texel covers the
+    // rasteriser's snapping of the hull's edges.
+    const double critical = std::acos(cos_critical) - 2.0 / p.face_px;
     // Hull and mirror-hull centres in the cube's frame, for culling against each face.
     for (size_t j = 0; j < robots.size(); ++j) {
       const Eigen::Vector3d& hc = robots[j].hull_center;
+      const Eigen::Vector3d mirror = Eigen::Vector3d(hc.x(), hc.y(), -hc.z()) - cam;
       hull_cam[2 * j] = world_to_cam * (hc - cam);
-      hull_cam[2 * j + 1] = world_to_cam * (Eigen::Vector3d(hc.x(), hc.y(), -hc.z()) - cam);
+      hull_cam[2 * j + 1] = world_to_cam * mirror;
+      hull_wanted[2 * j] = static_cast<int>(j) != slot;  // not the camera's own hull
+      const double range = mirror.norm();
+      const bool in_window = hc.z() > radius && range > radius &&
+                             std::acos(std::clamp(-mirror.z() / range, -1.0, 1.0)) +
+                                     std::asin(radius / range) < critical;
+      hull_wanted[2 * j + 1] = static_cast<int>(j) != slot && !in_window;
     }
-    const double radius = hull_half.maxCoeff();
     int draws = 0;
     for (const CubeFace& face : cube.faces) {
       // View: rows right, up, -forward of the face in the world; translation to the camera.
@@ -614,123 +673,232 @@ struct Renderer::Impl {
       const Eigen::Vector3d planes[4] = {
           (face.r - face.a0 * face.f).normalized(), (a1 * face.f - face.r).normalized(),
           (face.u - face.b0 * face.f).normalized(), (b1 * face.f - face.u).normalized()};
+      // Hulls next to each other in the index buffer in one draw: llvmpipe's cost per draw is
+      // about twice that of a hull's triangles.
+      size_t run = 0, run_end = 0;  // the hulls [run, run_end) wait to be drawn
+      auto flush = [&] {
+        if (run_end == run) return;
+        g->glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(per_hull * (run_end - run)),
+                          GL_UNSIGNED_INT,
+                          reinterpret_cast<const void*>(sizeof(uint32_t) * per_hull * run));
+        draws += static_cast<int>(run_end - run);
+      };
       for (size_t h = 0; h < hull_cam.size(); ++h) {
-        if (static_cast<int>(h / 2) == slot) continue;  // the camera's own hull
+        if (!hull_wanted[h]) continue;
         const Eigen::Vector3d& c = hull_cam[h];
         bool inside = c.dot(face.f) > -radius;
         for (const Eigen::Vector3d& pl : planes) inside = inside && pl.dot(c) > -radius;
         if (!inside) continue;
-        g->glDrawElements(GL_TRIANGLES, per_hull, GL_UNSIGNED_INT,
-                          reinterpret_cast<const void*>(sizeof(uint32_t) * per_hull * h));
-        ++draws;
+        if (h != run_end) {
+          flush();
+          run = h;
+        }
+        run_end = h + 1;
       }
+      flush();
     }
     g->glBindVertexArray(0);
-    if (draws == 0) {  // no hull in view: the cleared target, without reading it back
-      std::fill(atlas.begin(), atlas.end(), kNothing);
-    } else {
+    if (draws > 0) {  // else no hull in view: the cleared target, without reading it back
       g->glPixelStorei(GL_PACK_ALIGNMENT, 1);
       g->glReadPixels(0, 0, cube.atlas_width, cube.atlas_height, GL_RED, GL_UNSIGNED_BYTE,
                       atlas.data());
       g->glReadPixels(0, 0, cube.atlas_width, cube.atlas_height, GL_DEPTH_COMPONENT, GL_FLOAT,
                       depth.data());
     }
-    const float fn = static_cast<float>(far_m * near_m), fl = static_cast<float>(far_m);
-    const float fmn = static_cast<float>(far_m - near_m);
     const Eigen::Matrix3d& rot = robots[slot].rot;  // the robot's yaw
-    const float c = static_cast<float>(rot(0, 0)), s = static_cast<float>(rot(1, 0));
-    const Eigen::Vector3f camf = cam.cast<float>();
+    TexelPass tp;
+    tp.c = static_cast<float>(rot(0, 0));
+    tp.s = static_cast<float>(rot(1, 0));
+    tp.cam = cam;
+    tp.cam_x = static_cast<float>(cam.x());
+    tp.cam_y = static_cast<float>(cam.y());
+    tp.cam_z = static_cast<float>(cam.z());
     // The camera in the robot frame (for a per-camera cube, its table holds robot-frame rays).
-    const Eigen::Vector2f q(c * camf.x() + s * camf.y(), -s * camf.x() + c * camf.y());
-    const float cyl_c = camf.x() * camf.x() + camf.y() * camf.y() - tank_radius * tank_radius;
-    const TankRay* rays = tank_rays.data() + static_cast<size_t>(table) * atlas.size();
-    const int aw = cube.atlas_width, ah = cube.atlas_height;
+    tp.q_x = tp.c * tp.cam_x + tp.s * tp.cam_y;
+    tp.q_y = -tp.s * tp.cam_x + tp.c * tp.cam_y;
+    tp.cyl_c = tp.cam_x * tp.cam_x + tp.cam_y * tp.cam_y - tank_radius * tank_radius;
+    const size_t first = static_cast<size_t>(table) * atlas.size();
+    tp.rx = tank_rays.rx.data() + first;
+    tp.ry = tank_rays.ry.data() + first;
+    tp.dz = tank_rays.dz.data() + first;
+    tp.a = tank_rays.a.data() + first;
+    tp.inv_a = tank_rays.inv_a.data() + first;
+    tp.inv_dz = tank_rays.inv_dz.data() + first;
+    tp.eye = tank_rays.eye.data() + first;
+    tp.half_x = tank_half_x;
+    tp.half_y = tank_half_y;
+    tp.floor_z = tank_depth;
+    tp.cos_critical = static_cast<float>(cos_critical);
+    tp.water_lv = level[0];
+    tp.wall_lv = level[kWall];
+    tp.floor_lv = level[kFloor];
+    tp.window_lv = static_cast<float>(p.window_level);
+    tp.gain = static_cast<float>(p.exposure);
+    tp.fade = fade.data();
+    tp.last_bin = static_cast<int>(fade.size()) - 1;
+    const bool hulls = draws > 0, lamps = !p.lamps.empty();
+    // One instance of the pass per case, so that the vectorised loop has no branch on them.
+    using Pass = void (Impl::*)(const TexelPass&, int32_t, int32_t, bool);
+    static constexpr Pass kPass[2][2] = {
+        {&Impl::shade_span<false, false>, &Impl::shade_span<false, true>},
+        {&Impl::shade_span<true, false>, &Impl::shade_span<true, true>}};
+    const Pass pass = kPass[box_tank][lamps];
+    const int ah = cube.atlas_height;
     pool->run(kChunks, [&](int chunk) {
-      const size_t t1 = static_cast<size_t>(chunk_row(chunk + 1, ah)) * aw;
-      for (size_t t = static_cast<size_t>(chunk_row(chunk, ah)) * aw; t < t1; ++t) {
-        const TankRay& tr = rays[t];
-        bool wall;
-        const float dist = tank_hit(tr, camf, c, s, q, cyl_c, &wall);
-        const float eye = dist * tr.eye;
-        if (atlas[t] != kNothing) {
-          const float hull_eye = fn / (fl - depth[t] * fmn);
-          if (hull_eye < eye) {
-            eye_depth[t] = hull_eye;
-            continue;
-          }
-        }
-        const bool mirrored = dist * tr.dz < -camf.z();  // met above the surface
-        atlas[t] = static_cast<uint8_t>((wall ? kWall : kFloor) | (mirrored ? kMirrored : 0));
-        eye_depth[t] = eye;
+      const int32_t s1 = span_row[chunk_row(chunk + 1, ah)];
+      for (int32_t k = span_row[chunk_row(chunk, ah)]; k < s1; ++k) {
+        (this->*pass)(tp, spans[k].begin, spans[k].end, hulls);
       }
     });
   }
 
-  // Distance along a ray from `cam` to the tank (walls or floor, or their mirror images above
-  // the surface), and whether it meets a mirror image; tr is the ray in the robot frame, (c, s)
-  // the robot's yaw as cosine and sine, q the camera position in the robot frame.
-  float tank_hit(const TankRay& tr, const Eigen::Vector3f& cam, float c, float s,
-                 const Eigen::Vector2f& q, float cyl_c, bool* wall) const {
-    float t_wall;
-    if (!box_tank) {
-      // |p + t d| = radius in the horizontal plane; the camera is inside: the larger root.
-      const float b = q.x() * tr.rx + q.y() * tr.ry;
-      // cyl_c < 0 inside the tank, so the discriminant is positive.
-      t_wall = (std::sqrt(std::max(0.0f, b * b - cyl_c * tr.a)) - b) * tr.inv_a;
-    } else {
-      const float dx = c * tr.rx - s * tr.ry, dy = s * tr.rx + c * tr.ry;
-      const float big = 1e9f;
-      const float tx = std::abs(dx) > 1e-9f ? ((dx > 0 ? tank_half_x : -tank_half_x) - cam.x()) / dx
-                                             : big;
-      const float ty = std::abs(dy) > 1e-9f ? ((dy > 0 ? tank_half_y : -tank_half_y) - cam.y()) / dy
-                                             : big;
-      t_wall = std::min(tx, ty);
+  // What the per-texel pass needs: the cube's centre, the robot's yaw, the cube's ray table,
+  // and copies of the renderer's constants. The pass reads them from a local copy, not from
+  // the renderer: a load from memory under a condition (a select's operand) keeps GCC from
+  // vectorising, a local's fields become registers.
+  struct TexelPass {
+    Eigen::Vector3d cam;        // world
+    float cam_x, cam_y, cam_z;  // the same, single precision
+    float c, s;                 // the robot's yaw, cosine and sine
+    float q_x, q_y;             // the camera in the robot frame
+    float cyl_c;                // |cam_xy|^2 - radius^2 (cylindrical tank), < 0 inside
+    const float *rx, *ry, *dz, *a, *inv_a, *inv_dz, *eye;  // the cube's part of tank_rays
+    float half_x, half_y, floor_z;  // the tank
+    float cos_critical;
+    float water_lv, wall_lv, floor_lv, window_lv, gain;
+    const float* fade;
+    int last_bin;
+  };
+
+  // Shades texels [begin, end) of one atlas row. First the tank alone, for every texel: a loop
+  // written with selects rather than branches and on 32-bit lanes only, so that GCC vectorises
+  // it, then the lamps for the texels in Snell's window; then, where the rasteriser drew a hull
+  // (a small part of the texels), the hull instead if it is nearer than the tank. Every pixel
+  // in a texel shows its level.
+  template <bool kBox, bool kLamps>
+  SHOAL_TEXEL_CLONES void shade_span(const TexelPass& pass, int32_t begin, int32_t end,
+                                     bool hulls) {
+    const TexelPass tp = pass;
+    // The levels go to a stack buffer first: nothing the loop reads can alias it, so GCC needs
+    // no run-time alias checks to vectorise.
+    float v[kTexelBlock];
+    int32_t window[kTexelBlock];  // with lamps: the texel shows Snell's window
+    for (int32_t b = begin; b < end; b += kTexelBlock) {
+      const int n = std::min<int32_t>(kTexelBlock, end - b);
+      for (int i = 0; i < n; ++i) {
+        const int32_t t = b + i;
+        bool wall;
+        const float dist = tank_distance<kBox>(tp, t, &wall);
+        const bool mirrored = dist * tp.dz[t] < -tp.cam_z;  // met above the surface
+        v[i] = texel_level<false>(tp, t, wall ? tp.wall_lv : tp.floor_lv, dist, mirrored);
+        if constexpr (kLamps) window[i] = mirrored & (-tp.dz[t] > tp.cos_critical);
+      }
+      // The lamps in a scalar pass over the window's texels only, the loop above stays vector.
+      if constexpr (kLamps) {
+        for (int i = 0; i < n; ++i) {
+          if (window[i]) v[i] = texel_level<true>(tp, b + i, 0.0f, 0.0f, /*mirrored=*/true);
+        }
+      }
+      uint8_t* out = shade.data() + 1 + b;
+      for (int i = 0; i < n; ++i) out[i] = gray(v[i]);
     }
-    const float t_floor = ((tr.inv_dz > 0.0f ? tank_depth : -tank_depth) - cam.z()) * tr.inv_dz;
+    if (!hulls) return;
+    const float fn = static_cast<float>(far_m * near_m), fl = static_cast<float>(far_m);
+    const float fmn = static_cast<float>(far_m - near_m);
+    const float hull_lv = level[kHull];
+    // In locals: a byte store may alias anything, so GCC would reload the members per texel.
+    const uint8_t* code = atlas.data();
+    const float* window_depth = depth.data();
+    uint8_t* out = shade.data() + 1;
+    for (int32_t t = begin; t < end; ++t) {
+      if (t + 8 <= end) {  // most texels show no hull: skip them eight at a time
+        uint64_t eight;
+        std::memcpy(&eight, code + t, sizeof eight);
+        if (eight == 0) {
+          t += 7;
+          continue;
+        }
+      }
+      if (code[t] == kNothing) continue;
+      bool wall;
+      const float dist = tank_distance<kBox>(tp, t, &wall);
+      const float hull_eye = fn / (fl - window_depth[t] * fmn);  // eye depth from window depth
+      if (!(hull_eye < dist * tp.eye[t])) continue;
+      out[t] = gray(texel_level<kLamps>(tp, t, hull_lv, hull_eye / tp.eye[t],
+                                        (code[t] & kMirrored) != 0));
+    }
+  }
+
+  // Distance along texel t's ray from the camera to the tank (walls or floor, or their mirror
+  // images above the surface), and whether it meets a wall.
+  template <bool kBox>
+  float tank_distance(const TexelPass& tp, int32_t t, bool* wall) const {
+    float t_wall;
+    if constexpr (kBox) {
+      const float dx = tp.c * tp.rx[t] - tp.s * tp.ry[t], dy = tp.s * tp.rx[t] + tp.c * tp.ry[t];
+      const float tx = ((dx > 0 ? tp.half_x : -tp.half_x) - tp.cam_x) / dx;
+      const float ty = ((dy > 0 ? tp.half_y : -tp.half_y) - tp.cam_y) / dy;
+      t_wall = std::min(std::abs(dx) > 1e-9f ? tx : 1e9f, std::abs(dy) > 1e-9f ? ty : 1e9f);
+    } else {
+      // |p + t d| = radius in the horizontal plane; the camera is inside: the larger root.
+      const float b = tp.q_x * tp.rx[t] + tp.q_y * tp.ry[t];
+      // cyl_c < 0 inside the tank, so the discriminant is positive.
+      t_wall = (std::sqrt(std::max(0.0f, b * b - tp.cyl_c * tp.a[t])) - b) * tp.inv_a[t];
+    }
+    const float t_floor = ((tp.inv_dz[t] > 0.0f ? tp.floor_z : -tp.floor_z) - tp.cam_z) *
+                          tp.inv_dz[t];
     *wall = t_wall < t_floor;
     return std::min(t_wall, t_floor);
   }
 
-  // Brightness per fisheye pixel from what its texel shows: the material's level fading into
-  // the water with the distance; through the surface inside the critical cone, the room (and
-  // lamps) fading over the underwater part of the ray.
-  void compose(int view, const Eigen::Vector3d& cam, const Eigen::Matrix3d& cam_to_world,
-               uint8_t* out) const {
+  // Brightness (before the 8-bit clamp) of texel t showing a material of level lv at `range`
+  // along its ray: the level fading into the water with the range; where the ray meets a
+  // mirror image inside the critical cone it leaves through the surface instead, showing the
+  // room (and lamps) fading over the underwater part of the ray.
+  template <bool kLamps>
+  float texel_level(const TexelPass& tp, int32_t t, float lv, float range, bool mirrored) const {
+    const float up = -tp.dz[t];  // world z is down
+    const bool window = mirrored & (up > tp.cos_critical);  // &: no branch
+    lv = window ? tp.window_lv : lv;
+    range = window ? tp.cam_z / up : range;
+    if constexpr (kLamps) {
+      if (window) {
+        const float rx = tp.rx[t], ry = tp.ry[t];
+        lv += lamp_light(Eigen::Vector3d(tp.c * rx - tp.s * ry, tp.s * rx + tp.c * ry, -up),
+                         tp.cam);
+      }
+    }
+    const float inv_step = static_cast<float>(1.0 / kFadeStep_m);
+    const int bin = std::clamp(static_cast<int>(range * inv_step + 0.5f), 0, tp.last_bin);
+    return (tp.water_lv + (lv - tp.water_lv) * tp.fade[bin]) * tp.gain;
+  }
+
+  static uint8_t gray(float v) {
+    return static_cast<uint8_t>(std::min(255.0f, std::max(0.0f, v + 0.5f)));
+  }
+
+  // Per fisheye pixel, the gray level of the texel it falls in (0 outside the field of view).
+  void compose(int view, uint8_t* out) const {
     const int n = cube.image_width * cube.image_height;
     const LutEntry* lut = cube.lut.data() + static_cast<size_t>(view) * n;
-    const float inv_step = static_cast<float>(1.0 / kFadeStep_m);
-    const float cam_z = static_cast<float>(cam.z());
-    const float water = level[0], gain = static_cast<float>(p.exposure);
-    const int last = static_cast<int>(fade.size()) - 1;
+    const uint8_t* texel = shade.data() + 1;  // texel[-1] is 0
     const int w = cube.image_width, h = cube.image_height;
     pool->run(kChunks, [&](int chunk) {
+      // The pointers in locals: a byte store may alias anything, so GCC would reload them from
+      // the closure for every pixel.
+      const LutEntry* from = lut;
+      const uint8_t* shades = texel;
+      uint8_t* to = out;
       const int k1 = chunk_row(chunk + 1, h) * w;
       for (int k = chunk_row(chunk, h) * w; k < k1; ++k) {
-        const LutEntry e = lut[k];
-        if (e.index < 0) {
-          out[k] = 0;
-          continue;
-        }
-        const uint8_t code = atlas[e.index];
-        float lv, dist;
-        if ((code & kMirrored) && inv_up[k] > 0.0f) {
-          lv = static_cast<float>(p.window_level);
-          dist = cam_z * inv_up[k];
-          if (!p.lamps.empty()) lv += lamp_light(k, cam, cam_to_world);
-        } else {
-          lv = level[code & 3];
-          dist = eye_depth[e.index] * e.depth_to_range;
-        }
-        const int bin = std::min(last, static_cast<int>(dist * inv_step + 0.5f));
-        const float v = (water + (lv - water) * fade[bin]) * gain;
-        out[k] = static_cast<uint8_t>(std::min(255.0f, std::max(0.0f, v + 0.5f)));
+        to[k] = shades[from[k].index];
       }
     });
   }
 
-  // Lamp light along pixel k's ray refracted out through the surface (Snell's law).
-  float lamp_light(int k, const Eigen::Vector3d& cam, const Eigen::Matrix3d& cam_to_world) const {
-    const Eigen::Vector3d d = cam_to_world * cube.rays[k].cast<double>();
+  // Lamp light along the world-frame unit ray d from `cam` refracted out through the surface
+  // (Snell's law).
+  float lamp_light(const Eigen::Vector3d& d, const Eigen::Vector3d& cam) const {
     const Eigen::Vector3d s = cam + d * (cam.z() / -d.z());
     const double horiz = std::hypot(d.x(), d.y());
     const double sin_air = std::min(1.0, p.refractive_index * horiz);
