@@ -195,7 +195,8 @@ def run_once(cfg, build, outdir):
     if cfg["mode"] == "in-process":
         cmd = [sim] + args[:2] + ["--in-process"] + args[2:]
     else:
-        cmd = [os.path.join(ROOT, "test", "scripts", "in-netns.sh"), run] + args + ["--out", outdir]
+        cmd = ([os.path.join(ROOT, "test", "scripts", "in-netns.sh"), run] + args +
+               ["--out", outdir] + cfg.get("extra", []))
     t0 = time.monotonic()
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     poller = None
@@ -322,6 +323,10 @@ def main():
                         # Image-size variants right after their base, under the same load.
                         add("image", 6, perc, mode, d, small, image="128x96")
                         add("image", 6, perc, mode, d, default_model, 48)
+        # The same hexagon with every robot's inputs on the main bus, for the robot buses' effect.
+        for perc in ("rendered", "analytic"):
+            add("matrix", 6, perc, "multi-process", a.duration)
+            configs[-1].update(kind="shared-bus", extra=["--robot-bus", "shared"])
         # The paper's own hexagon (2 Hz clocks with jitter and random phases), for the goal.
         for mode in ("in-process", "multi-process"):
             configs.append({"kind": "paper", "followers": 6, "robots": 7, "perception": "rendered",
@@ -518,6 +523,24 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     lm = sum(m["late_missing"] for m in med)
     P(f"Late or missing fin commands over all runs: {lm}.")
     P("")
+    P("Robot buses (README, `Channels`): the 6-follower hexagon multi-process with each robot's "
+      "inputs on a bus of its own (the default) and with everything on the main bus "
+      "(`--robot-bus shared`), in the same repetitions.")
+    P("")
+    P("| perception | per-robot buses | shared bus | shared / per-robot loop wall |")
+    P("|---|---:|---:|---:|")
+    by_rep = {}
+    for r in runs:
+        by_rep.setdefault(r["rep"], {})[r["cfg"]] = r
+    for perc in ("rendered", "analytic"):
+        own = m_of(kind="matrix", followers=6, perception=perc, mode="multi-process")
+        sh = m_of(kind="shared-bus", followers=6, perception=perc, mode="multi-process")
+        i = next(k for k, c in enumerate(configs) if c is not None and c["kind"] == "matrix"
+                 and c["followers"] == 6 and c["perception"] == perc and c["mode"] == "multi-process")
+        j = next(k for k, c in enumerate(configs) if c["kind"] == "shared-bus" and c["perception"] == perc)
+        rs = [d[j]["loop_wall_s"] / d[i]["loop_wall_s"] for d in by_rep.values() if i in d and j in d]
+        P(f"| {perc} | {own['rtf']:.1f}x | {sh['rtf']:.1f}x | {median(rs):.2f}x |")
+    P("")
 
     # Stage table
     P("## Wall time by stage")
@@ -533,7 +556,8 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     P("|---:|---|---|" + "---:|" * (len(shown) + 2))
     for m in med:
         vals = [1e3 * m[STAGE_COL[s]] / m["duration"] for s in shown]
-        extra = {"matrix": "", "paper": " (5_2_hexagon.yaml)"}.get(
+        extra = {"matrix": "", "paper": " (5_2_hexagon.yaml)",
+                 "shared-bus": " (--robot-bus shared)"}.get(
             m["kind"], f" ({m['image']}, face {m['face_px']} px)")
         P(f"| {m['followers']} | {m['perception']}{extra} | {m['mode']} | "
           + " | ".join(f"{v:.1f}" for v in vals)
