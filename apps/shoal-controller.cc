@@ -30,13 +30,13 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: shoal-controller --robot ID --scenario FILE [--lcm-url URL] [--seed N]\n"
-    "                        [--robot-bus per-robot|shared | --robot-bus-url URL]\n"
+    "                        [--robot-bus per-robot|shared]\n"
     "                        [--estimate-timeout-s S]\n"
     "  Runs robot ID's controller from the scenario's `controller:` block. Leaders step on\n"
     "  each depth reading; followers on each tick's depth and leader estimate, or without an\n"
     "  estimate (lost-leader policy) when none arrives within --estimate-timeout-s (1 s).\n"
     "  Inputs arrive on the robot's bus: per-robot (default: the main bus's port + 100 + ID, as\n"
-    "  the simulator sends them), shared (the main bus: a real robot's bus), or --robot-bus-url.";
+    "  the simulator sends them) or shared (the main bus: a real robot's bus, lcm-logplayer).";
 
 double wall_s() {
   using namespace std::chrono;
@@ -199,7 +199,6 @@ int main(int argc, char** argv) {
                                    {"scenario", true},
                                    {"lcm-url", true},
                                    {"robot-bus", true},
-                                   {"robot-bus-url", true},
                                    {"seed", true},
                                    {"estimate-timeout-s", true}},
                                   kUsage);
@@ -210,15 +209,9 @@ int main(int argc, char** argv) {
     const double timeout_s = flags.get_double("estimate-timeout-s", 1.0);
     if (!(timeout_s > 0.0)) throw shoal::app::UsageError("--estimate-timeout-s must be > 0");
     shoal::app::install_stop_handlers();
-    if (flags.has("robot-bus") && flags.has("robot-bus-url")) {
-      throw shoal::app::UsageError("give --robot-bus or --robot-bus-url, not both");
-    }
     const std::string url = shoal::Bus::resolve_url(flags.get("lcm-url"));
-    const std::string in_url =
-        flags.has("robot-bus-url")
-            ? flags.get("robot-bus-url")
-            : shoal::robot_bus_url(url, id,
-                                   shoal::parse_robot_bus(flags.get("robot-bus", "per-robot")));
+    const std::string in_url = shoal::robot_bus_url(
+        url, id, shoal::parse_robot_bus(flags.get("robot-bus", "per-robot")));
     ControllerProcess process(scenario, id, url, in_url, timeout_s);
     return process.run();
   });

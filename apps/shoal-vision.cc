@@ -7,10 +7,10 @@
 // built-in defaults apply. The robot model: --robot-model FILE, else the scenario's, else
 // config/bluebot.yaml next to the build or install tree, else the built-in defaults.
 //
-// It listens only on the robot's bus (see RobotBus in shoal/bus.h): by default the robot's own
-// (--robot-bus per-robot, the simulator's default), or the main bus (--robot-bus shared: a real
-// robot, or lcm-logplayer), or any URL (--robot-bus-url). It publishes its estimates and
-// announcements on the main bus, and the estimates on the robot's bus too, for its controller.
+// It listens only on the robot's camera bus (see RobotBus in shoal/bus.h): by default the robot's
+// own (--robot-bus per-robot, the simulator's default), or the main bus (--robot-bus shared: a
+// real robot, or lcm-logplayer). It publishes its estimates and announcements on the main bus,
+// and the estimates on the robot's bus too, for its controller.
 #include <unistd.h>
 
 #include <chrono>
@@ -39,13 +39,12 @@ using Clock = std::chrono::steady_clock;
 
 constexpr const char* kUsage =
     "usage: shoal-vision --robot ID [--config FILE] [--robot-model FILE] [--lcm-url URL]\n"
-    "                    [--robot-bus per-robot|shared | --robot-bus-url URL]\n"
+    "                    [--robot-bus per-robot|shared]\n"
     "  --config FILE       a scenario file, or a YAML file with a `vision:` mapping\n"
     "  --robot-model FILE  robot model YAML (default: config/bluebot.yaml)\n"
-    "  --robot-bus B       where this robot's inputs arrive: per-robot (default: the main\n"
-    "                      bus's port + 100 + ID, as the simulator sends them) or shared (the\n"
-    "                      main bus: a real robot, or lcm-logplayer)\n"
-    "  --robot-bus-url URL listen on this bus instead";
+    "  --robot-bus B       per-robot (default: images arrive on the main bus's port + 200 + ID\n"
+    "                      and estimates also go to port + 100 + ID, as the simulator expects)\n"
+    "                      or shared (everything on the main bus: a real robot, lcm-logplayer)";
 
 std::string exe_dir() {
   char buf[4096];
@@ -72,7 +71,7 @@ int run(int argc, char** argv) {
   using namespace shoal;
   const app::Flags flags(argc, argv,
                          {{"robot", true}, {"config", true}, {"robot-model", true},
-                          {"lcm-url", true}, {"robot-bus", true}, {"robot-bus-url", true}},
+                          {"lcm-url", true}, {"robot-bus", true}},
                          kUsage);
   if (flags.has("help")) {
     std::puts(kUsage);
@@ -113,18 +112,15 @@ int run(int argc, char** argv) {
   vision::Vision vision(model, params);
   vision.set_robot_id(robot_id);
   Bus bus(Bus::resolve_url(flags.get("lcm-url")));
-  if (flags.has("robot-bus") && flags.has("robot-bus-url")) {
-    throw app::UsageError("give --robot-bus or --robot-bus-url, not both");
-  }
-  const std::string in_url =
-      flags.has("robot-bus-url")
-          ? flags.get("robot-bus-url")
-          : robot_bus_url(bus.url(), robot_id, parse_robot_bus(flags.get("robot-bus", "per-robot")));
-  // `bus` only publishes (LCM opens no receive socket until the first subscription); `in` is
-  // where everything this process reads arrives.
-  std::unique_ptr<Bus> own_bus;
-  if (in_url != bus.url()) own_bus = std::make_unique<Bus>(in_url);
-  Bus& in = own_bus ? *own_bus : bus;
+  const RobotBus mode = parse_robot_bus(flags.get("robot-bus", "per-robot"));
+  const std::string in_url = camera_bus_url(bus.url(), robot_id, mode);
+  const std::string robot_url = robot_bus_url(bus.url(), robot_id, mode);
+  // `bus` and `robot_bus` only publish (LCM opens no receive socket before a subscription); `in`
+  // is where everything this process reads arrives.
+  std::unique_ptr<Bus> own_in, robot_bus;
+  if (in_url != bus.url()) own_in = std::make_unique<Bus>(in_url);
+  if (robot_url != bus.url()) robot_bus = std::make_unique<Bus>(robot_url);
+  Bus& in = own_in ? *own_in : bus;
   const std::string leader_channel = channels::leader(robot_id);
 
   leader_estimate_t out_msg;
@@ -135,7 +131,7 @@ int run(int argc, char** argv) {
     const LeaderEstimate& e = vision.process(c.left, c.right, c.utime, c.tick);
     to_message(e, &out_msg);
     bus.publish(leader_channel, out_msg);
-    if (own_bus) own_bus->publish(leader_channel, out_msg);
+    if (robot_bus) robot_bus->publish(leader_channel, out_msg);
     ++cycles;
     seen += e.seen ? 1 : 0;
     total_ms += e.processing_ms;
@@ -190,7 +186,7 @@ int run(int argc, char** argv) {
                                                       rays_msg.utime, rays_msg.tick);
         to_message(e, &out_msg);
         bus.publish(leader_channel, out_msg);
-        if (own_bus) own_bus->publish(leader_channel, out_msg);
+        if (robot_bus) robot_bus->publish(leader_channel, out_msg);
         ++cycles;
         seen += e.seen ? 1 : 0;
         total_ms += e.processing_ms;

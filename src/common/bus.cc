@@ -53,10 +53,16 @@ RobotBus parse_robot_bus(const std::string& name) {
 
 const char* robot_bus_name(RobotBus b) { return b == RobotBus::kShared ? "shared" : "per-robot"; }
 
-std::string robot_bus_url(const std::string& main_url, int robot_id, RobotBus b) {
+namespace {
+
+// The main bus's group and options on its port + offset + robot_id.
+std::string per_robot_url(const std::string& main_url, int robot_id, int offset, RobotBus b) {
   const std::string scheme = "udpm://";
   if (b == RobotBus::kShared || main_url.rfind(scheme, 0) != 0) return main_url;
-  if (robot_id < 0) throw BusError("robot bus: robot id must be >= 0");
+  if (robot_id < 0 || robot_id >= kRobotPortOffset) {
+    throw BusError("robot " + std::to_string(robot_id) + ": a bus per robot is for ids 0 to " +
+                   std::to_string(kRobotPortOffset - 1) + "; use --robot-bus shared");
+  }
   const size_t q = main_url.find('?');
   const std::string address = main_url.substr(scheme.size(), q == std::string::npos
                                                                   ? std::string::npos
@@ -77,14 +83,23 @@ std::string robot_bus_url(const std::string& main_url, int robot_id, RobotBus b)
     throw BusError("the LCM URL '" + main_url + "' names no multicast group; a bus per robot "
                    "needs one (e.g. udpm://239.255.76.67:7668)");
   }
-  const long cam_port = port + kRobotPortOffset + robot_id;
+  const long cam_port = port + offset + robot_id;
   if (cam_port > 65535) {
     throw BusError("robot " + std::to_string(robot_id) + "'s bus would need port " +
-                   std::to_string(cam_port) + " (main bus port + " +
-                   std::to_string(kRobotPortOffset) + " + robot id): use a lower main port or "
-                   "--robot-bus shared");
+                   std::to_string(cam_port) + " (main bus port + " + std::to_string(offset) +
+                   " + robot id): use a lower main port or --robot-bus shared");
   }
   return scheme + group + ":" + std::to_string(cam_port) + query;
+}
+
+}  // namespace
+
+std::string robot_bus_url(const std::string& main_url, int robot_id, RobotBus b) {
+  return per_robot_url(main_url, robot_id, kRobotPortOffset, b);
+}
+
+std::string camera_bus_url(const std::string& main_url, int robot_id, RobotBus b) {
+  return per_robot_url(main_url, robot_id, kCameraPortOffset, b);
 }
 
 Bus::Bus(const std::string& url) : url_(url), lcm_(url) {

@@ -76,38 +76,49 @@ class Recorder {
 };
 
 // Encodes a message once and sends it to the bus and/or the log. A robot's own channels go to
-// its robot bus where it has one (see RobotBus in bus.h).
+// its robot bus or camera bus where it has them (see RobotBus in bus.h).
 class Outbox {
  public:
   Outbox(Bus* bus, Recorder* rec, RunStats* st) : bus_(bus), rec_(rec), st_(st) {}
   // False when nothing would be sent anywhere (an in-process run without a log).
   bool active() const { return bus_ || rec_; }
-  // Robot `id`'s own bus (nullptr: the main bus). Owned by the caller.
-  void set_robot_bus(int id, Bus* b) {
-    if (robot_.size() <= static_cast<size_t>(id)) robot_.resize(static_cast<size_t>(id) + 1, nullptr);
-    robot_[static_cast<size_t>(id)] = b;
+  // Robot `id`'s own buses (nullptr: the main bus). Owned by the caller.
+  void set_robot_buses(int id, Bus* robot_bus, Bus* camera_bus) {
+    const size_t i = static_cast<size_t>(id);
+    if (robot_.size() <= i) robot_.resize(i + 1, nullptr);
+    if (camera_.size() <= i) camera_.resize(i + 1, nullptr);
+    robot_[i] = robot_bus;
+    camera_[i] = camera_bus;
   }
   // To the main bus.
   template <class M>
   void send(const std::string& channel, const M& m, int64_t utime) {
     send_on(bus_, channel, m, utime);
   }
-  // To robot `id`'s bus, and to the main bus too when `also_main` (and the two differ).
+  // To robot `id`'s bus, and to the main bus too when it has a bus of its own.
   template <class M>
-  void send_robot(int id, const std::string& channel, const M& m, int64_t utime, bool also_main) {
-    Bus* rb = robot_bus(id);
+  void send_robot(int id, const std::string& channel, const M& m, int64_t utime) {
+    Bus* rb = at(robot_, id);
     send_on(rb ? rb : bus_, channel, m, utime);
-    if (rb && also_main && bus_) bus_->publish_raw(channel, buf_.data(), static_cast<int>(buf_.size()));
+    if (rb && bus_) bus_->publish_raw(channel, buf_.data(), static_cast<int>(buf_.size()));
   }
-  // Publishes the last message sent once more on robot `id`'s own bus, if it has one (not
+  // To robot `id`'s camera bus only.
+  template <class M>
+  void send_camera(int id, const std::string& channel, const M& m, int64_t utime) {
+    Bus* cb = at(camera_, id);
+    send_on(cb ? cb : bus_, channel, m, utime);
+  }
+  // Publishes the last message sent once more on robot `id`'s own buses, if it has them (not
   // logged again).
-  void repeat_on_robot_bus(int id) {
-    if (Bus* rb = robot_bus(id)) rb->publish_raw(last_channel_, buf_.data(), static_cast<int>(buf_.size()));
+  void repeat_on_robot_buses(int id) {
+    for (Bus* b : {at(robot_, id), at(camera_, id)}) {
+      if (b) b->publish_raw(last_channel_, buf_.data(), static_cast<int>(buf_.size()));
+    }
   }
 
  private:
-  Bus* robot_bus(int id) const {
-    return static_cast<size_t>(id) < robot_.size() ? robot_[static_cast<size_t>(id)] : nullptr;
+  static Bus* at(const std::vector<Bus*>& v, int id) {
+    return static_cast<size_t>(id) < v.size() ? v[static_cast<size_t>(id)] : nullptr;
   }
   template <class M>
   void send_on(Bus* bus, const std::string& channel, const M& m, int64_t utime) {
@@ -124,7 +135,7 @@ class Outbox {
   Bus* bus_;
   Recorder* rec_;
   RunStats* st_;
-  std::vector<Bus*> robot_;
+  std::vector<Bus*> robot_, camera_;
   std::vector<uint8_t> buf_;
   std::string last_channel_;
 };
@@ -217,19 +228,19 @@ double send_sensors(Engine& e, int id, Outbox& out, Scratch& sc, RunStats* st) {
     if (e.rendered()) {
       // The robot's cameras are captured right, then left.
       fill_image(e, id, 1, &sc.image);
-      out.send_robot(id, channels::cam_right(id), sc.image, e.time_us(), false);
+      out.send_camera(id, channels::cam_right(id), sc.image, e.time_us());
       fill_image(e, id, 0, &sc.image);
-      out.send_robot(id, channels::cam_left(id), sc.image, e.time_us(), false);
+      out.send_camera(id, channels::cam_left(id), sc.image, e.time_us());
     } else {
       fill_rays(e.led_rays(id), e, id, &sc.rays);
-      out.send_robot(id, channels::led_rays(id), sc.rays, e.time_us(), false);
+      out.send_camera(id, channels::led_rays(id), sc.rays, e.time_us());
     }
   }
   sc.depth.utime = e.time_us();
   sc.depth.tick = e.tick();
   sc.depth.robot_id = id;
   sc.depth.depth_m = e.depth_reading(id);
-  out.send_robot(id, channels::depth(id), sc.depth, e.time_us(), true);
+  out.send_robot(id, channels::depth(id), sc.depth, e.time_us());
   return sc.depth.depth_m;
 }
 
@@ -340,12 +351,21 @@ class BusRun {
     const size_t n = s.robots.size();
     const RobotBus rb = parse_robot_bus(opt.robot_bus);
     robot_bus_url_.resize(n);
+    camera_bus_url_.resize(n);
     for (const RobotSpec& r : s.robots) {
-      const std::string url = robot_bus_url(bus_.url(), r.id, rb);
-      robot_bus_url_[static_cast<size_t>(r.id)] = url;
-      if (url == bus_.url()) continue;
-      robot_buses_.push_back(std::make_unique<Bus>(url));  // publish only: no receive socket
-      out_->set_robot_bus(r.id, robot_buses_.back().get());
+      const size_t i = static_cast<size_t>(r.id);
+      robot_bus_url_[i] = robot_bus_url(bus_.url(), r.id, rb);
+      camera_bus_url_[i] = camera_bus_url(bus_.url(), r.id, rb);
+      if (robot_bus_url_[i] == bus_.url()) continue;
+      // Publish only: LCM opens no receive socket before a subscription.
+      robot_buses_.push_back(std::make_unique<Bus>(robot_bus_url_[i]));
+      Bus* robot_bus = robot_buses_.back().get();
+      Bus* camera_bus = nullptr;
+      if (r.role == Role::kFollower) {
+        robot_buses_.push_back(std::make_unique<Bus>(camera_bus_url_[i]));
+        camera_bus = robot_buses_.back().get();
+      }
+      out_->set_robot_buses(r.id, robot_bus, camera_bus);
     }
     latest_.resize(n);
     answered_tick_.assign(n, -1);
@@ -436,14 +456,15 @@ class BusRun {
   void on_hello(const hello_t& m) {
     if (m.robot_id < 0 || m.robot_id >= static_cast<int>(s_.robots.size())) return;
     const size_t i = static_cast<size_t>(m.robot_id);
-    if ((m.role == hello_t::ROLE_CONTROLLER || m.role == hello_t::ROLE_VISION) &&
-        m.robot_bus_url != robot_bus_url_[i]) {
+    const bool vision = m.role == hello_t::ROLE_VISION;
+    const std::string& expected = vision ? camera_bus_url_[i] : robot_bus_url_[i];
+    if ((m.role == hello_t::ROLE_CONTROLLER || vision) && m.robot_bus_url != expected) {
       // It would wait for inputs that never come: say so instead of timing out.
       const std::string what =
-          std::string(m.role == hello_t::ROLE_VISION ? "shoal-vision" : "shoal-controller") +
-          " --robot " + std::to_string(m.robot_id) + " listens on " +
-          (m.robot_bus_url.empty() ? "an unnamed bus" : m.robot_bus_url) + ", but this sim sends "
-          "robot " + std::to_string(m.robot_id) + "'s inputs on " + robot_bus_url_[i] +
+          std::string(vision ? "shoal-vision" : "shoal-controller") + " --robot " +
+          std::to_string(m.robot_id) + " listens on " +
+          (m.robot_bus_url.empty() ? "an unnamed bus" : m.robot_bus_url) +
+          ", but this sim sends its inputs on " + expected +
           ": start both with the same --robot-bus (per-robot or shared)";
       if (bus_mismatch_.insert(what).second) event(what);
       return;
@@ -509,7 +530,8 @@ class BusRun {
     const std::string robot_buses =
         robot_buses_.empty()
             ? "the same bus"
-            : "a bus per robot, port + " + std::to_string(kRobotPortOffset) + " + id";
+            : "buses per robot, port + " + std::to_string(kRobotPortOffset) + " + id and port + " +
+                  std::to_string(kCameraPortOffset) + " + id for the cameras";
     std::fprintf(stderr,
                  "shoal-sim: waiting for %zu controllers and %d visions on %s (robot inputs: "
                  "%s)\n",
@@ -571,9 +593,9 @@ class BusRun {
     // A robot's processes listen on its own bus: the tick goes there too, after its inputs
     // (two sockets keep no order between them).
     if (final_tick) {
-      for (const RobotSpec& r : s_.robots) out_->repeat_on_robot_bus(r.id);
+      for (const RobotSpec& r : s_.robots) out_->repeat_on_robot_buses(r.id);
     } else {
-      for (int id : e_.due()) out_->repeat_on_robot_bus(id);
+      for (int id : e_.due()) out_->repeat_on_robot_buses(id);
     }
   }
 
@@ -660,7 +682,8 @@ class BusRun {
   std::unique_ptr<Recorder> rec_;
   std::unique_ptr<Outbox> out_;
   std::vector<std::unique_ptr<Bus>> robot_buses_;
-  std::vector<std::string> robot_bus_url_;  // per robot id: where its processes must listen
+  std::vector<std::string> robot_bus_url_;   // per robot id: where its controller listens
+  std::vector<std::string> camera_bus_url_;  // per robot id: where its vision listens
   std::set<std::string> bus_mismatch_;
   std::vector<Subscription> subs_;
   std::set<std::string> own_;

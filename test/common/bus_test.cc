@@ -83,6 +83,11 @@ TEST(Bus, RobotBusIsTheMainGroupOnAPortPerRobot) {
   EXPECT_EQ(robot_bus_url(main_url, 7, RobotBus::kPerRobot),
             "udpm://239.255.76.67:7775?ttl=0&recv_buf_size=8388608");
   EXPECT_EQ(robot_bus_url(main_url, 7, RobotBus::kShared), main_url);
+  EXPECT_EQ(camera_bus_url(main_url, 7, RobotBus::kPerRobot),
+            "udpm://239.255.76.67:7875?ttl=0&recv_buf_size=8388608");
+  EXPECT_EQ(camera_bus_url(main_url, 7, RobotBus::kShared), main_url);
+  EXPECT_THROW(robot_bus_url(main_url, 100, RobotBus::kPerRobot), BusError);
+  EXPECT_EQ(robot_bus_url(main_url, 100, RobotBus::kShared), main_url);
   // No port: LCM's default; no options: none added.
   EXPECT_EQ(robot_bus_url("udpm://239.255.76.67", 2, RobotBus::kPerRobot),
             "udpm://239.255.76.67:7769");

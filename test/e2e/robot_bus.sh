@@ -11,19 +11,21 @@ s=$SCEN/4_1_side_by_side.yaml
 "$BIN/shoal-log" compare "$WORK/own.lcmlog" "$WORK/shared.lcmlog" ||
   fail "the run on a shared bus differs from the run on robot buses"
 
-# What travels where: a logger on the main bus and one on robot 1's bus.
+# What travels where: loggers on the main bus, robot 1's bus and robot 1's camera bus.
 url='udpm://239.255.76.67:7668?ttl=0&recv_buf_size=8388608'
 r1='udpm://239.255.76.67:7769?ttl=0&recv_buf_size=8388608'
-lcm-logger --lcm-url="$url" "$WORK/main_bus.lcmlog" > /dev/null 2>&1 &
-main_logger=$!
-lcm-logger --lcm-url="$r1" "$WORK/r1_bus.lcmlog" > /dev/null 2>&1 &
-r1_logger=$!
+c1='udpm://239.255.76.67:7869?ttl=0&recv_buf_size=8388608'
+loggers=()
+for bus in main:$url r1:$r1 c1:$c1; do
+  lcm-logger --lcm-url="${bus#*:}" "$WORK/${bus%%:*}_bus.lcmlog" > /dev/null 2>&1 &
+  loggers+=($!)
+done
 sleep 0.5
 "$BIN/shoal-run" --scenario $s --duration 3 --quiet --out "$WORK" --lcm-url "$url" \
   --log "$WORK/run.lcmlog" > /dev/null
 sleep 0.3
-kill -INT $main_logger $r1_logger; wait $main_logger $r1_logger 2>/dev/null || true
-python3 - "$WORK/main_bus.lcmlog" "$WORK/r1_bus.lcmlog" <<'PY' || fail "messages on the wrong bus"
+kill -INT "${loggers[@]}"; wait "${loggers[@]}" 2>/dev/null || true
+python3 - "$WORK/main_bus.lcmlog" "$WORK/r1_bus.lcmlog" "$WORK/c1_bus.lcmlog" <<'PY' || fail "messages on the wrong bus"
 import struct, sys
 def channels(path):
     seen, data, i = {}, open(path, "rb").read(), 0
@@ -34,17 +36,19 @@ def channels(path):
         seen[ch] = seen.get(ch, 0) + 1
         i += 28 + clen + dlen
     return seen
-main, r1 = channels(sys.argv[1]), channels(sys.argv[2])
+main, r1, c1 = (channels(p) for p in sys.argv[1:4])
 print("main bus:", sorted(main.items()))
 print("robot 1's bus:", sorted(r1.items()))
+print("robot 1's camera bus:", sorted(c1.items()))
 assert not any(c.endswith(("_CAM_LEFT", "_CAM_RIGHT", "_LED_RAYS")) for c in main), "images on the main bus"
 for c in ("SHOAL_TRUTH", "SHOAL_R0_DEPTH", "SHOAL_R1_DEPTH", "SHOAL_R1_LEADER", "SHOAL_R0_FINS", "SHOAL_R1_FINS"):
     assert main.get(c, 0) > 0, c + " missing on the main bus"
-for c in ("SHOAL_R1_CAM_LEFT", "SHOAL_R1_CAM_RIGHT", "SHOAL_R1_DEPTH", "SHOAL_R1_LEADER", "SHOAL_TICK"):
-    assert r1.get(c, 0) > 0, c + " missing on robot 1's bus"
-allowed = {"SHOAL_R1_CAM_LEFT", "SHOAL_R1_CAM_RIGHT", "SHOAL_R1_DEPTH", "SHOAL_R1_LEADER",
-           "SHOAL_TICK", "SHOAL_HELLO", "LCM_SELF_TEST"}
-assert set(r1) <= allowed, sorted(set(r1) - allowed)
+for bus, name, want in ((r1, "robot 1's bus", {"SHOAL_R1_DEPTH", "SHOAL_R1_LEADER", "SHOAL_TICK"}),
+                        (c1, "robot 1's camera bus", {"SHOAL_R1_CAM_LEFT", "SHOAL_R1_CAM_RIGHT", "SHOAL_TICK"})):
+    for c in want:
+        assert bus.get(c, 0) > 0, c + " missing on " + name
+    extra = set(bus) - want - {"SHOAL_HELLO", "LCM_SELF_TEST"}
+    assert not extra, name + " carries " + str(sorted(extra))
 PY
 
 # A vision on the shared bus, a sim sending per robot: the handshake names the mismatch.
@@ -55,6 +59,6 @@ if "$BIN/shoal-sim" --scenario $s --lockstep --duration 2 --lcm-url "$url" --han
   fail "the sim ran with a vision listening on the wrong bus"
 fi
 cat "$WORK/sim.err"
-grep -qF "shoal-vision --robot 1 listens on $url, but this sim sends robot 1's inputs on $r1" \
+grep -qF "shoal-vision --robot 1 listens on $url, but this sim sends its inputs on $c1" \
   "$WORK/sim.err" || fail "the mismatch was not named"
 echo "PASS"

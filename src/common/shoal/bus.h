@@ -25,24 +25,31 @@ constexpr const char* kSimBusUrl = "udpm://239.255.76.67:7668?ttl=0&recv_buf_siz
 
 // Robot buses. On one bus shared by the swarm every process wakes for every message, and each
 // 49 KB camera image is copied into every process's socket (the kernel copies a multicast
-// datagram into every socket bound to its group and port). So robot N's processes listen on a
-// bus of its own: its camera channels (CAM_LEFT, CAM_RIGHT, LED_RAYS), its DEPTH and LEADER,
-// and copies of SHOAL_TICK and the sim's SHOAL_HELLO, in the order the sim sends them. They
-// publish on the main bus (FINS, LEADER, HELLO), where the sim and the tools listen, and the
-// sim sends DEPTH there too: the main bus carries everything but the images.
-//   kPerRobot: robot N's bus is the main bus's group and options on port + kRobotPortOffset + N
-//              (a main bus that is not udpm:// has no such variant: the main bus is used)
+// datagram into every socket bound to its group and port). So each robot process listens on a
+// bus that carries only what it reads, in the order the sim sends it:
+//   robot N's bus (its controller):  DEPTH and LEADER of robot N, copies of SHOAL_TICK and of
+//                                    the sim's SHOAL_HELLO
+//   robot N's camera bus (its vision): CAM_LEFT, CAM_RIGHT, LED_RAYS of robot N, copies of
+//                                    SHOAL_TICK and SHOAL_HELLO
+// The processes publish on the main bus (FINS, LEADER, HELLO; the vision sends LEADER to the
+// robot's bus too), where the sim and the tools listen; the sim sends DEPTH there as well, so the
+// main bus carries everything but the images.
+//   kPerRobot: the main bus's group and options on port + kRobotPortOffset + N (robot bus) and
+//              port + kCameraPortOffset + N (camera bus), for N < kRobotPortOffset; a main bus
+//              that is not udpm:// has no such variant: the main bus is used
 //   kShared:   everything on the main bus (a real robot's bus, or lcm-logplayer replaying a log)
 enum class RobotBus { kPerRobot, kShared };
 constexpr int kRobotPortOffset = 100;
+constexpr int kCameraPortOffset = 200;
 constexpr int kLcmDefaultPort = 7667;  // LCM's port when a udpm:// URL names none
 
 // "per-robot" or "shared"; throws BusError naming the accepted values.
 RobotBus parse_robot_bus(const std::string& name);
 const char* robot_bus_name(RobotBus b);
-// The URL of robot `robot_id`'s bus, given the main bus URL. Throws BusError for a
-// udpm:// URL it cannot read or a port past 65535.
+// The URLs of robot `robot_id`'s bus and camera bus, given the main bus URL. Throw BusError for
+// a udpm:// URL they cannot read, a port past 65535 or a robot id past kRobotPortOffset - 1.
 std::string robot_bus_url(const std::string& main_url, int robot_id, RobotBus b);
+std::string camera_bus_url(const std::string& main_url, int robot_id, RobotBus b);
 
 struct BusStats {
   uint64_t published = 0;
