@@ -4,14 +4,20 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
+#include <cstring>
+#include <deque>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "shoal/bus.h"
 #include "shoal/channels.h"
@@ -56,23 +62,110 @@ class StageTimer {
 };
 
 // An LCM log stamped with simulation time, so that a run's log is the same however fast it ran.
+// A thread of its own writes it, keeping the disk off the lockstep's critical path: events keep
+// their order, their buffers are recycled (no allocation once warm), and the queue is bounded,
+// so when the disk falls behind the sim waits rather than dropping anything. A failed write
+// stops the run with the reason (finish(), or the next write()).
 class Recorder {
  public:
-  explicit Recorder(const std::string& path) : log_(path, "w") {
+  explicit Recorder(const std::string& path) : path_(path), log_(path, "w") {
     if (!log_.good()) throw std::runtime_error("cannot write the log file '" + path + "'");
+    thread_ = std::thread([this] { drain(); });
   }
+  ~Recorder() { stop(); }  // an error has been thrown by then, or the run is unwinding anyway
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+
   void write(const std::string& channel, const void* data, int size, int64_t utime) {
-    lcm::LogEvent ev;
-    ev.eventnum = 0;  // LogFile numbers events itself
-    ev.timestamp = utime;
-    ev.channel = channel;
-    ev.datalen = size;
-    ev.data = const_cast<void*>(data);
-    log_.writeEvent(&ev);
+    std::unique_lock<std::mutex> lock(mu_);
+    not_full_.wait(lock, [&] { return queued_bytes_ < kMaxQueuedBytes || !error_.empty(); });
+    if (!error_.empty()) throw std::runtime_error(error_);
+    Event ev;
+    if (!spare_.empty()) {
+      ev = std::move(spare_.back());
+      spare_.pop_back();
+    }
+    ev.channel.assign(channel);
+    ev.utime = utime;
+    const auto* bytes = static_cast<const uint8_t*>(data);
+    ev.data.assign(bytes, bytes + size);
+    queued_bytes_ += static_cast<size_t>(size);
+    queue_.push_back(std::move(ev));
+    lock.unlock();
+    not_empty_.notify_one();
+  }
+
+  // Writes out everything queued and closes the file. Throws naming the file when a write failed.
+  void finish() {
+    stop();
+    if (error_.empty() && std::fflush(log_.getFilePtr()) != 0) {
+      error_ = "writing the log file '" + path_ + "' failed: " + std::strerror(errno);
+    }
+    if (!error_.empty()) throw std::runtime_error(error_);
   }
 
  private:
+  struct Event {
+    std::string channel;
+    int64_t utime = 0;
+    std::vector<uint8_t> data;
+  };
+  static constexpr size_t kMaxQueuedBytes = size_t{64} << 20;
+
+  void stop() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      finished_ = true;
+    }
+    not_empty_.notify_one();
+    if (thread_.joinable()) thread_.join();
+  }
+
+  void drain() {
+    std::vector<Event> batch;
+    std::unique_lock<std::mutex> lock(mu_);
+    while (true) {
+      not_empty_.wait(lock, [&] { return !queue_.empty() || finished_; });
+      if (queue_.empty()) return;  // finished and written out
+      batch.clear();
+      while (!queue_.empty()) {
+        batch.push_back(std::move(queue_.front()));
+        queue_.pop_front();
+      }
+      lock.unlock();
+      std::string failure;
+      size_t bytes = 0;
+      for (Event& ev : batch) {
+        bytes += ev.data.size();
+        if (!failure.empty()) continue;
+        lcm::LogEvent le;
+        le.eventnum = 0;  // LogFile numbers events itself
+        le.timestamp = ev.utime;
+        le.channel = ev.channel;
+        le.datalen = static_cast<int32_t>(ev.data.size());
+        le.data = ev.data.data();
+        if (log_.writeEvent(&le) != 0) {
+          failure = "writing the log file '" + path_ + "' failed: " + std::strerror(errno);
+        }
+      }
+      lock.lock();
+      if (!failure.empty() && error_.empty()) error_ = failure;
+      queued_bytes_ -= bytes;
+      for (Event& ev : batch) spare_.push_back(std::move(ev));
+      not_full_.notify_all();
+    }
+  }
+
+  std::string path_;
   lcm::LogFile log_;
+  std::mutex mu_;
+  std::condition_variable not_empty_, not_full_;
+  std::deque<Event> queue_;
+  std::vector<Event> spare_;
+  size_t queued_bytes_ = 0;
+  bool finished_ = false;
+  std::string error_;
+  std::thread thread_;
 };
 
 // Encodes a message once and sends it to the bus and/or the log. A robot's own channels go to
@@ -336,6 +429,7 @@ RunStats run_in_process(const Scenario& s, const RunOptions& opt, const std::str
   st.clamped = e.world().clamped_commands();
   st.final_hash = e.world().state_hash();
   out.send(channels::kRunSummary, make_summary(s, st, e.time_us()), e.time_us());
+  if (rec) rec->finish();
   if (at_end) at_end(e);
   return st;
 }
@@ -447,6 +541,7 @@ class BusRun {
     st_.clamped = e_.world().clamped_commands();
     st_.final_hash = e_.world().state_hash();
     out_->send(channels::kRunSummary, make_summary(s_, st_, e_.time_us()), e_.time_us());
+    if (rec_) rec_->finish();
     return st_;
   }
 

@@ -3,11 +3,16 @@
 // LEDs switched at scripted times.
 #include <gtest/gtest.h>
 
+#include <lcm/lcm-cpp.hpp>
+
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "shoal/frames.h"
 #include "shoal/scenario.h"
 #include "shoal/sim/engine.h"
+#include "shoal/sim/run.h"
 
 namespace shoal::sim {
 namespace {
@@ -78,6 +83,49 @@ TEST(AnalyticRays, HullHidesLedsBehindIt) {
   std::vector<Eigen::Vector3d> rays;
   analytic_led_rays(s, st, {true, false, false}, 1, &rays);
   EXPECT_TRUE(rays.empty());
+}
+
+TEST(Recorder, LogHoldsEveryTickInOrder) {
+  const Scenario s = two_robots();
+  RunOptions opt;
+  opt.mode = "in-process";
+  opt.perception = "analytic";
+  opt.progress = false;
+  opt.log_path = ::testing::TempDir() + "/shoal-recorder-test.lcmlog";
+  const RunStats st = run_scenario(s, opt);
+  lcm::LogFile log(opt.log_path, "r");
+  ASSERT_TRUE(log.good());
+  int64_t truths = 0, last = -1, events = 0;
+  std::string first, final_channel;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    if (events++ == 0) first = ev->channel;
+    final_channel = ev->channel;
+    EXPECT_GE(ev->timestamp, last) << ev->channel;  // sim time never goes back
+    last = ev->timestamp;
+    truths += ev->channel == "SHOAL_TRUTH";
+  }
+  EXPECT_EQ(truths, st.ticks);
+  EXPECT_EQ(static_cast<uint64_t>(events), st.sent);
+  EXPECT_EQ(first, "SHOAL_RUN_INFO");
+  EXPECT_EQ(final_channel, "SHOAL_RUN_SUMMARY");
+  std::remove(opt.log_path.c_str());
+}
+
+TEST(Recorder, AFailedWriteStopsTheRunNamingTheFile) {
+  const Scenario s = two_robots();
+  RunOptions opt;
+  opt.mode = "in-process";
+  opt.perception = "analytic";
+  opt.progress = false;
+  opt.log_path = "/dev/full";  // every write fails: no space left
+  try {
+    run_scenario(s, opt);
+    FAIL() << "the run ended as if its log had been written";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("writing the log file '/dev/full' failed"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Engine, LedsSwitchAtScriptedTimeAndTruthFollows) {
