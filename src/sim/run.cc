@@ -201,10 +201,10 @@ class Outbox {
     Bus* cb = at(camera_, id);
     send_on(cb ? cb : bus_, channel, m, utime);
   }
-  // Publishes the last message sent once more on robot `id`'s own buses, if it has them (not
-  // logged again).
-  void repeat_on_robot_buses(int id) {
-    for (Bus* b : {at(robot_, id), at(camera_, id)}) {
+  // Publishes the last message sent once more on robot `id`'s camera bus and, with
+  // `robot_bus_too`, its robot bus, where it has them (not logged again).
+  void repeat_on_robot_buses(int id, bool robot_bus_too) {
+    for (Bus* b : {robot_bus_too ? at(robot_, id) : nullptr, at(camera_, id)}) {
       if (b) b->publish_raw(last_channel_, buf_.data(), static_cast<int>(buf_.size()));
     }
   }
@@ -489,10 +489,16 @@ class BusRun {
                                          return true;
                                        }));
     if (rec_) {
-      subs_.push_back(bus_.subscribe_raw(".*", [this](const std::string& ch, const void* d, int n) {
-        if (!own_.count(ch)) rec_->write(ch, d, n, e_.time_us());
-        return true;
-      }));
+      // Everything else on the bus, the other processes' messages and any foreign ones. The
+      // sim's own messages come back too (multicast loops back to every socket of the host):
+      // they are excluded in the pattern, so that LCM drops them before waking this thread.
+      std::string own;
+      for (const std::string& ch : own_) own += (own.empty() ? "" : "|") + ch;
+      subs_.push_back(bus_.subscribe_raw("(?!(" + own + ")$).*",
+                                         [this](const std::string& ch, const void* d, int n) {
+                                           if (!own_.count(ch)) rec_->write(ch, d, n, e_.time_us());
+                                           return true;
+                                         }));
     }
     t0_ = SteadyClock::now();
   }
@@ -688,9 +694,10 @@ class BusRun {
     // A robot's processes listen on its own bus: the tick goes there too, after its inputs
     // (two sockets keep no order between them).
     if (final_tick) {
-      for (const RobotSpec& r : s_.robots) out_->repeat_on_robot_buses(r.id);
+      for (const RobotSpec& r : s_.robots) out_->repeat_on_robot_buses(r.id, true);
     } else {
-      for (int id : e_.due()) out_->repeat_on_robot_buses(id);
+      // The vision closes its cycle on it; the controller needs only the final tick.
+      for (int id : e_.due()) out_->repeat_on_robot_buses(id, false);
     }
   }
 

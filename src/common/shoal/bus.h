@@ -27,8 +27,8 @@ constexpr const char* kSimBusUrl = "udpm://239.255.76.67:7668?ttl=0&recv_buf_siz
 // 49 KB camera image is copied into every process's socket (the kernel copies a multicast
 // datagram into every socket bound to its group and port). So each robot process listens on a
 // bus that carries only what it reads, in the order the sim sends it:
-//   robot N's bus (its controller):  DEPTH and LEADER of robot N, copies of SHOAL_TICK and of
-//                                    the sim's SHOAL_HELLO
+//   robot N's bus (its controller):  DEPTH and LEADER of robot N, copies of the final
+//                                    SHOAL_TICK and of the sim's SHOAL_HELLO
 //   robot N's camera bus (its vision): CAM_LEFT, CAM_RIGHT, LED_RAYS of robot N, copies of
 //                                    SHOAL_TICK and SHOAL_HELLO
 // The processes publish on the main bus (FINS, LEADER, HELLO; the vision sends LEADER to the
