@@ -499,6 +499,32 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     P(f"| the same, paper's `5_2_hexagon.yaml` | < 1.5x | {ovh_paper:.2f}x | "
       f"{ok(ovh_paper < 1.5)} |")
     P("")
+    # What lockstep costs per stop: the sim publishes a due robot's sensors, then waits for its
+    # fin command, which takes three processes in series (sim -> vision -> controller -> sim).
+    by_rep = {}
+    for r in runs:
+        by_rep.setdefault(r["rep"], {})[r["cfg"]] = r
+    for kind, fol, label in (("matrix", 6, "generated 5 Hz hexagon"),
+                             ("paper", 6, "paper's `5_2_hexagon.yaml`")):
+        i = next(k for k, c in enumerate(configs) if c["kind"] == kind and c["followers"] == fol
+                 and c["perception"] == "rendered" and c["mode"] == "in-process")
+        j = next(k for k, c in enumerate(configs) if c["kind"] == kind and c["followers"] == fol
+                 and c["perception"] == "rendered" and c["mode"] == "multi-process")
+        per_stop = [1e3 * (d[j]["loop_wall_s"] - d[i]["loop_wall_s"]) / d[j]["ticks"]
+                    for d in by_rep.values() if i in d and j in d]
+        stops = median([d[j]["ticks"] / d[j]["sim_s"] for d in by_rep.values() if j in d])
+        if per_stop:
+            P(f"- {label}: lockstep adds {median(per_stop):.2f} ms of wall time per stop, at "
+              f"{stops:.1f} stops per simulated s.")
+    P("")
+    P("A stop is a round trip through three processes in series: the sim publishes the due "
+      "robots' sensors, their visions answer with estimates, their controllers with fin "
+      "commands, and the sim waits for the last before it steps the physics. Each hop is two "
+      "wake-ups (LCM's receive thread, then the process's own), so the cost per stop is "
+      "roughly fixed; the paper's clocks (0.5 s with jitter and random phases) give each robot "
+      "its own stops, about 13 per simulated second, where the generated scenario's common "
+      "5 Hz clock has 5, each with all six followers.")
+    P("")
 
     # RTF table
     P("## Real-time factor")

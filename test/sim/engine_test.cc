@@ -85,13 +85,18 @@ TEST(AnalyticRays, HullHidesLedsBehindIt) {
   EXPECT_TRUE(rays.empty());
 }
 
-TEST(Recorder, LogHoldsEveryTickInOrder) {
-  const Scenario s = two_robots();
+RunOptions in_process_logged_to(const std::string& log_path) {
   RunOptions opt;
   opt.mode = "in-process";
   opt.perception = "analytic";
   opt.progress = false;
-  opt.log_path = ::testing::TempDir() + "/shoal-recorder-test.lcmlog";
+  opt.log_path = log_path;
+  return opt;
+}
+
+TEST(Recorder, LogHoldsEveryTickInOrder) {
+  const Scenario s = two_robots();
+  const RunOptions opt = in_process_logged_to(::testing::TempDir() + "/shoal-recorder-test.lcmlog");
   const RunStats st = run_scenario(s, opt);
   lcm::LogFile log(opt.log_path, "r");
   ASSERT_TRUE(log.good());
@@ -113,11 +118,7 @@ TEST(Recorder, LogHoldsEveryTickInOrder) {
 
 TEST(Recorder, AFailedWriteStopsTheRunNamingTheFile) {
   const Scenario s = two_robots();
-  RunOptions opt;
-  opt.mode = "in-process";
-  opt.perception = "analytic";
-  opt.progress = false;
-  opt.log_path = "/dev/full";  // every write fails: no space left
+  const RunOptions opt = in_process_logged_to("/dev/full");  // every write fails: disk full
   try {
     run_scenario(s, opt);
     FAIL() << "the run ended as if its log had been written";
