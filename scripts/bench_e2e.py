@@ -193,7 +193,10 @@ def run_once(cfg, build, outdir):
     args = ["--scenario", cfg["scenario"], "--duration", str(cfg["duration"]),
             "--perception", cfg["perception"], "--quiet"]
     if cfg["mode"] == "in-process":
-        cmd = [sim] + args[:2] + ["--in-process"] + args[2:]
+        # Recorded to a log like the multi-process runs, so that the two do the same work.
+        os.makedirs(outdir, exist_ok=True)
+        cmd = ([sim] + args[:2] + ["--in-process"] + args[2:] +
+               ["--log", os.path.join(outdir, "inproc.lcmlog")])
     else:
         cmd = ([os.path.join(ROOT, "test", "scripts", "in-netns.sh"), run] + args +
                ["--out", outdir] + cfg.get("extra", []))
@@ -215,8 +218,7 @@ def run_once(cfg, build, outdir):
     r["process_wall_s"] = wall
     r["memory"] = [e for e in (poller.procs.values() if poller else [])
                    if e["name"].startswith("shoal-")]
-    if cfg["mode"] == "multi-process":
-        shutil.rmtree(outdir, ignore_errors=True)  # the LCM logs: large and not the point here
+    shutil.rmtree(outdir, ignore_errors=True)  # the LCM logs: large and not the point here
     return r
 
 
@@ -462,10 +464,12 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
       "cylinder plus N followers on fixed rings round it (six per ring, 0.6 m and 1.1 m), seed 1, "
       f"common perception clock {1 / PERIOD_S:.0f} Hz (`perception: {{period_s: {PERIOD_S}}}`), "
       "camera images 256 x 192 unless stated.")
-    P("- in-process: `shoal-sim --scenario F --in-process --perception M --duration S --quiet`; "
+    P("- in-process: `shoal-sim --scenario F --in-process --perception M --duration S --quiet "
+      "--log FILE`; "
       "multi-process lockstep: `test/scripts/in-netns.sh shoal-run --scenario F --perception M "
       "--duration S --quiet --out DIR` (shoal-sim + one shoal-vision per follower + one "
-      "shoal-controller per robot, LCM in a private network namespace, bus recorded to a log).")
+      "shoal-controller per robot, LCM in a private network namespace, bus recorded to a log). "
+      "Both modes record the run to an LCM log, as a study would.")
     P("- RTF = simulated s / loop wall s as the sim's summary prints it (the loop only: start-up, "
       "the renderer's GL context and the process handshake are outside it; `process wall` is the "
       "whole command).")
