@@ -59,12 +59,12 @@ void CyclePairer::add(int camera, int64_t utime, int64_t tick, const uint8_t* da
   if (camera != 0 && camera != 1) throw std::invalid_argument("CyclePairer: camera must be 0 or 1");
   const int other = 1 - camera;
   if (has_[other] && same_cycle(other, utime, tick)) {
-    std::memcpy(buf_[camera].data(), data, static_cast<size_t>(bytes_));
+    // The partner completes the cycle: it is used where it lies (emit_ runs now), not copied.
     Cycle c;
     c.utime = std::min(utime, utime_[other]);
     c.tick = tick;
-    c.left = buf_[0].data();
-    c.right = buf_[1].data();
+    c.left = camera == 0 ? data : buf_[0].data();
+    c.right = camera == 1 ? data : buf_[1].data();
     has_[other] = false;
     ++stats_.complete;
     emit_(c);

@@ -34,13 +34,15 @@ struct PairerStats {
 
 // Pairs images by tick (simulation) or, when tick == -1 (hardware), by utime within a window.
 // Holds at most one pending image; an image of another cycle, or a flush, releases it alone.
-// Buffers are sized at construction; add() and the flushes copy into them and never allocate.
+// Buffers are sized at construction; add() copies a cycle's first image into them and never
+// allocates.
 class CyclePairer {
  public:
   using Emit = std::function<void(const Cycle&)>;
   CyclePairer(int image_bytes, int64_t utime_window_us, Emit emit);
 
-  // `data` must hold image_bytes bytes; camera 0 = left, 1 = right.
+  // `data` must hold image_bytes bytes; camera 0 = left, 1 = right. The image that completes a
+  // cycle is passed to the emit callback as it is, so `data` must stay valid during the call.
   void add(int camera, int64_t utime, int64_t tick, const uint8_t* data);
   // Releases a pending image whose tick is <= tick (the sim's tick_t follows its images).
   void flush_through_tick(int64_t tick);
