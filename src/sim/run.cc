@@ -91,8 +91,11 @@ class Recorder {
     ev.data.assign(bytes, bytes + size);
     queued_bytes_ += static_cast<size_t>(size);
     queue_.push_back(std::move(ev));
+    // Wake the writer for a batch, not for every message (a wake-up costs more than a write).
+    const bool wake = queued_bytes_ >= kBatchBytes && !wake_sent_;
+    if (wake) wake_sent_ = true;
     lock.unlock();
-    not_empty_.notify_one();
+    if (wake) not_empty_.notify_one();
   }
 
   // Writes out everything queued and closes the file. Throws naming the file when a write failed.
@@ -111,6 +114,9 @@ class Recorder {
     std::vector<uint8_t> data;
   };
   static constexpr size_t kMaxQueuedBytes = size_t{64} << 20;
+  // The writer wakes for this much, or after kFlushEvery with whatever is queued.
+  static constexpr size_t kBatchBytes = size_t{1} << 20;
+  static constexpr std::chrono::milliseconds kFlushEvery{100};
 
   void stop() {
     {
@@ -125,8 +131,12 @@ class Recorder {
     std::vector<Event> batch;
     std::unique_lock<std::mutex> lock(mu_);
     while (true) {
-      not_empty_.wait(lock, [&] { return !queue_.empty() || finished_; });
-      if (queue_.empty()) return;  // finished and written out
+      not_empty_.wait_for(lock, kFlushEvery, [&] { return finished_ || wake_sent_; });
+      wake_sent_ = false;
+      if (queue_.empty()) {
+        if (finished_) return;  // finished and written out
+        continue;
+      }
       batch.clear();
       while (!queue_.empty()) {
         batch.push_back(std::move(queue_.front()));
@@ -163,6 +173,7 @@ class Recorder {
   std::deque<Event> queue_;
   std::vector<Event> spare_;
   size_t queued_bytes_ = 0;
+  bool wake_sent_ = false;
   bool finished_ = false;
   std::string error_;
   std::thread thread_;
