@@ -127,11 +127,15 @@ int run(int argc, char** argv) {
   out_msg.leaders.reserve(static_cast<size_t>(params.max_leaders));
   uint64_t cycles = 0, seen = 0;
   double total_ms = 0.0;
+  // To the robot's bus first: its controller is waiting for it; the sim only records it.
+  auto publish_estimate = [&] {
+    if (robot_bus) robot_bus->publish(leader_channel, out_msg);
+    bus.publish(leader_channel, out_msg);
+  };
   auto on_cycle = [&](const vision::Cycle& c) {
     const LeaderEstimate& e = vision.process(c.left, c.right, c.utime, c.tick);
     to_message(e, &out_msg);
-    bus.publish(leader_channel, out_msg);
-    if (robot_bus) robot_bus->publish(leader_channel, out_msg);
+    publish_estimate();
     ++cycles;
     seen += e.seen ? 1 : 0;
     total_ms += e.processing_ms;
@@ -185,8 +189,7 @@ int run(int argc, char** argv) {
         const LeaderEstimate& e = vision.process_rays(rays.data(), static_cast<int>(rays.size()),
                                                       rays_msg.utime, rays_msg.tick);
         to_message(e, &out_msg);
-        bus.publish(leader_channel, out_msg);
-        if (robot_bus) robot_bus->publish(leader_channel, out_msg);
+        publish_estimate();
         ++cycles;
         seen += e.seen ? 1 : 0;
         total_ms += e.processing_ms;
