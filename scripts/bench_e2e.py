@@ -733,8 +733,8 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     P("- multi-process: on this 2-core machine the sim, every shoal-vision and every "
       "shoal-controller share two cores, so `waiting for fin commands` grows with the followers' "
       "vision work; on the robots each vision has its own CPU. Publishing rendered images costs "
-      "the sim an encode, a UDP send per camera to the robot's camera bus (`bench_bus`: a "
-      "delivered image costs 25 us with one listener, 135 us with 14, hence a bus per robot) and "
+      "the sim an encode, a UDP send per camera to the robot's camera bus (`bench_bus` below: "
+      "what a delivered image costs grows with the listeners, hence a bus per robot) and "
       "a copy into the log writer's queue; the `publish` stage's wall time also holds the moments "
       "the sim is descheduled for the processes its messages wake.")
     P("")
