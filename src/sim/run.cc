@@ -752,7 +752,8 @@ class BusRun {
     for (const RobotSpec& r : s_.robots) {
       const size_t i = static_cast<size_t>(r.id);
       if (r.role != Role::kFollower || vision_silent_[i]) continue;
-      if (now - vision_last_hello_[i] > 3.0) {
+      // Never heard yet (real time has no handshake): the run's start counts as the last word.
+      if (now - std::max(vision_last_hello_[i], 0.0) > 3.0) {
         vision_silent_[i] = true;
         const std::string name = "shoal-vision --robot " + std::to_string(r.id);
         if (std::find(st_.failed.begin(), st_.failed.end(), name) == st_.failed.end()) {
