@@ -124,13 +124,26 @@ int64_t Engine::next_period_us(int id) {
   return us - us % step_us_;
 }
 
-bool Engine::next_stop() {
+bool Engine::next_stop(const std::function<void(int64_t time_us)>& between_steps) {
   if (tick_ >= 0) {
     for (int id : due_) next_due_us_[static_cast<size_t>(id)] += next_period_us(id);
   }
   const int64_t t = *std::min_element(next_due_us_.begin(), next_due_us_.end());
   if (t > end_us_) return false;
-  if (t > world_->time_us()) world_->advance(static_cast<double>(t - world_->time_us()) * 1e-6);
+  if (t > world_->time_us()) {
+    if (!between_steps) {
+      world_->advance(static_cast<double>(t - world_->time_us()) * 1e-6);
+    } else {
+      // One internal step at a time; the world carries any remainder, so the steps are the
+      // same as in one call.
+      for (int64_t done = world_->time_us(); done < t;) {
+        const int64_t chunk = std::min(step_us_, t - done);
+        world_->advance(static_cast<double>(chunk) * 1e-6);
+        done += chunk;
+        between_steps(world_->time_us());
+      }
+    }
+  }
   ++tick_;
   due_.clear();
   for (size_t i = 0; i < next_due_us_.size(); ++i) {

@@ -522,8 +522,11 @@ class BusRun {
     Scratch sc;
     while (true) {
       {
-        StageTimer t(&st_, "physics");
-        if (!e_.next_stop()) break;
+        // Real time: the physics keeps pace with the wall clock step by step, and a fin command
+        // applies from the step after it arrives, as on the robot.
+        const bool paced = opt_.mode == "realtime";
+        StageTimer t(&st_, paced ? "physics paced to the wall clock" : "physics");
+        if (!e_.next_stop(paced ? pace_ : nullptr)) break;
       }
       if (opt_.should_stop && opt_.should_stop()) {
         st_.interrupted = true;
@@ -773,6 +776,17 @@ class BusRun {
     }
   }
 
+  void apply_arrived_realtime() {
+    bus_.handle(0);
+    if (applied_tick_.size() < s_.robots.size()) applied_tick_.assign(s_.robots.size(), -1);
+    for (size_t i = 0; i < s_.robots.size(); ++i) {
+      if (answered_tick_[i] > applied_tick_[i]) {
+        e_.set_command(static_cast<int>(i), latest_[i]);
+        applied_tick_[i] = answered_tick_[i];
+      }
+    }
+  }
+
   void apply_latest_realtime() {
     // Real time: whatever each robot's controller said last applies; a robot due at the
     // previous stop that has not answered yet is counted as missing for that stop.
@@ -804,6 +818,11 @@ class BusRun {
   std::vector<FinCommand> latest_;
   std::vector<int64_t> answered_tick_;
   std::vector<int64_t> prev_due_tick_;
+  std::vector<int64_t> applied_tick_;  // real time: the last answer applied, per robot
+  std::function<void(int64_t)> pace_ = [this](int64_t t_us) {
+    wait_for_wall_time(t_us);
+    apply_arrived_realtime();
+  };
   std::vector<bool> ctrl_alive_;
   std::vector<bool> ctrl_rejoining_;
   std::vector<double> ctrl_last_hello_;

@@ -6,3 +6,4 @@ shoal_netns_test(e2e_equivalence_analytic TIMEOUT 600 COMMAND bash ${e2e}/equiva
 shoal_netns_test(e2e_kill_controller TIMEOUT 300 COMMAND bash ${e2e}/kill_controller.sh)
 shoal_netns_test(e2e_replay TIMEOUT 600 COMMAND bash ${e2e}/replay.sh)
 shoal_netns_test(e2e_robot_bus TIMEOUT 300 COMMAND bash ${e2e}/robot_bus.sh)
+shoal_netns_test(e2e_realtime TIMEOUT 300 COMMAND bash ${e2e}/realtime.sh)

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -30,8 +31,11 @@ class Engine {
 
   // Moves to the next perception stop (the first call stays at t = 0): advances the physics with
   // the current commands, switches LEDs per the scenario, and sets the robots that are due.
-  // Returns false once the next stop would pass the scenario's duration.
-  bool next_stop();
+  // Returns false once the next stop would pass the scenario's duration. `between_steps`, when
+  // given, is called after every internal physics step with the simulation time (real time:
+  // it waits for the wall clock and applies the commands that have arrived meanwhile); the
+  // steps taken are the same either way.
+  bool next_stop(const std::function<void(int64_t time_us)>& between_steps = nullptr);
   int64_t tick() const { return tick_; }
   int64_t time_us() const { return world_->time_us(); }
   const std::vector<int>& due() const { return due_; }
