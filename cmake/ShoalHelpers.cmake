@@ -1,3 +1,11 @@
+# Sanitizer builds: LeakSanitizer ignores the third-party leaks listed in test/sanitizers.
+function(shoal_sanitizer_environment name)
+  if(SHOAL_SANITIZE)
+    set_property(TEST ${name} APPEND PROPERTY ENVIRONMENT
+                 "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/test/sanitizers/lsan.supp")
+  endif()
+endfunction()
+
 # shoal_test(NAME SOURCES... LIBS ...): one GoogleTest executable, registered with ctest.
 # Tests run from the source tree so config/ paths resolve.
 function(shoal_test name)
@@ -8,6 +16,7 @@ function(shoal_test name)
   target_compile_definitions(${name} PRIVATE SHOAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              SHOAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  shoal_sanitizer_environment(${name})
   if(T_LABELS)
     set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}")
   endif()
@@ -22,6 +31,7 @@ function(shoal_netns_test name)
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(${name} PROPERTIES LABELS "multiprocess"
                        ENVIRONMENT "SHOAL_BIN=${PROJECT_BINARY_DIR}/bin")
+  shoal_sanitizer_environment(${name})
   if(T_TIMEOUT)
     set_tests_properties(${name} PROPERTIES TIMEOUT ${T_TIMEOUT})
   endif()
