@@ -440,6 +440,9 @@ def load_gbench(d):
 
 
 def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
+    by_rep = {}  # repetition -> config index -> run
+    for r in runs:
+        by_rep.setdefault(r["rep"], {})[r["cfg"]] = r
     L = []
     P = L.append
     cmd = a.command or ("scripts/bench_e2e.py" + (" --quick" if a.quick else f" --reps {a.reps}"))
@@ -505,9 +508,6 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     P("")
     # What lockstep costs per stop: the sim publishes a due robot's sensors, then waits for its
     # fin command, which takes three processes in series (sim -> vision -> controller -> sim).
-    by_rep = {}
-    for r in runs:
-        by_rep.setdefault(r["rep"], {})[r["cfg"]] = r
     for kind, fol, label in (("matrix", 6, "generated 5 Hz hexagon"),
                              ("paper", 6, "paper's `5_2_hexagon.yaml`")):
         i = next(k for k, c in enumerate(configs) if c["kind"] == kind and c["followers"] == fol
@@ -559,13 +559,10 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     P("")
     P("| perception | per-robot buses | shared bus | shared / per-robot loop wall |")
     P("|---|---:|---:|---:|")
-    by_rep = {}
-    for r in runs:
-        by_rep.setdefault(r["rep"], {})[r["cfg"]] = r
     for perc in ("rendered", "analytic"):
         own = m_of(kind="matrix", followers=6, perception=perc, mode="multi-process")
         sh = m_of(kind="shared-bus", followers=6, perception=perc, mode="multi-process")
-        i = next(k for k, c in enumerate(configs) if c is not None and c["kind"] == "matrix"
+        i = next(k for k, c in enumerate(configs) if c["kind"] == "matrix"
                  and c["followers"] == 6 and c["perception"] == perc and c["mode"] == "multi-process")
         j = next(k for k, c in enumerate(configs) if c["kind"] == "shared-bus" and c["perception"] == perc)
         rs = [d[j]["loop_wall_s"] / d[i]["loop_wall_s"] for d in by_rep.values() if i in d and j in d]

@@ -1,6 +1,5 @@
 #include "shoal/bus.h"
 
-#include <poll.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -159,20 +158,6 @@ int Bus::handle(int timeout_ms) {
       ++n;
       while (lcm_.handleTimeout(0) > 0) ++n;
     }
-  }
-  return n;
-}
-
-int Bus::handle_any(const std::vector<Bus*>& buses, int timeout_ms) {
-  if (buses.size() == 1) return buses[0]->handle(timeout_ms);
-  int n = 0;
-  for (Bus* b : buses) n += b->handle(0);
-  if (n > 0 || timeout_ms <= 0) return n;
-  std::vector<pollfd> fds;
-  for (Bus* b : buses) fds.push_back({b->fileno(), POLLIN, 0});
-  if (::poll(fds.data(), fds.size(), timeout_ms) <= 0) return 0;
-  for (size_t i = 0; i < buses.size(); ++i) {
-    if (fds[i].revents != 0) n += buses[i]->handle(0);
   }
   return n;
 }

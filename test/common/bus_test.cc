@@ -108,21 +108,6 @@ TEST(Bus, RobotBusIsTheMainGroupOnAPortPerRobot) {
   }
 }
 
-TEST(Bus, HandleAnyDispatchesFromEveryBus) {
-  Bus a("memq://"), b("memq://");
-  int got_a = 0, got_b = 0;
-  auto sa = a.subscribe<depth_t>("A", [&](const std::string&, const depth_t&) { ++got_a; });
-  auto sb = b.subscribe<depth_t>("B", [&](const std::string&, const depth_t&) { ++got_b; });
-  depth_t m{};
-  a.publish("A", m);
-  b.publish("B", m);
-  b.publish("B", m);
-  EXPECT_EQ(Bus::handle_any({&a, &b}, 10), 3);
-  EXPECT_EQ(got_a, 1);
-  EXPECT_EQ(got_b, 2);
-  EXPECT_EQ(Bus::handle_any({&a, &b}, 0), 0);
-}
-
 TEST(Bus, UnopenableBusSaysWhatToDo) {
   try {
     Bus bus("file:///nonexistent/dir/x.log?mode=r");

@@ -123,9 +123,6 @@ class Bus {
   int handle(int timeout_ms);
 
   int fileno() { return lcm_.getFileno(); }
-  // Waits up to timeout_ms until any of the buses has a message, then dispatches what each has
-  // waiting. Returns the number of messages dispatched.
-  static int handle_any(const std::vector<Bus*>& buses, int timeout_ms);
   const BusStats& stats() const { return stats_; }
 
  private:
