@@ -1,6 +1,5 @@
 #include "shoal/bus.h"
 
-
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
