@@ -3,8 +3,8 @@
 # on a ring 0.5 to 2.5 m from the centre, random heading, within 10 mm of the leader's plane;
 # trial i = seed i).
 # The authors' simulator: cylinder 6 m across and 2 m deep, 500 s per trial, each robot on its
-# own perception clock of 0.5 s +- 10 %. The authors' robots all start at the surface; shoal
-# keeps the formation 0.30 m down so that the LEDs are below the water surface.
+# own perception clock of 0.5 s +- 10 %. The leader holds 0.25 m (the authors' simulator; its robots
+# start at the surface and the leader dives there: --profile reference does the same).
 name: 5_1_inside_tanh
 section: "5.1"
 robot_model: ../bluebot.yaml
@@ -14,11 +14,11 @@ seed: 1
 perception: {mode: rendered, period_s: 0.5, jitter_frac: 0.1, random_phase: true}
 leaders:
   - name: leader
-    start: {position_m: [0.6, -1.3, 0.30], yaw_deg: 0}
-    controller: {type: leader, motion: circle, turn: right, depth_m: 0.30}
+    start: {position_m: [0.6, -1.3, 0.25], yaw_deg: 0}
+    controller: {type: leader, motion: circle, turn: right, depth_m: 0.25}
 followers:
   - name: inside
-    start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
+    start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.24, depth_max_m: 0.26}
     controller:
       type: follower
       law: tanh

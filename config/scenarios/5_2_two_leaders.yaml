@@ -1,7 +1,11 @@
 # Paper section 5.2 (simulation): two leaders circling in opposite directions with different
 # radii; six followers that each follow the nearer leader (the controller follows the nearest
-# observation), reshuffling when the leaders cross. The authors' simulator's cylinder and clocks;
-# random starts as in section 5.1, within 10 mm of the leaders' plane 0.30 m down.
+# observation), reshuffling when the leaders cross. As the authors' simulator ran it: both leaders
+# start at (0.2, -0.7) heading +x and hold 1.0 m; the first turns right on half the pectoral of
+# the second (a wider circle), the second turns left; follower i (i = 2..7) takes the slot at
+# 90 + 36 (i - 2) degrees, 500 mm, with the caudal at tanh(distance to the leader / 0.6 m).
+# shoal starts the leaders 0.1 m apart in depth so their hulls do not overlap at t = 0 (the
+# authors' robots are points; --profile reference starts both at the surface, contacts off).
 name: 5_2_two_leaders
 section: "5.2"
 robot_model: ../bluebot.yaml
@@ -10,22 +14,22 @@ duration_s: 500
 seed: 1
 perception: {mode: rendered, period_s: 0.5, jitter_frac: 0.1, random_phase: true}
 leaders:
-  - name: leader_ccw                # turns left (counterclockwise seen from above), radius ~0.97 m
-    start: {position_m: [0.0, 1.1, 0.30], yaw_deg: 0}
-    controller: {type: leader, motion: circle, turn: left, depth_m: 0.30}
-  - name: leader_cw                 # turns right, wider circle (more caudal)
-    start: {position_m: [0.0, -0.2, 0.30], yaw_deg: 180}
-    controller: {type: leader, motion: circle, turn: right, caudal_hz: 0.45, depth_m: 0.30}
+  - name: leader_cw                 # turns right, the wider circle
+    start: {position_m: [0.2, -0.7, 0.95], yaw_deg: 0}
+    controller: {type: leader, motion: circle, turn: right, pectoral_left_hz: 0.5, depth_m: 1.0}
+  - name: leader_ccw                # turns left, radius ~0.97 m
+    start: {position_m: [0.2, -0.7, 1.05], yaw_deg: 0}
+    controller: {type: leader, motion: circle, turn: left, depth_m: 1.0}
 followers:
-  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
-    controller: {type: follower, slot: {alpha_deg: 90, lateral_m: 0.30}}
-  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
-    controller: {type: follower, slot: {alpha_deg: -90, lateral_m: 0.30}}
-  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
-    controller: {type: follower, slot: {alpha_deg: 90, lateral_m: 0.30}}
-  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
-    controller: {type: follower, slot: {alpha_deg: -90, lateral_m: 0.30}}
-  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
-    controller: {type: follower, slot: {alpha_deg: 90, lateral_m: 0.30}}
-  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.29, depth_max_m: 0.31}
-    controller: {type: follower, slot: {alpha_deg: -90, lateral_m: 0.30}}
+  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.99, depth_max_m: 1.01}
+    controller: {type: follower, law: tanh, slot: {alpha_deg: 90, lateral_m: 0.50}, tanh: {distance: leader}}
+  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.99, depth_max_m: 1.01}
+    controller: {type: follower, law: tanh, slot: {alpha_deg: 126, lateral_m: 0.50}, tanh: {distance: leader}}
+  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.99, depth_max_m: 1.01}
+    controller: {type: follower, law: tanh, slot: {alpha_deg: 162, lateral_m: 0.50}, tanh: {distance: leader}}
+  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.99, depth_max_m: 1.01}
+    controller: {type: follower, law: tanh, slot: {alpha_deg: -162, lateral_m: 0.50}, tanh: {distance: leader}}
+  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.99, depth_max_m: 1.01}
+    controller: {type: follower, law: tanh, slot: {alpha_deg: -126, lateral_m: 0.50}, tanh: {distance: leader}}
+  - start: {random: true, ring_min_m: 0.5, ring_max_m: 2.5, depth_min_m: 0.99, depth_max_m: 1.01}
+    controller: {type: follower, law: tanh, slot: {alpha_deg: -90, lateral_m: 0.50}, tanh: {distance: leader}}

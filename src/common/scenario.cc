@@ -134,7 +134,21 @@ Scenario load_scenario_text(const std::string& text, const std::string& name,
     s.perception.period_s = s.robot.perception_period_s;
     p.get("period_s", &s.perception.period_s, Range{0.01, 10.0});
     p.get("jitter_frac", &s.perception.jitter_frac, Range::closed(0.0, 0.5));
+    std::string jitter = "uniform";
+    p.get_enum("jitter", &jitter, {"uniform", "normal"});
+    s.perception.jitter = jitter == "normal" ? ClockJitter::kNormal : ClockJitter::kUniform;
     p.get("random_phase", &s.perception.random_phase);
+    std::string visibility = "cameras";
+    p.get_enum("visibility", &visibility, {"cameras", "reference"});
+    s.perception.visibility =
+        visibility == "reference" ? Visibility::kReference : Visibility::kCameras;
+    ConfigNode r = p.child("reference_visibility");
+    ReferenceVisibility& rv = s.perception.reference;
+    r.get("range_m", &rv.range_m, Range::positive());
+    r.get("falloff_per_m", &rv.falloff_per_m, Range::positive());
+    r.get("blind_width_m", &rv.blind_width_m, Range::non_negative());
+    r.get("occluder_radius_m", &rv.occluder_radius_m, Range::non_negative());
+    r.finish();
     p.finish();
   }
   s.sim = root.child("sim");

@@ -18,6 +18,7 @@ const char* mode_name(Mode m) {
     case Mode::kBearingOnly: return "bearing_only";
     case Mode::kHold: return "hold";
     case Mode::kSearch: return "search";
+    case Mode::kAvoid: return "avoid";
   }
   return "unknown";
 }
@@ -60,6 +61,7 @@ Controller Controller::from_scenario(const Scenario& s, int robot_id) {
 
 const FinCommand& Controller::step(const ControllerInputs& in) {
   ++stats_.cycles;
+  prev_cmd_ = cmd_;
   cmd_ = FinCommand{};
   steer_ = Steer::kNone;
   if (p_.role == Role::kLeader) {
@@ -177,19 +179,33 @@ bool Controller::follow_observation(const LeaderObservation& o, int64_t utime) {
   Eigen::Vector2d target = leader;
   double d = 0.0;  // distance that picks the zone and sets the speed
   bool at_leader_standoff = false;
-  const bool assume_away = !o.heading_valid && f.heading_invalid == HeadingInvalid::kAssumeAway;
-  if (o.heading_valid || assume_away) {
+  if (o.heading_valid) {
+    have_valid_heading_ = true;
+    valid_heading_rad_ = o.heading_rad;
+    valid_heading_utime_ = utime;
+  }
+  const bool use_last =
+      !o.heading_valid && f.heading_invalid == HeadingInvalid::kLast && have_valid_heading_ &&
+      static_cast<double>(utime - valid_heading_utime_) * 1e-6 <= f.heading_hold_s;
+  const bool assume_away =
+      !o.heading_valid && !use_last &&
+      (f.heading_invalid == HeadingInvalid::kAssumeAway || f.heading_invalid == HeadingInvalid::kLast);
+  if (o.heading_valid || use_last || assume_away) {
     // Without a heading, assume_away takes the leader as swimming straight away along the line
     // of sight, the geometry in which its heading is hidden while trailing in line.
-    const double heading = o.heading_valid ? o.heading_rad : o.bearing_rad;
+    const double heading = o.heading_valid ? o.heading_rad
+                           : use_last      ? valid_heading_rad_
+                                           : o.bearing_rad;
     const Eigen::Vector2d h(std::cos(heading), std::sin(heading));
     const double a = heading + f.alpha_rad;
     const Eigen::Vector2d slot = leader + f.lateral_m * Eigen::Vector2d(std::cos(a), std::sin(a));
     target = slot;
-    d = slot.norm();
+    d = f.slot_distance == SlotDistance::k3d ? std::hypot(slot.norm(), o.position_m.z())
+                                             : slot.norm();
+    if (f.law == FollowLaw::kTanh && f.tanh_distance == TanhDistance::kLeader) d = leader.norm();
     if (f.law == FollowLaw::kZones && d > f.approach_m) {
-      target = f.approach_target == ApproachTarget::kInLine ? Eigen::Vector2d(leader - f.in_line_m * h)
-                                                            : leader;
+      if (f.approach_target == ApproachTarget::kInLine) target = leader - f.in_line_m * h;
+      if (f.approach_target == ApproachTarget::kLeader) target = leader;
     }
   } else if (f.heading_invalid == HeadingInvalid::kStandoff) {
     at_leader_standoff = true;
@@ -199,9 +215,28 @@ bool Controller::follow_observation(const LeaderObservation& o, int64_t utime) {
   }
   target_m_ = target;
   zone_distance_m_ = d;
-  const double bearing = at_leader_standoff || target.squaredNorm() == 0.0
-                             ? o.bearing_rad
-                             : std::atan2(target.y(), target.x());
+  double bearing = at_leader_standoff || target.squaredNorm() == 0.0
+                       ? o.bearing_rad
+                       : std::atan2(target.y(), target.x());
+
+  if (f.avoid_radius_m > 0.0 && !at_leader_standoff &&
+      std::fabs(o.position_m.z()) < f.avoid_vertical_m) {
+    Eigen::Vector2d centre = leader - f.leader_center_m;  // from our own hull centre
+    if (o.heading_valid) {
+      const double ch = std::cos(o.heading_rad), sh = std::sin(o.heading_rad);
+      centre += Eigen::Vector2d(ch * f.leader_center_m.x() - sh * f.leader_center_m.y(),
+                                sh * f.leader_center_m.x() + ch * f.leader_center_m.y());
+    }
+    double around = 0.0;
+    if (avoid_bearing(centre, target - f.leader_center_m, &around)) {
+      mode_ = Mode::kAvoid;
+      const double caudal = f.law == FollowLaw::kTanh
+                                ? f.tanh_caudal_max_hz * std::tanh(d / f.tanh_scale_m)
+                                : f.approach_caudal_hz;
+      steer_to(around, std::min(caudal, f.avoid_caudal_hz));
+      return true;
+    }
+  }
 
   if (f.law == FollowLaw::kTanh) {
     mode_ = Mode::kTanh;
@@ -229,6 +264,28 @@ bool Controller::follow_observation(const LeaderObservation& o, int64_t utime) {
   return true;
 }
 
+bool Controller::avoid_bearing(const Eigen::Vector2d& centre, const Eigen::Vector2d& target,
+                               double* bearing) const {
+  const double r = p_.follower.avoid_radius_m;
+  const double dc = centre.norm();
+  const double dt = target.norm();
+  if (dc == 0.0 || dt == 0.0) return false;
+  // Does the straight path to the target pass within r of the centre? Only if the centre lies
+  // ahead along it (before the target) and closer than r to the line, or we are inside already.
+  const Eigen::Vector2d u = target / dt;
+  const double along = centre.dot(u);
+  const double across = u.x() * centre.y() - u.y() * centre.x();  // > 0: centre right of path
+  const bool inside = dc < r;
+  if (along <= 0.0) return false;  // the way leads away from the leader
+  if (!inside && (along >= dt || std::fabs(across) >= r)) return false;
+  // Go round on the target's side of the centre: the side away from the centre's offset.
+  const double side = across > 0.0 ? -1.0 : 1.0;  // -1: pass with the centre on our right
+  const double to_centre = std::atan2(centre.y(), centre.x());
+  const double offset = inside ? 0.5 * kPi + (1.0 - dc / r) * 0.25 * kPi : std::asin(r / dc);
+  *bearing = wrap_angle(to_centre + side * offset);
+  return true;
+}
+
 void Controller::steer_to(double bearing_rad, double caudal_hz) {
   const FollowerParams& f = p_.follower;
   const double raw = wrap_angle(bearing_rad);
@@ -247,8 +304,14 @@ void Controller::steer_to(double bearing_rad, double caudal_hz) {
   double pectoral = 0.0;
   if (ab > f.spot_turn_rad) {
     steer_ = Steer::kSpotTurn;
+    if (f.spot_turn == SpotTurn::kRightKeepOther) {
+      turn_sign_ = 1;
+      cmd_.hz[kPectoralLeft] = f.spot_turn_hz;
+      cmd_.hz[kPectoralRight] = prev_cmd_.hz[kPectoralRight];
+      return;
+    }
     if (turn_sign_ == 0) turn_sign_ = b > 0.0 ? 1 : -1;  // keep turning the way it began
-    pectoral = f.pectoral_max_hz;
+    pectoral = f.spot_turn_hz;
   } else {
     steer_ = Steer::kTurn;
     turn_sign_ = b > 0.0 ? 1 : -1;
@@ -282,12 +345,18 @@ void Controller::lost(const ControllerInputs& in) {
     return;
   }
   mode_ = Mode::kSearch;
-  dorsal_on_ = false;
   turn_sign_ = 0;
-  cmd_.hz[kDorsal] = f.search_dorsal_hz;
+  if (f.search_dorsal == SearchDorsal::kHold) {
+    cmd_.hz[kDorsal] = prev_cmd_.hz[kDorsal];
+  } else {
+    dorsal_on_ = false;
+    cmd_.hz[kDorsal] = f.search_dorsal_hz;
+  }
   if (f.search == SearchAction::kTurn) {
     steer_ = Steer::kSpotTurn;
-    cmd_.hz[last_bearing_rad_ < 0.0 ? kPectoralRight : kPectoralLeft] = f.search_pectoral_hz;
+    const bool right = f.search_side == SearchSide::kRight ||
+                       (f.search_side == SearchSide::kLastSeen && last_bearing_rad_ >= 0.0);
+    cmd_.hz[right ? kPectoralLeft : kPectoralRight] = f.search_pectoral_hz;
     cmd_.hz[kCaudal] = f.search_caudal_hz;
   }
 }

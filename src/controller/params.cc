@@ -83,6 +83,9 @@ FollowerParams load_follower(ConfigNode& b, const BluebotModel& robot) {
     n.get("lateral_m", &p.lateral_m, Range::non_negative());
     n.finish();
   }
+  s = "horizontal";
+  b.get_enum("slot_distance", &s, {"horizontal", "3d"});
+  p.slot_distance = s == "3d" ? SlotDistance::k3d : SlotDistance::kHorizontal;
   {
     ConfigNode n = b.child("zones");
     n.get("dead_m", &p.dead_m, Range::positive());
@@ -113,8 +116,10 @@ FollowerParams load_follower(ConfigNode& b, const BluebotModel& robot) {
   {
     ConfigNode n = b.child("approach");
     s = "leader";
-    n.get_enum("target", &s, {"leader", "in_line"});
-    p.approach_target = s == "in_line" ? ApproachTarget::kInLine : ApproachTarget::kLeader;
+    n.get_enum("target", &s, {"leader", "in_line", "slot"});
+    p.approach_target = s == "in_line" ? ApproachTarget::kInLine
+                        : s == "slot"  ? ApproachTarget::kSlot
+                                       : ApproachTarget::kLeader;
     p.in_line_m = p.lateral_m;
     n.get("in_line_m", &p.in_line_m, Range::non_negative());
     n.get("caudal_hz", &p.approach_caudal_hz, hz_range(robot, kCaudal));
@@ -124,6 +129,9 @@ FollowerParams load_follower(ConfigNode& b, const BluebotModel& robot) {
     ConfigNode n = b.child("tanh");
     n.get("scale_m", &p.tanh_scale_m, Range::positive());
     n.get("caudal_max_hz", &p.tanh_caudal_max_hz, hz_range(robot, kCaudal));
+    s = "slot";
+    n.get_enum("distance", &s, {"slot", "leader"});
+    p.tanh_distance = s == "leader" ? TanhDistance::kLeader : TanhDistance::kSlot;
     n.finish();
   }
   {
@@ -149,7 +157,20 @@ FollowerParams load_follower(ConfigNode& b, const BluebotModel& robot) {
     }
     n.get_deg("pectoral_full_deg", &p.pectoral_full_rad, Range{0.0, 180.0, true, false});
     n.get("damping_s", &p.damping_s, Range::closed(0.0, 10.0));
+    s = "keep_direction";
+    n.get_enum("spot_turn", &s, {"keep_direction", "right_keep_other"});
+    p.spot_turn = s == "right_keep_other" ? SpotTurn::kRightKeepOther : SpotTurn::kKeepDirection;
+    p.spot_turn_hz = p.pectoral_max_hz;
+    n.get("spot_turn_hz", &p.spot_turn_hz, Range::closed(0.0, pect_max));
     n.finish();
+  }
+  {
+    ConfigNode n = b.child("avoid");
+    n.get("radius_m", &p.avoid_radius_m, Range::non_negative());
+    n.get("caudal_hz", &p.avoid_caudal_hz, hz_range(robot, kCaudal));
+    n.get("vertical_m", &p.avoid_vertical_m, Range::non_negative());
+    n.finish();
+    p.leader_center_m = Eigen::Vector2d(robot.hull_center_m.x(), robot.hull_center_m.y());
   }
   {
     ConfigNode n = b.child("depth");
@@ -184,16 +205,26 @@ FollowerParams load_follower(ConfigNode& b, const BluebotModel& robot) {
     p.search_dorsal_hz = std::clamp(robot.net_buoyancy_n / dorsal.max_force_n * dorsal.full_scale_hz,
                                     0.0, dorsal.max_hz);
     n.get("search_dorsal_hz", &p.search_dorsal_hz, hz_range(robot, kDorsal));
+    s = "fixed";
+    n.get_enum("search_dorsal", &s, {"fixed", "hold"});
+    p.search_dorsal = s == "hold" ? SearchDorsal::kHold : SearchDorsal::kFixed;
+    s = "last_seen";
+    n.get_enum("search_side", &s, {"last_seen", "right", "left"});
+    p.search_side = s == "right"  ? SearchSide::kRight
+                    : s == "left" ? SearchSide::kLeft
+                                  : SearchSide::kLastSeen;
     n.get("stale_s", &p.stale_s, Range::positive());
     s = "assume_away";
-    n.get_enum("heading_invalid", &s, {"assume_away", "standoff", "leader", "lost"});
+    n.get_enum("heading_invalid", &s, {"assume_away", "standoff", "leader", "lost", "last"});
     p.heading_invalid = s == "leader"     ? HeadingInvalid::kLeader
                         : s == "lost"     ? HeadingInvalid::kLost
+                        : s == "last"     ? HeadingInvalid::kLast
                         : s == "standoff" ? HeadingInvalid::kStandoff
                                           : HeadingInvalid::kAssumeAway;
     s = "bearing";
     n.get_enum("distance_invalid", &s, {"bearing", "lost"});
     p.distance_invalid = s == "lost" ? DistanceInvalid::kLost : DistanceInvalid::kBearing;
+    n.get("heading_hold_s", &p.heading_hold_s, Range::non_negative());
     n.get("bearing_caudal_hz", &p.bearing_caudal_hz, hz_range(robot, kCaudal));
     n.finish();
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "shoal/frames.h"
 #include "shoal/lens.h"
@@ -33,12 +34,71 @@ bool segment_hits_box(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const 
   return true;
 }
 
+// The authors' simulator's rules: a random visual range, a blind strip behind, and spheres
+// round nearer seen robots' LED1 that hide what lies behind them. Every robot takes part, lit
+// or not (a follower hides the leader behind it); only lit robots' LEDs are sent.
+void reference_led_rays(const Scenario& s, const std::vector<RobotState>& states,
+                        const std::vector<bool>& leds_on, int observer, Rng* rng,
+                        std::vector<Eigen::Vector3d>* out) {
+  const ReferenceVisibility& v = s.perception.reference;
+  const RobotState& o = states[static_cast<size_t>(observer)];
+  const size_t n = states.size();
+  std::vector<int> seen;
+  std::vector<double> dist(n, 0.0);
+  for (size_t r = 0; r < n; ++r) {
+    if (static_cast<int>(r) == observer) continue;
+    const Eigen::Vector3d rel = states[r].position_m - o.position_m;
+    dist[r] = rel.norm();
+    const double x = v.falloff_per_m * (dist[r] - v.range_m);
+    const double p_seen = x < -5.0 ? 1.0 : x > 5.0 ? 0.0 : 1.0 / (1.0 + std::exp(x));
+    if (p_seen < rng->uniform()) continue;  // one draw per robot, drawn for every robot
+    const Eigen::Vector2d ahead(std::cos(o.yaw_rad), std::sin(o.yaw_rad));
+    const double along = ahead.dot(rel.head<2>());
+    const double across = std::fabs(ahead.x() * rel.y() - ahead.y() * rel.x());
+    if (along < 0.0 && across < 0.5 * v.blind_width_m) continue;
+    seen.push_back(static_cast<int>(r));
+  }
+  std::stable_sort(seen.begin(), seen.end(), [&](int a, int b) { return dist[a] < dist[b]; });
+  std::vector<int> verified;
+  std::vector<bool> visible(n, false);
+  for (int r : seen) {
+    if (dist[r] == 0.0) continue;
+    const Eigen::Vector3d rel = states[r].position_m - o.position_m;
+    bool hidden = false;
+    for (int k : verified) {
+      const Eigen::Vector3d relk = states[k].position_m - o.position_m;
+      const double c = std::min(1.0, rel.dot(relk) / (dist[r] * dist[k]));
+      if (std::acos(c) < std::atan(v.occluder_radius_m / dist[k])) {
+        hidden = true;
+        break;
+      }
+    }
+    if (hidden) continue;
+    verified.push_back(r);
+    visible[static_cast<size_t>(r)] = true;
+  }
+  const Eigen::Matrix3d o_rot_t = rot_z(o.yaw_rad).transpose();
+  for (size_t r = 0; r < n; ++r) {
+    if (!visible[r] || !leds_on[r]) continue;
+    const Eigen::Matrix3d l_rot = rot_z(states[r].yaw_rad);
+    for (const Eigen::Vector3d& led : s.robot.leds_m) {
+      const Eigen::Vector3d d = o_rot_t * (states[r].position_m + l_rot * led - o.position_m);
+      out->push_back(d.normalized());
+    }
+  }
+}
+
 }  // namespace
 
 void analytic_led_rays(const Scenario& s, const std::vector<RobotState>& states,
                        const std::vector<bool>& leds_on, int observer,
-                       std::vector<Eigen::Vector3d>* out) {
+                       std::vector<Eigen::Vector3d>* out, Rng* rng) {
   out->clear();
+  if (s.perception.visibility == Visibility::kReference) {
+    if (rng == nullptr) throw std::invalid_argument("analytic_led_rays: reference visibility needs an rng");
+    reference_led_rays(s, states, leds_on, observer, rng, out);
+    return;
+  }
   const BluebotModel& m = s.robot;
   static thread_local std::unique_ptr<FisheyeLens> lens;
   if (!lens || lens->params().width_px != m.lens.width_px ||
@@ -99,6 +159,7 @@ Engine::Engine(const Scenario& s, const std::string& perception)
   end_us_ = std::llround(s.duration_s * 1e6);
   for (size_t i = 0; i < n; ++i) {
     clock_rng_.emplace_back(derive_seed(s.seed, /*stream=*/3, i));
+    visibility_rng_.emplace_back(derive_seed(s.seed, /*stream=*/4, i));
     if (s.perception.random_phase) {
       next_due_us_[i] = std::llround(clock_rng_[i].uniform(0.0, s.perception.period_s) * 1e6);
       next_due_us_[i] -= next_due_us_[i] % step_us_;
@@ -116,8 +177,10 @@ bool Engine::is_follower(int id) const {
 int64_t Engine::next_period_us(int id) {
   double period = s_.perception.period_s;
   if (s_.perception.jitter_frac > 0.0) {
-    period *= 1.0 + clock_rng_[static_cast<size_t>(id)].uniform(-s_.perception.jitter_frac,
-                                                                 s_.perception.jitter_frac);
+    Rng& rng = clock_rng_[static_cast<size_t>(id)];
+    period *= s_.perception.jitter == ClockJitter::kNormal
+                  ? 1.0 + s_.perception.jitter_frac * rng.normal()
+                  : 1.0 + rng.uniform(-s_.perception.jitter_frac, s_.perception.jitter_frac);
   }
   // Stops fall on the physics grid, so advancing never splits an internal step.
   const int64_t us = std::max<int64_t>(step_us_, std::llround(period * 1e6));
@@ -195,7 +258,8 @@ const std::vector<Eigen::Vector3d>& Engine::led_rays(int id) {
   std::vector<RobotState> states;
   states.reserve(s_.robots.size());
   for (int i = 0; i < world_->num_robots(); ++i) states.push_back(world_->state(i));
-  analytic_led_rays(s_, states, leds_, id, &rays_[static_cast<size_t>(id)]);
+  analytic_led_rays(s_, states, leds_, id, &rays_[static_cast<size_t>(id)],
+                    &visibility_rng_[static_cast<size_t>(id)]);
   return rays_[static_cast<size_t>(id)];
 }
 

@@ -123,6 +123,7 @@ PhysicsParams load_physics_params(ConfigNode n) {
   n.get("collision_margin_m", &p.collision_margin_m, Range{0.0, 0.01, true, false});
   n.get("solver_iterations", &p.solver_iterations, Range::closed(1, 1000));
   n.get("cylinder_wall_segments", &p.cylinder_wall_segments, Range::closed(16, 4096));
+  n.get("robot_contacts", &p.robot_contacts);
   n.finish();
   return p;
 }
@@ -162,6 +163,10 @@ struct World::Impl {
     for (auto& b : bodies) world.removeRigidBody(b.get());
   }
 
+  // Collision groups: robots collide with the tank always, with each other only when
+  // robot_contacts is on.
+  static constexpr int kTankGroup = 1, kRobotGroup = 2;
+
   btRigidBody* add_body(btCollisionShape* shape, double mass, const btVector3& inertia,
                         const btTransform& pose) {
     btRigidBody::btRigidBodyConstructionInfo info(mass, nullptr, shape, inertia);
@@ -172,7 +177,11 @@ struct World::Impl {
     info.m_linearDamping = 0.0;
     info.m_angularDamping = 0.0;
     bodies.push_back(std::make_unique<btRigidBody>(info));
-    world.addRigidBody(bodies.back().get());
+    const bool robot = mass > 0.0;
+    const int group = robot ? kRobotGroup : kTankGroup;
+    const int mask = robot ? (params.robot_contacts ? kTankGroup | kRobotGroup : kTankGroup)
+                           : kRobotGroup;
+    world.addRigidBody(bodies.back().get(), group, mask);
     return bodies.back().get();
   }
 
@@ -353,7 +362,7 @@ struct World::Impl {
         const double reach = 0.5 * tank.diameter_m - c - rxy;
         if (!(reach > 0.0 && p.x() * p.x() + p.y() * p.y() < reach * reach)) return false;
       }
-      for (size_t j = i + 1; j < n; ++j) {
+      for (size_t j = i + 1; j < n && params.robot_contacts; ++j) {
         const btVector3& q = robots[j].body->getWorldTransform().getOrigin();
         const double dx = p.x() - q.x(), dy = p.y() - q.y(), gap = 2.0 * rxy + c;
         if (dx * dx + dy * dy >= gap * gap || std::fabs(p.z() - q.z()) >= 2.0 * hh + c) continue;

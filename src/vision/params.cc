@@ -63,6 +63,9 @@ VisionParams load_vision_params(ConfigNode node) {
   node.get("missing_led3_cost", &p.missing_led3_cost, Range::non_negative());
   node.get("unexplained_cost", &p.unexplained_cost, Range::non_negative());
   node.get("smoothing_alpha", &p.smoothing_alpha, Range::closed(0, 1));
+  std::string parse = "fit";
+  node.get_enum("ray_parse", &parse, {"fit", "pitch_order"});
+  p.ray_parse = parse == "pitch_order" ? RayParse::kPitchOrder : RayParse::kFit;
   node.get("max_leaders", &p.max_leaders, Range::closed(1, 64));
   node.finish();
   if (p.max_blob_px < p.min_blob_px) node.fail("max_blob_px", "must be >= min_blob_px");

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "shoal/frames.h"
+#include "shoal/vision/pitch_order.h"
 
 namespace shoal::vision {
 namespace {
@@ -188,6 +189,12 @@ const LeaderEstimate& Vision::process_rays(const Eigen::Vector3d* rays_robot, in
                                            int64_t utime, int64_t tick) {
   const auto t0 = std::chrono::steady_clock::now();
   stats_ = VisionStats{};
+  if (p_.ray_parse == RayParse::kPitchOrder) {
+    parse_groups(rays_robot, n, utime, tick);
+    estimate_.processing_ms = std::chrono::duration<float, std::milli>(
+                                  std::chrono::steady_clock::now() - t0).count();
+    return estimate_;
+  }
   int k = 0;
   const int cap = static_cast<int>(rays_.size());
   for (int i = 0; i < n && k < cap; ++i) {
@@ -208,6 +215,25 @@ const LeaderEstimate& Vision::process_rays(const Eigen::Vector3d* rays_robot, in
   estimate_.processing_ms = std::chrono::duration<float, std::milli>(
                                 std::chrono::steady_clock::now() - t0).count();
   return estimate_;
+}
+
+void Vision::parse_groups(const Eigen::Vector3d* rays_robot, int n, int64_t utime,
+                          int64_t tick) {
+  LeaderEstimate& e = estimate_;
+  e.utime = utime;
+  e.tick = tick;
+  e.num_blobs = n;
+  e.leaders.clear();
+  // A trailing incomplete group is not a leader (the sim sends whole groups).
+  for (int g = 0; g + 3 <= n && static_cast<int>(e.leaders.size()) < p_.max_leaders; g += 3) {
+    LeaderObservation o;
+    if (parse_pitch_order(rays_robot + g, model_, &o)) e.leaders.push_back(o);
+  }
+  std::stable_sort(e.leaders.begin(), e.leaders.end(),
+                   [](const LeaderObservation& a, const LeaderObservation& b) {
+                     return a.distance_m < b.distance_m;
+                   });
+  e.seen = !e.leaders.empty();
 }
 
 bool Vision::fit_led3(const Eigen::Vector3d& p1, const Eigen::Vector3d& ray, double* heading,

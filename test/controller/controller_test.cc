@@ -202,6 +202,128 @@ TEST_F(Follower, SpotTurnKeepsItsDirectionAcrossTheBack) {
   EXPECT_NEAR(b.hz[kPectoralRight], 0.0, kTol);
 }
 
+TEST_F(Follower, RightKeepOtherSpotTurnLeavesTheRightPectoralAsItWas) {
+  // The authors' simulator: a target behind sets the left pectoral at spot_turn_hz and leaves
+  // the right one as the previous cycle set it. Slot at bearing -30 deg first: right pectoral
+  // 5 + 10 * 30 / 155 Hz (gain 0.5 + |b| / 155); then behind: left 5 Hz, right unchanged.
+  f().law = FollowLaw::kTanh;
+  f().damping_s = 0.0;
+  f().pectoral_min_hz = 5.0;
+  f().pectoral_max_hz = 15.0;
+  f().pectoral_full_rad = deg2rad(155.0);
+  f().spot_turn = SpotTurn::kRightKeepOther;
+  f().spot_turn_hz = 5.0;
+  robot_.fins[kPectoralLeft].max_hz = robot_.fins[kPectoralRight].max_hz = 15.0;
+  Controller c(params_, robot_);
+  const Eigen::Vector2d side = polar(1.0, -30.0);
+  FinCommand a = see(c, leader_for_slot(side), 0.0);
+  EXPECT_NEAR(a.hz[kPectoralRight], 5.0 + 10.0 * 30.0 / 155.0, kTol);
+  EXPECT_NEAR(a.hz[kCaudal], 0.0, kTol);  // |b| >= 20 deg: caudal off
+  const FinCommand b = see(c, leader_for_slot(polar(1.0, 170.0)), 0.5);
+  EXPECT_EQ(c.steer(), Steer::kSpotTurn);
+  expect_fins(b, 0.0, 5.0, 5.0 + 10.0 * 30.0 / 155.0, 0.0);
+  // A second spot turn keeps it again; a straight cycle clears it.
+  const FinCommand d = see(c, leader_for_slot(polar(1.0, -170.0)), 1.0);
+  expect_fins(d, 0.0, 5.0, 5.0 + 10.0 * 30.0 / 155.0, 0.0);
+}
+
+TEST_F(Follower, ApproachTowardTheSlotItselfAndThreeDimensionalSlotDistance) {
+  // approach.target slot: beyond approach_m the target stays the slot. slot_distance 3d adds the
+  // leader's depth offset: slot 0.9 m ahead with the leader 0.5 m deeper is sqrt(0.81 + 0.25) =
+  // 1.03 m away, in the approach zone; horizontally it would be in the follow zone.
+  f().approach_target = ApproachTarget::kSlot;
+  f().slot_distance = SlotDistance::k3d;
+  LeaderObservation o = leader_for_slot({0.9, 0.0});
+  o.position_m.z() = 0.5;
+  o.pitch_rad = pitch_of(o.position_m);
+  Controller c(params_, robot_);
+  see(c, o);
+  EXPECT_EQ(c.mode(), Mode::kApproach);
+  EXPECT_NEAR(c.zone_distance_m(), std::sqrt(0.81 + 0.25), kTol);
+  EXPECT_NEAR(c.target_m().x(), 0.9, kTol);
+  EXPECT_NEAR(c.target_m().y(), 0.0, kTol);
+  f().slot_distance = SlotDistance::kHorizontal;
+  Controller h(params_, robot_);
+  see(h, o);
+  EXPECT_EQ(h.mode(), Mode::kFollow);
+}
+
+TEST_F(Follower, TanhOnTheDistanceToTheLeaderVariant) {
+  // Two-leader experiment: caudal = 3 tanh(|leader| / 0.6), the leader at (0.8, -0.2).
+  f().law = FollowLaw::kTanh;
+  f().tanh_distance = TanhDistance::kLeader;
+  f().avoid_radius_m = 0.0;
+  const FinCommand c = see(leader_for_slot({0.8, 0.0}));
+  EXPECT_NEAR(c.hz[kCaudal], 3.0 * std::tanh(std::hypot(0.8, 0.2) / 0.6), kTol);
+}
+
+TEST_F(Follower, GoesRoundTheLeaderWhenTheWayToTheSlotPassesThroughIt) {
+  // Leader 0.4 m dead ahead heading +x, slot 0.5 m ahead of it (alpha 0): the straight way runs
+  // through the leader. From our hull centre (0.05 m ahead of LED1) its centre is 0.4 m ahead,
+  // so the bearing is the tangent to the 0.15 m circle: asin(0.15 / 0.4) = 22.0 deg off, on
+  // either side (the slot is dead ahead: the right by convention).
+  f().law = FollowLaw::kTanh;
+  f().alpha_rad = 0.0;
+  f().lateral_m = 0.5;
+  f().damping_s = 0.0;
+  Controller c(params_, robot_);
+  see(c, observe({0.4, 0.0, 0.0}, 0.0));
+  EXPECT_EQ(c.mode(), Mode::kAvoid);
+  EXPECT_EQ(c.steer(), Steer::kTurn);
+  const double off = rad2deg(std::asin(0.15 / 0.4));
+  const FinCommand cmd = c.command();
+  // |b| = 22 deg >= 20: caudal off; the far pectoral at 5 + 5 * 22.02 / 180 Hz.
+  EXPECT_NEAR(cmd.hz[kCaudal], 0.0, kTol);
+  EXPECT_NEAR(cmd.hz[kPectoralLeft] + cmd.hz[kPectoralRight], 5.0 + 5.0 * off / 180.0, kTol);
+  // Slot off to the side (alpha 90): the way is clear, the plain tanh law.
+  f().alpha_rad = deg2rad(90.0);
+  Controller d(params_, robot_);
+  see(d, observe({0.4, 0.0, 0.0}, 0.0));
+  EXPECT_EQ(d.mode(), Mode::kTanh);
+  // A leader 0.2 m deeper is no obstacle.
+  f().alpha_rad = 0.0;
+  Controller e(params_, robot_);
+  see(e, observe({0.4, 0.0, 0.2}, 0.0));
+  EXPECT_EQ(e.mode(), Mode::kTanh);
+}
+
+TEST_F(Follower, InvalidHeadingCanUseTheLastValidHeading) {
+  // heading_invalid last: a leader seen broadside with heading 0 at t = 0, then without a heading:
+  // the slot still comes from heading 0 until heading_hold_s has passed, then assume_away.
+  f().heading_invalid = HeadingInvalid::kLast;
+  f().heading_hold_s = 2.0;
+  f().law = FollowLaw::kTanh;
+  f().avoid_radius_m = 0.0;
+  Controller c(params_, robot_);
+  LeaderObservation o = observe({0.5, -0.5, 0.0}, 0.0);
+  see(c, o, 0.0);
+  o.heading_valid = false;
+  see(c, o, 1.0);
+  EXPECT_NEAR(c.target_m().x(), 0.5, kTol);   // slot = LED1 + 0.2 (cos 90, sin 90)
+  EXPECT_NEAR(c.target_m().y(), -0.3, kTol);
+  see(c, o, 3.5);
+  const double away = std::atan2(-0.5, 0.5) + kPi / 2;  // heading = the bearing, slot 90 right
+  EXPECT_NEAR(c.target_m().x(), 0.5 + 0.2 * std::cos(away), kTol);
+  EXPECT_NEAR(c.target_m().y(), -0.5 + 0.2 * std::sin(away), kTol);
+}
+
+TEST_F(Follower, SearchToAFixedSideHoldingTheDorsal) {
+  // The two-leader experiment's lost rule: at once (hold_s 0) caudal 0.3, left pectoral 1 Hz (a
+  // right turn whatever side the leader was last seen on), the dorsal as it was.
+  f().hold_s = 0.0;
+  f().search_side = SearchSide::kRight;
+  f().search_dorsal = SearchDorsal::kHold;
+  f().search_caudal_hz = 0.3;
+  f().search_pectoral_hz = 1.0;
+  Controller c(params_, robot_);
+  // Seen below and to the left: dorsal on (0.6 Hz), then lost.
+  see(c, observe({0.5, -0.5, 0.1}, 0.0), 0.0);
+  ASSERT_NEAR(c.command().hz[kDorsal], 0.6, kTol);
+  const FinCommand lost = nothing(c, 0.5);
+  EXPECT_EQ(c.mode(), Mode::kSearch);
+  expect_fins(lost, 0.3, 1.0, 0.0, 0.6);
+}
+
 TEST_F(Follower, SteeringIsDampedByTheRateOfTheLeadersRelativeHeading) {
   // The slot at +10 deg both times, but the leader's relative heading drops 0.1 rad in 0.2 s:
   // the follower turns right at 0.5 rad/s. Damped bearing 10 deg - 1 s * 0.5 rad/s = -18.65 deg:

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "shoal/frames.h"
 #include "shoal/scenario.h"
@@ -83,6 +85,95 @@ TEST(AnalyticRays, HullHidesLedsBehindIt) {
   std::vector<Eigen::Vector3d> rays;
   analytic_led_rays(s, st, {true, false, false}, 1, &rays);
   EXPECT_TRUE(rays.empty());
+}
+
+Scenario reference_visibility(int followers) {
+  std::string f;
+  for (int i = 0; i < followers; ++i) f += "{start: {position_m: [0.0, " + std::to_string(0.5 * i) + ", 0.5]}},";
+  return load_scenario_text(
+      "robot_model: " SHOAL_SOURCE_DIR "/config/bluebot.yaml\nname: t\n"
+      "tank: {type: cylinder, diameter_m: 6.0, depth_m: 2.0}\n"
+      "perception: {mode: analytic, visibility: reference}\n"
+      "leaders: [{start: {position_m: [1.0, 0.0, 0.5]}}]\n"
+      "followers: [" + f + "]\n",
+      "t.yaml");
+}
+
+TEST(ReferenceVisibility, SeenWithTheSigmoidProbabilityOfDistance) {
+  // p(d) = 1 / (1 + exp(5 / m * (d - 2 m))): 0.924 at 1.5 m, 0.5 at 2 m, 0.076 at 2.5 m.
+  const Scenario s = reference_visibility(1);
+  Rng rng(7);
+  std::vector<Eigen::Vector3d> rays;
+  for (const auto& [d, p] : {std::pair{1.5, 0.924}, {2.0, 0.5}, {2.5, 0.076}}) {
+    int seen = 0;
+    const int n = 4000;
+    for (int i = 0; i < n; ++i) {
+      analytic_led_rays(s, states({d, 0.0, 0.5}, 0.0, {0.0, 0.0, 0.5}, 0.0), {true, false}, 1,
+                        &rays, &rng);
+      if (!rays.empty()) {
+        ASSERT_EQ(rays.size(), 3u);  // all three LEDs or none
+        ++seen;
+      }
+    }
+    EXPECT_NEAR(static_cast<double>(seen) / n, p, 0.03) << "at " << d << " m";
+  }
+}
+
+TEST(ReferenceVisibility, NoCameraFieldOfViewButABlindStripBehind) {
+  const Scenario s = reference_visibility(1);
+  Rng rng(1);
+  std::vector<Eigen::Vector3d> rays;
+  // Straight behind at 0.5 m, 20 mm off the axis: inside the 50 mm strip. 30 mm off: seen
+  // (the cameras' blind cone would hide both).
+  analytic_led_rays(s, states({-0.5, 0.02, 0.5}, 0.0, {0.0, 0.0, 0.5}, 0.0), {true, false}, 1,
+                    &rays, &rng);
+  EXPECT_TRUE(rays.empty());
+  analytic_led_rays(s, states({-0.5, 0.03, 0.5}, 0.0, {0.0, 0.0, 0.5}, 0.0), {true, false}, 1,
+                    &rays, &rng);
+  ASSERT_EQ(rays.size(), 3u);
+  EXPECT_NEAR(rays[0].x(), -0.5 / std::hypot(0.5, 0.03), 1e-12);
+  EXPECT_THROW(analytic_led_rays(s, states({1, 0, 0.5}, 0, {0, 0, 0.5}, 0), {true, false}, 1, &rays),
+               std::invalid_argument);
+}
+
+TEST(ReferenceVisibility, ANearerRobotHidesAConeOfItsSphere) {
+  // Observer at the origin, an unlit follower at 0.5 m: its 50 mm sphere hides directions within
+  // atan(0.05 / 0.5) = 5.7 deg. The leader at 1 m, 4 deg off that line: hidden; 7 deg: seen.
+  const Scenario s = reference_visibility(2);
+  Rng rng(3);
+  std::vector<Eigen::Vector3d> rays;
+  for (const auto& [deg, seen] : {std::pair{4.0, false}, {7.0, true}}) {
+    std::vector<RobotState> st = states({std::cos(deg2rad(deg)), std::sin(deg2rad(deg)), 0.5}, 0.0,
+                                        {0.0, 0.0, 0.5}, 0.0);
+    RobotState blocker;
+    blocker.id = 2;
+    blocker.position_m = {0.5, 0.0, 0.5};
+    st.push_back(blocker);
+    analytic_led_rays(s, st, {true, false, false}, 1, &rays, &rng);
+    EXPECT_EQ(rays.size(), seen ? 3u : 0u) << deg << " deg";
+  }
+}
+
+TEST(Engine, NormalJitterHasTheConfiguredSpread) {
+  const Scenario s = two_robots("perception: {mode: analytic, period_s: 0.5, jitter_frac: 0.1, jitter: normal}\n");
+  Scenario s2 = s;
+  s2.duration_s = 2000.0;
+  Engine e(s2, "analytic");
+  std::vector<double> gaps;
+  int64_t last = -1;
+  while (e.next_stop()) {
+    for (int id : e.due()) {
+      if (id != 0) continue;
+      if (last >= 0) gaps.push_back(static_cast<double>(e.time_us() - last) * 1e-6);
+      last = e.time_us();
+    }
+  }
+  ASSERT_GT(gaps.size(), 3000u);
+  double mean = 0.0, var = 0.0;
+  for (double g : gaps) mean += g / static_cast<double>(gaps.size());
+  for (double g : gaps) var += (g - mean) * (g - mean) / static_cast<double>(gaps.size());
+  EXPECT_NEAR(mean, 0.5, 0.005);             // stops on the 10 ms grid: a bias under 5 ms
+  EXPECT_NEAR(std::sqrt(var), 0.05, 0.005);  // sd 10 % of the period (uniform +-10 %: 0.029 s)
 }
 
 RunOptions in_process_logged_to(const std::string& log_path) {

@@ -284,6 +284,20 @@ TEST(Physics, RobotsDrivenIntoEachOtherDoNotPassThrough) {
   }
 }
 
+TEST(Physics, WithRobotContactsOffRobotsPassThroughEachOther) {
+  // The authors' simulator's point robots: head on at full speed, they cross, the walls still hold.
+  const BluebotModel m = model();
+  PhysicsParams p;
+  p.robot_contacts = false;
+  World w(m, small_pool(), p, 1,
+          {{{-0.4, 0.0, 0.2}, 0.0}, {{0.4 - 2 * m.hull_center_m.x(), 0.0, 0.2}, kPi}});
+  w.set_command(0, fins(kCaudalFullHz));
+  w.set_command(1, fins(kCaudalFullHz));
+  w.advance(6.0);  // about 0.16 m/s each: they meet after ~2.3 s and are well past by 6 s
+  EXPECT_GT(w.state(0).position_m.x(), w.state(1).position_m.x() + 0.3);
+  EXPECT_LT(w.state(0).position_m.x(), 0.5 * small_pool().length_m);
+}
+
 TEST(Physics, FinCommandsAreClampedAndCounted) {
   World w = one_robot(small_pool(), {{0.0, 0.0, 0.2}, 0.0});
   const double nan = std::numeric_limits<double>::quiet_NaN();

@@ -23,7 +23,10 @@ TEST(VisionParams, DefaultsAreValidAndFollowTheFactsSheet) {
   EXPECT_EQ(p.threshold, 40);
   EXPECT_NEAR(p.pair_azimuth_tol_rad, deg2rad(5.0), 1e-3);
   EXPECT_NEAR(p.led3_pitch_tol_rad, deg2rad(6.0), 1e-3);
-  EXPECT_DOUBLE_EQ(p.smoothing_alpha, 0.3);
+  // Off by default: the robots' EMA (alpha 0.3) made the 5.1 inside follower weave in shoal
+  // (docs/VALIDATION.md); it stays a key, smoothing_alpha: 0.3 as on the robots.
+  EXPECT_DOUBLE_EQ(p.smoothing_alpha, 0.0);
+  EXPECT_EQ(p.ray_parse, RayParse::kFit);
 }
 
 TEST(VisionParams, LoadsDegreesAsRadians) {

@@ -47,11 +47,34 @@ struct RobotSpec {
   ConfigNode controller;             // parsed by the controller library
 };
 
+enum class ClockJitter {
+  kUniform,  // each cycle lasts period * (1 + u), u uniform in [-jitter_frac, jitter_frac]
+  kNormal,   // period * (1 + jitter_frac * n), n standard normal (the authors' simulator)
+};
+
+// Which LEDs analytic perception shows a robot.
+enum class Visibility {
+  kCameras,    // what the two fisheye cameras see: field of view, blind cone, hulls occlude
+  kReference,  // the authors' simulator's rules (ReferenceVisibility); no field of view
+};
+
+// The authors' simulator's visibility rules, per observer and other robot, with distances
+// between LED1s. Each visible robot's three LEDs are sent together, as one group.
+struct ReferenceVisibility {
+  double range_m = 2.0;          // seen with probability 1 / (1 + exp(falloff * (d - range)))
+  double falloff_per_m = 5.0;    // (a fresh draw per cycle)
+  double blind_width_m = 0.05;   // a robot behind within half this of the observer's axis
+  double occluder_radius_m = 0.05;  // each nearer seen robot hides a cone of this radius
+};
+
 struct PerceptionSpec {
   std::string mode = "rendered";  // "rendered" or "analytic"
   double period_s = 0.2;          // per robot
-  double jitter_frac = 0.0;       // each cycle lasts period * (1 +- jitter), per robot clock
+  double jitter_frac = 0.0;       // spread of each cycle's length, per robot clock (see jitter)
+  ClockJitter jitter = ClockJitter::kUniform;
   bool random_phase = false;      // robots start their clocks at random offsets within a period
+  Visibility visibility = Visibility::kCameras;  // analytic mode only
+  ReferenceVisibility reference;
 };
 
 struct Scenario {

@@ -47,20 +47,30 @@
 //     follow_constant_hz: 1.2      constant law (gain 0.4 in the authors' simulator)
 //     dead: stop                   stop: all fins off but the dorsal | back_up: both pectorals
 //     back_up_hz: 1.0              pectoral frequency for back_up (gain 0.1: about 0.02 m/s back)
+//   slot_distance: horizontal      the distance to the slot that picks the zone and the tanh
+//                                  speed: horizontal | 3d (includes the depth difference to
+//                                  the leader's LED1, as the authors' simulator does)
 //   approach:
 //     target: leader               leader: head for the leader itself | in_line: for the point
-//                                  in_line_m behind the leader (section 4.1)
+//                                  in_line_m behind the leader (section 4.1) | slot: for the
+//                                  slot itself (the authors' simulator)
 //     in_line_m: (slot.lateral_m)  >= 0
 //     caudal_hz: 3.0               full speed (the paper; the authors' simulator: 2.4)
 //   tanh:                          law tanh: caudal = caudal_max_hz * tanh(d / scale_m), d the
 //     scale_m: 0.6                 distance to the slot; no zones (the target is always the slot)
 //     caudal_max_hz: 3.0
+//     distance: slot               slot | leader: d is the horizontal distance to the leader
+//                                  instead (the authors' two-leader experiment)
 //   steering:                      b = bearing of the target, positive to the right
 //     straight_deg: 2              |b| < straight_deg: caudal only
 //     caudal_below_deg: 20         caudal stays on while |b| < caudal_below_deg
 //     spot_turn_deg: 155           |b| > spot_turn_deg (target behind): turn on the spot, caudal
 //                                  off, pectoral at pectoral_max_hz, keeping the turn direction
 //                                  it had (no flip-flop across 180 degrees)
+//     spot_turn: keep_direction    keep_direction (the rule above) | right_keep_other: the left
+//                                  pectoral at spot_turn_hz (a right turn) and the right one
+//                                  left as it was on the previous cycle (the authors' simulator)
+//     spot_turn_hz: (pectoral_max_hz)  pectoral frequency of a spot turn
 //     pectoral_min_hz: 5           otherwise the pectoral on the far side (target right: left
 //     pectoral_max_hz: 10          pectoral) at min + (max - min) * min(|b| / pectoral_full_deg, 1)
 //     pectoral_full_deg: 180       (the robots' code: 5 + 5 |b| / 180 Hz)
@@ -71,6 +81,19 @@
 //                                  test). shoal's addition; 0 = the paper's rule. Not applied to
 //                                  spot turns, nor when the heading is invalid or jumps
 //                                  Order: 0 <= straight_deg <= caudal_below_deg <= spot_turn_deg <= 180
+//   avoid:                         keep clear of the leader followed (shoal's rule; the paper's
+//                                  law has none, and a follower whose slot lies beyond the leader
+//                                  swims into it): distances horizontal, from the follower's hull
+//                                  centre to the leader's (LED1's when its heading is unknown)
+//     radius_m: 0.15               a target whose straight path passes closer than this is
+//                                  replaced by the tangent to this circle on the target's side;
+//                                  from inside the circle, steer along it and outward (unless the
+//                                  target lies away from the leader); 0 = off. Below the 0.2 m
+//                                  slots of sections 4.1 and 5.1 (0.206 m from the centre)
+//     vertical_m: 0.10             only while the leader's LED1 is within this of ours in depth
+//                                  (hulls are 0.08 m tall; section 4.2's follower is deeper)
+//     caudal_hz: 1.2               the most caudal while the tangent rule steers, so the
+//                                  follower goes round at about the leader's speed
 //   depth:                         pitch of the leader, positive = leader below
 //     pitch_range_deg: [-1, 1]     [lo, hi], lo <= hi, within [-90, 90]. Section 4.2: [-45, -40]
 //     dorsal_hz: 0.6               pitch > hi (leader too low): dorsal on; pitch < lo: off
@@ -84,6 +107,8 @@
 //     search_caudal_hz: 0.0
 //     search_dorsal_hz: (neutral)  dorsal while searching; default: the frequency whose thrust
 //                                  cancels the net buoyancy (0.3 Hz for the default model)
+//     search_dorsal: fixed         fixed: search_dorsal_hz | hold: the dorsal as it last was
+//     search_side: last_seen       turn toward the side the target was last seen | right | left
 //     stale_s: 1.0                 an estimate older than this (utime) counts as no estimate
 //     heading_invalid: assume_away leader seen at a known distance but without heading:
 //                                  assume_away: take the leader as heading straight away from the
@@ -91,7 +116,11 @@
 //                                  hidden; wrong by 180 deg for a leader coming head on) and
 //                                  aim for the slot that gives | standoff: steer at the leader,
 //                                  zone distance = distance to the leader - lateral_m | leader:
-//                                  target the leader itself | lost: the lost policy
+//                                  target the leader itself | lost: the lost policy | last: the
+//                                  last valid heading (relative to the follower; it barely
+//                                  changes while a formation holds) if it is younger than
+//                                  heading_hold_s, else assume_away
+//     heading_hold_s: 5.0
 //     distance_invalid: bearing    bearing known, distance not: bearing: steer at the leader
 //                                  with caudal bearing_caudal_hz | lost: the lost policy
 //     bearing_caudal_hz: 1.2
@@ -120,10 +149,15 @@ enum class LeaderMotion { kStraight, kCircle };
 enum class FollowLaw { kZones, kTanh };
 enum class FollowSpeed { kLinear, kConstant };
 enum class DeadAction { kStop, kBackUp };
-enum class ApproachTarget { kLeader, kInLine };
+enum class ApproachTarget { kLeader, kInLine, kSlot };
+enum class SlotDistance { kHorizontal, k3d };
+enum class TanhDistance { kSlot, kLeader };
+enum class SpotTurn { kKeepDirection, kRightKeepOther };
+enum class SearchDorsal { kFixed, kHold };
+enum class SearchSide { kLastSeen, kRight, kLeft };
 enum class InRange { kOff, kHold };
 enum class SearchAction { kTurn, kStop };
-enum class HeadingInvalid { kAssumeAway, kStandoff, kLeader, kLost };
+enum class HeadingInvalid { kAssumeAway, kStandoff, kLeader, kLost, kLast };
 enum class DistanceInvalid { kBearing, kLost };
 
 struct ScriptEntry {
@@ -146,6 +180,7 @@ struct FollowerParams {
   FollowLaw law = FollowLaw::kZones;
   double alpha_rad = deg2rad(90.0);  // slot angle from the leader's heading, positive to the right
   double lateral_m = 0.2;      // slot distance from the leader (horizontal)
+  SlotDistance slot_distance = SlotDistance::kHorizontal;
   // Zones.
   double dead_m = 0.1;
   double approach_m = 1.0;
@@ -161,6 +196,7 @@ struct FollowerParams {
   // Tanh.
   double tanh_scale_m = 0.6;
   double tanh_caudal_max_hz = 3.0;
+  TanhDistance tanh_distance = TanhDistance::kSlot;
   // Steering.
   double straight_rad = deg2rad(2.0);
   double caudal_below_rad = deg2rad(20.0);
@@ -168,8 +204,15 @@ struct FollowerParams {
   double pectoral_min_hz = 5.0;
   double pectoral_max_hz = 10.0;
   double pectoral_full_rad = deg2rad(180.0);
+  SpotTurn spot_turn = SpotTurn::kKeepDirection;
+  double spot_turn_hz = 10.0;  // set to pectoral_max_hz by load_controller_params unless given
   double damping_s = 1.0;  // bearing used = b + damping_s * d(leader's relative heading)/dt
   double max_heading_rate_rad_s = deg2rad(90.0);  // faster changes are glitches: no damping
+  // Keeping clear of the leader.
+  double avoid_radius_m = 0.15;
+  double avoid_vertical_m = 0.10;
+  double avoid_caudal_hz = 1.2;
+  Eigen::Vector2d leader_center_m = Eigen::Vector2d(0.05, 0.0);  // hull centre from LED1, leader frame
   // Depth by the leader's pitch.
   double pitch_lo_rad = -deg2rad(1.0);
   double pitch_hi_rad = deg2rad(1.0);
@@ -181,8 +224,11 @@ struct FollowerParams {
   double search_pectoral_hz = 5.0;
   double search_caudal_hz = 0.0;
   double search_dorsal_hz = 0.0;  // set by load_controller_params (neutral buoyancy by default)
+  SearchDorsal search_dorsal = SearchDorsal::kFixed;
+  SearchSide search_side = SearchSide::kLastSeen;
   double stale_s = 1.0;
   HeadingInvalid heading_invalid = HeadingInvalid::kAssumeAway;
+  double heading_hold_s = 5.0;
   DistanceInvalid distance_invalid = DistanceInvalid::kBearing;
   double bearing_caudal_hz = 1.2;
 };
@@ -216,6 +262,7 @@ enum class Mode {
   kBearingOnly,  // leader's distance unknown: steering at its bearing
   kHold,         // leader lost: repeating the last command
   kSearch,       // leader lost for longer than hold_s: searching
+  kAvoid,        // steering round the leader (avoid.radius_m)
 };
 const char* mode_name(Mode m);
 
@@ -259,12 +306,17 @@ class Controller {
   bool follow_observation(const LeaderObservation& o, int64_t utime);  // false: use the lost policy
   void lost(const ControllerInputs& in);
   void steer_to(double bearing_rad, double caudal_hz);
+  // The bearing round the leader's hull centre `centre` (robot frame) when the straight way to
+  // `target` passes within avoid.radius_m of it; false when the way is clear.
+  bool avoid_bearing(const Eigen::Vector2d& centre, const Eigen::Vector2d& target,
+                     double* bearing) const;
   void depth_by_pitch(double pitch_rad);
   void clamp_output();
 
   ControllerParams p_;
   std::array<double, kNumFins> max_hz_{};
   FinCommand cmd_;
+  FinCommand prev_cmd_;  // the previous cycle's output (right_keep_other spot turns)
   Mode mode_ = Mode::kIdle;
   Steer steer_ = Steer::kNone;
   ControllerStats stats_;
@@ -283,7 +335,10 @@ class Controller {
   bool have_heading_ = false;      // the previous step saw a valid heading
   double last_heading_rad_ = 0.0;
   int64_t last_heading_utime_ = 0;
-  double heading_rate_rad_s_ = 0.0;  // leader yaw rate minus own, from successive headings
+  double heading_rate_rad_s_ = 0.0;
+  bool have_valid_heading_ = false;  // a valid heading was seen at valid_heading_utime_
+  double valid_heading_rad_ = 0.0;
+  int64_t valid_heading_utime_ = 0;  // leader yaw rate minus own, from successive headings
   int turn_sign_ = 0;              // +1 right, -1 left, 0 none yet (spot-turn hysteresis)
   Eigen::Vector2d target_m_ = Eigen::Vector2d::Zero();
   double zone_distance_m_ = 0.0;

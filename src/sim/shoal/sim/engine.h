@@ -66,6 +66,7 @@ class Engine {
   std::vector<bool> leds_;
   std::vector<int64_t> next_due_us_;
   std::vector<Rng> clock_rng_;
+  std::vector<Rng> visibility_rng_;
   std::vector<int> due_;
   int64_t tick_ = -1;
   int64_t step_us_ = 1;
@@ -76,10 +77,12 @@ class Engine {
   std::vector<std::vector<Eigen::Vector3d>> rays_;  // [robot]
 };
 
-// Exact LED directions robot `observer` sees (field of view of either camera, blind cone and
-// hull occlusion from the geometry), unit vectors in its robot frame. Exposed for tests.
+// Exact LED directions robot `observer` sees, unit vectors in its robot frame. With
+// Visibility::kCameras: field of view of either camera, blind cone and hull occlusion from the
+// geometry. With kReference: the rules of ReferenceVisibility, drawing from `rng` (required),
+// each visible robot's LEDs in order as one group. Exposed for tests.
 void analytic_led_rays(const Scenario& s, const std::vector<RobotState>& states,
                        const std::vector<bool>& leds_on, int observer,
-                       std::vector<Eigen::Vector3d>* out);
+                       std::vector<Eigen::Vector3d>* out, Rng* rng = nullptr);
 
 }  // namespace shoal::sim

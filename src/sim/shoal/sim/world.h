@@ -40,6 +40,9 @@ struct PhysicsParams {
   double collision_margin_m = 0.001; // Bullet's collision margin of hulls and wall boxes, m
   int solver_iterations = 10;        // contact solver iterations per step
   int cylinder_wall_segments = 256;  // flat wall panels round a cylindrical tank (a concave mesh)
+  // Robots collide with each other (true) or pass through one another (false: the authors'
+  // simulator, whose robots are points); the tank's walls and floor always stop them.
+  bool robot_contacts = true;
   // Free-flight fast path: a step in which no hull is within free_flight_clearance_m of a wall,
   // the floor or another hull cannot produce a contact, so the World integrates the bodies itself
   // with Bullet's own update (same operations, same bits) instead of running Bullet's collision

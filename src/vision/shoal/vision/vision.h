@@ -26,6 +26,11 @@
 
 namespace shoal::vision {
 
+// How exact rays (analytic perception) are read: kFit, the model fit below, the same as for
+// images; kPitchOrder, the authors' simulator's rule (pitch_order.h), which takes the rays in
+// consecutive groups of three, one leader each, as the sim's `visibility: reference` sends them.
+enum class RayParse { kFit, kPitchOrder };
+
 struct VisionParams {
   // Blob pass.
   int threshold = 40;              // 0..254: a pixel is bright when its value exceeds this
@@ -63,8 +68,11 @@ struct VisionParams {
                                             // resolution limit and not read as a pair
   double missing_led3_cost = 16.0;       // cost of explaining no LED3, in squared noise units
   double unexplained_cost = 25.0;        // per blob left between or below a pair at its azimuth
+  RayParse ray_parse = RayParse::kFit;  // YAML ray_parse: fit | pitch_order
   // Output.
-  double smoothing_alpha = 0.3;  // EMA weight of the new distance (robots: 0.3); 0 = off
+  // EMA weight of the new distance; 0 = off (the default: at the paper's 0.5 s cycles the robots'
+  // alpha 0.3 lags the leader by seconds and the follower weaves, docs/VALIDATION.md).
+  double smoothing_alpha = 0.0;
   int max_leaders = 4;           // leaders reported per cycle, nearest first
 
   // Empty when valid, else "field: problem" for the first violated bound.
@@ -149,6 +157,7 @@ class Vision {
   // in a direction the other camera also sees.
   bool near_rim(int cam, const Eigen::Vector3d& r, double u, double v) const;
   void parse(int64_t utime, int64_t tick);
+  void parse_groups(const Eigen::Vector3d* rays_robot, int n, int64_t utime, int64_t tick);
   void add_hypotheses(int pair_index);
   double hypothesis_cost(const Hypothesis& h) const;
   Candidate make_candidate(const Hypothesis& h) const;
