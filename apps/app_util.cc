@@ -13,7 +13,7 @@
 
 namespace shoal::app {
 
-Flags::Flags(int argc, char** argv, const std::map<std::string, bool>& spec,
+Flags::Flags(int argc, char** argv, const std::map<std::string, FlagSpec>& spec,
              const std::string& usage)
     : usage_(usage) {
   for (int i = 1; i < argc; ++i) {
@@ -35,19 +35,41 @@ Flags::Flags(int argc, char** argv, const std::map<std::string, bool>& spec,
     }
     const auto it = spec.find(name);
     if (it == spec.end()) throw UsageError("unknown flag --" + name + "\n" + usage_);
-    if (it->second && !has_value) {
+    const bool takes_value = it->second.arg != Arg::kNone;
+    if (takes_value && !has_value) {
       if (i + 1 >= argc) throw UsageError("flag --" + name + " needs a value\n" + usage_);
       value = argv[++i];
-    } else if (!it->second && has_value) {
+    } else if (!takes_value && has_value) {
       throw UsageError("flag --" + name + " takes no value\n" + usage_);
     }
     values_[name] = value;
+    if (it->second.arg == Arg::kRepeated) repeated_[name].push_back(value);
   }
 }
 
 std::string Flags::get(const std::string& name, const std::string& fallback) const {
   const auto it = values_.find(name);
   return it == values_.end() ? fallback : it->second;
+}
+
+std::vector<std::string> Flags::get_all(const std::string& name) const {
+  const auto it = repeated_.find(name);
+  return it == repeated_.end() ? std::vector<std::string>{} : it->second;
+}
+
+Overrides overrides_from(const Flags& f) {
+  Overrides o;
+  o.profile = f.get(kProfileFlag);
+  if (f.has(kProfileFlag) && o.profile.empty()) throw UsageError("--profile needs a NAME or FILE");
+  o.sets = f.get_all(kSetFlag);
+  return o;
+}
+
+std::vector<std::string> override_args(const Overrides& o) {
+  std::vector<std::string> out;
+  if (!o.profile.empty()) out.insert(out.end(), {"--profile", o.profile});
+  for (const std::string& s : o.sets) out.insert(out.end(), {"--set", s});
+  return out;
 }
 
 std::string Flags::require(const std::string& name) const {

@@ -7,15 +7,30 @@
 #include <string>
 #include <vector>
 
+#include "shoal/overrides.h"
+
 namespace shoal::app {
+
+// What a flag takes: nothing (a switch), one value (the last given wins), or a value each time
+// it is repeated (kept in order).
+enum class Arg { kNone, kOne, kRepeated };
+
+struct FlagSpec {
+  FlagSpec(bool takes_value) : arg(takes_value ? Arg::kOne : Arg::kNone) {}  // NOLINT: implicit
+  FlagSpec(Arg a) : arg(a) {}                                                 // NOLINT: implicit
+  Arg arg;
+};
 
 // Long flags only: --name VALUE, --name=VALUE, or a bare --switch. Unknown flags are an error.
 class Flags {
  public:
-  // `spec`: flag name -> true when it takes a value. Throws UsageError on a bad command line.
-  Flags(int argc, char** argv, const std::map<std::string, bool>& spec, const std::string& usage);
+  // `spec`: flag name -> what it takes (true: one value). Throws UsageError on a bad command line.
+  Flags(int argc, char** argv, const std::map<std::string, FlagSpec>& spec,
+        const std::string& usage);
   bool has(const std::string& name) const { return values_.count(name) > 0; }
   std::string get(const std::string& name, const std::string& fallback = "") const;
+  // Every value of a repeated flag, in command-line order (empty when not given).
+  std::vector<std::string> get_all(const std::string& name) const;
   std::string require(const std::string& name) const;
   int get_int(const std::string& name, int fallback) const;
   double get_double(const std::string& name, double fallback) const;
@@ -24,6 +39,7 @@ class Flags {
 
  private:
   std::map<std::string, std::string> values_;
+  std::map<std::string, std::vector<std::string>> repeated_;
   std::vector<std::string> positional_;
   std::string usage_;
 };
@@ -31,6 +47,14 @@ class Flags {
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+// The overlay flags every process that loads a scenario takes, for a Flags spec.
+inline constexpr const char* kSetFlag = "set";
+inline constexpr const char* kProfileFlag = "profile";
+// `--set PATH=VALUE` (repeated) and `--profile NAME|FILE` from the command line.
+Overrides overrides_from(const Flags& f);
+// The same as arguments, to pass on to a child process.
+std::vector<std::string> override_args(const Overrides& o);
 
 // Runs body(); prints any exception as "PROGRAM: error: ..." and returns the exit code
 // (2 for usage errors, 1 for other errors). Never lets an exception escape main.

@@ -32,11 +32,13 @@ constexpr const char* kUsage =
     "usage: shoal-controller --robot ID --scenario FILE [--lcm-url URL] [--seed N]\n"
     "                        [--robot-bus per-robot|shared]\n"
     "                        [--estimate-timeout-s S]\n"
+    "                        [--profile NAME|FILE] [--set PATH=VALUE ...]\n"
     "  Runs robot ID's controller from the scenario's `controller:` block. Leaders step on\n"
     "  each depth reading; followers on each tick's depth and leader estimate, or without an\n"
     "  estimate (lost-leader policy) when none arrives within --estimate-timeout-s (1 s).\n"
     "  Inputs arrive on the robot's bus: per-robot (default: the main bus's port + 100 + ID, as\n"
-    "  the simulator sends them) or shared (the main bus: a real robot's bus, lcm-logplayer).";
+    "  the simulator sends them) or shared (the main bus: a real robot's bus, lcm-logplayer).\n"
+    "  --profile and --set overlay the scenario as they do for shoal-sim (give the same ones).";
 
 double wall_s() {
   using namespace std::chrono;
@@ -200,12 +202,15 @@ int main(int argc, char** argv) {
                                    {"lcm-url", true},
                                    {"robot-bus", true},
                                    {"seed", true},
-                                   {"estimate-timeout-s", true}},
+                                   {"estimate-timeout-s", true},
+                                   {shoal::app::kSetFlag, shoal::app::Arg::kRepeated},
+                                   {shoal::app::kProfileFlag, true}},
                                   kUsage);
     const int id = flags.get_int("robot", -1);
     if (id < 0) throw shoal::app::UsageError("--robot ID is required (0, 1, ...)");
     const shoal::Scenario scenario =
-        shoal::load_scenario_file(flags.require("scenario"), flags.get_int("seed", -1));
+        shoal::load_scenario_file(flags.require("scenario"), flags.get_int("seed", -1),
+                                  shoal::app::overrides_from(flags));
     const double timeout_s = flags.get_double("estimate-timeout-s", 1.0);
     if (!(timeout_s > 0.0)) throw shoal::app::UsageError("--estimate-timeout-s must be > 0");
     shoal::app::install_stop_handlers();

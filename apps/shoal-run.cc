@@ -26,10 +26,12 @@ const char* kUsage =
     "usage: shoal-run --scenario FILE [--seed N] [--duration S] [--perception analytic|rendered]\n"
     "                 [--realtime [--rate X]] [--log FILE] [--out DIR] [--lcm-url URL]\n"
     "                 [--robot-bus per-robot|shared] [--metrics] [--quiet]\n"
+    "                 [--profile NAME|FILE] [--set PATH=VALUE ...]\n"
     "Starts shoal-sim, one shoal-vision per follower and one shoal-controller per robot, records\n"
     "the bus to an LCM log (default DIR/<scenario>-seed<N>.lcmlog, DIR = out), stops them all on\n"
     "exit or Ctrl-C and exits non-zero naming any process that failed. Without --lcm-url the bus\n"
-    "is isolated in a private network namespace when the rights allow it.\n";
+    "is isolated in a private network namespace when the rights allow it. --profile and --set\n"
+    "(repeatable, the last word wins) overlay the scenario; every process gets the same ones.\n";
 
 struct Child {
   std::string name;
@@ -154,14 +156,23 @@ int run(int argc, char** argv) {
   const Flags f(argc, argv,
                 {{"scenario", true}, {"seed", true}, {"duration", true}, {"perception", true},
                  {"realtime", false}, {"rate", true}, {"log", true}, {"out", true},
-                 {"lcm-url", true}, {"robot-bus", true}, {"metrics", false}, {"quiet", false}},
+                 {"lcm-url", true}, {"robot-bus", true}, {"metrics", false}, {"quiet", false},
+                 {shoal::app::kSetFlag, shoal::app::Arg::kRepeated},
+                 {shoal::app::kProfileFlag, true}},
                 kUsage);
   if (f.has("help")) {
     std::fputs(kUsage, stdout);
     return 0;
   }
   const std::string scenario_path = f.require("scenario");
-  const shoal::Scenario s = shoal::load_scenario_file(scenario_path, f.get_int("seed", -1));
+  // Loaded here first so that a bad override stops the run before any process starts.
+  const shoal::Overrides overrides = shoal::app::overrides_from(f);
+  const shoal::Scenario s = shoal::load_scenario_file(scenario_path, f.get_int("seed", -1), overrides);
+  const std::vector<std::string> override_args = shoal::app::override_args(overrides);
+  auto with_overrides = [&](std::vector<std::string> args) {
+    args.insert(args.end(), override_args.begin(), override_args.end());
+    return args;
+  };
   const std::string bin = shoal::app::executable_dir();
   const std::string out_dir = f.get("out", "out");
   mkdir(out_dir.c_str(), 0755);
@@ -199,6 +210,7 @@ int run(int argc, char** argv) {
   if (f.has("duration")) sim.insert(sim.end(), {"--duration", f.get("duration")});
   if (f.has("perception")) sim.insert(sim.end(), {"--perception", f.get("perception")});
   if (f.has("quiet")) sim.push_back("--quiet");
+  sim = with_overrides(sim);
 
   shoal::app::install_stop_handlers();
   std::vector<Child> kids;
@@ -217,13 +229,14 @@ int run(int argc, char** argv) {
     const std::string id = std::to_string(r.id);
     if (r.role == shoal::Role::kFollower) {
       start("shoal-vision R" + id,
-            {bin + "/shoal-vision", "--robot", id, "--config", scenario_path, "--lcm-url", url,
-             "--robot-bus", robot_bus},
+            with_overrides({bin + "/shoal-vision", "--robot", id, "--config", scenario_path,
+                            "--lcm-url", url, "--robot-bus", robot_bus}),
             true);
     }
     start("shoal-controller R" + id,
-          {bin + "/shoal-controller", "--robot", id, "--scenario", scenario_path, "--lcm-url", url,
-           "--robot-bus", robot_bus, "--seed", std::to_string(s.seed)},
+          with_overrides({bin + "/shoal-controller", "--robot", id, "--scenario", scenario_path,
+                          "--lcm-url", url, "--robot-bus", robot_bus, "--seed",
+                          std::to_string(s.seed)}),
           true);
   }
   start("shoal-sim", sim, false);

@@ -16,7 +16,11 @@ const char* kUsage =
     "                 [--lcm-url URL] [--robot-bus per-robot|shared] [--log FILE]\n"
     "                 [--handshake-timeout S]\n"
     "                 [--response-timeout S] [--quiet]\n"
-    "       shoal-sim --scenario FILE --snapshot DIR [--at S] [--seed N]\n";
+    "                 [--profile NAME|FILE] [--set PATH=VALUE ...]\n"
+    "       shoal-sim --scenario FILE --snapshot DIR [--at S] [--seed N]\n"
+    "  --profile NAME|FILE  overlay config/profiles/NAME.yaml (or FILE) on the scenario\n"
+    "  --set PATH=VALUE     set one scenario key, e.g. followers.*.controller.slot.lateral_m=0.3\n"
+    "                       or robot.drag.heave_cd=10 (repeatable; the last word wins)\n";
 
 int run(int argc, char** argv) {
   using shoal::app::Flags;
@@ -24,7 +28,9 @@ int run(int argc, char** argv) {
                 {{"scenario", true}, {"lockstep", false}, {"realtime", false}, {"rate", true},
                  {"in-process", false}, {"duration", true}, {"seed", true}, {"perception", true},
                  {"lcm-url", true}, {"robot-bus", true}, {"log", true}, {"snapshot", true}, {"at", true},
-                 {"handshake-timeout", true}, {"response-timeout", true}, {"quiet", false}},
+                 {"handshake-timeout", true}, {"response-timeout", true}, {"quiet", false},
+                 {shoal::app::kSetFlag, shoal::app::Arg::kRepeated},
+                 {shoal::app::kProfileFlag, true}},
                 kUsage);
   if (f.has("help")) {
     std::fputs(kUsage, stdout);
@@ -34,7 +40,8 @@ int run(int argc, char** argv) {
   if (modes > 1) throw shoal::app::UsageError("choose one of --lockstep, --realtime, --in-process");
   if (f.has("rate") && !f.has("realtime")) throw shoal::app::UsageError("--rate goes with --realtime");
   const int seed = f.get_int("seed", -1);
-  const shoal::Scenario s = shoal::load_scenario_file(f.require("scenario"), seed);
+  const shoal::Scenario s =
+      shoal::load_scenario_file(f.require("scenario"), seed, shoal::app::overrides_from(f));
 
   shoal::sim::RunOptions opt;
   opt.mode = f.has("realtime") ? "realtime" : f.has("in-process") ? "in-process" : "lockstep";

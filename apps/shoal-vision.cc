@@ -39,12 +39,13 @@ using Clock = std::chrono::steady_clock;
 
 constexpr const char* kUsage =
     "usage: shoal-vision --robot ID [--config FILE] [--robot-model FILE] [--lcm-url URL]\n"
-    "                    [--robot-bus per-robot|shared]\n"
+    "                    [--robot-bus per-robot|shared] [--profile NAME|FILE] [--set PATH=VALUE ...]\n"
     "  --config FILE       a scenario file, or a YAML file with a `vision:` mapping\n"
     "  --robot-model FILE  robot model YAML (default: config/bluebot.yaml)\n"
     "  --robot-bus B       per-robot (default: images arrive on the main bus's port + 200 + ID\n"
     "                      and estimates also go to port + 100 + ID, as the simulator expects)\n"
-    "                      or shared (everything on the main bus: a real robot, lcm-logplayer)";
+    "                      or shared (everything on the main bus: a real robot, lcm-logplayer)\n"
+    "  --profile, --set    overlay the scenario given with --config, as for shoal-sim";
 
 std::string exe_dir() {
   char buf[4096];
@@ -71,7 +72,8 @@ int run(int argc, char** argv) {
   using namespace shoal;
   const app::Flags flags(argc, argv,
                          {{"robot", true}, {"config", true}, {"robot-model", true},
-                          {"lcm-url", true}, {"robot-bus", true}},
+                          {"lcm-url", true}, {"robot-bus", true},
+                          {app::kSetFlag, app::Arg::kRepeated}, {app::kProfileFlag, true}},
                          kUsage);
   if (flags.has("help")) {
     std::puts(kUsage);
@@ -81,6 +83,10 @@ int run(int argc, char** argv) {
   flags.require("robot");
   if (robot_id < 0) throw app::UsageError("--robot must be a non-negative id");
 
+  const Overrides overrides = app::overrides_from(flags);
+  if (!overrides.empty() && flags.has("robot-model")) {
+    throw app::UsageError("--profile and --set overlay the scenario's robot model: drop --robot-model");
+  }
   BluebotModel model;
   bool have_model = false;
   vision::VisionParams params;
@@ -88,15 +94,21 @@ int run(int argc, char** argv) {
     const std::string path = flags.get("config");
     ConfigNode root = ConfigNode::load_file(path);
     if (root.has("leaders") || root.has("followers")) {
-      Scenario sc = load_scenario_file(path);
+      Scenario sc = load_scenario_file(path, -1, overrides);
       sc.robot_by_id(robot_id);  // throws for an id the scenario does not have
       params = vision::load_vision_params(sc.vision);
       model = sc.robot;
       have_model = true;
     } else {
+      if (!overrides.empty()) {
+        throw app::UsageError("--profile and --set need --config to be a scenario");
+      }
       params = vision::load_vision_params(root.child("vision", true));
       root.finish();
     }
+  }
+  if (!overrides.empty() && !flags.has("config")) {
+    throw app::UsageError("--profile and --set need --config SCENARIO");
   }
   if (flags.has("robot-model")) {
     model = load_bluebot_file(flags.get("robot-model"));

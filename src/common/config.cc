@@ -1,5 +1,6 @@
 #include "shoal/config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -43,7 +44,57 @@ std::string resolve_relative(const std::string& relative_to_file, const std::str
   return relative_to_file.substr(0, slash + 1) + path;
 }
 
-ConfigNode ConfigNode::load_string(const std::string& text, const std::string& name) {
+std::vector<std::string> split_key_path(const std::string& key_path) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (const char c : key_path) {
+    if (c == '.' || c == '[' || c == ']') {
+      if (!cur.empty()) out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+void KeyOrigins::add(std::vector<std::string> path, std::vector<std::string> shown,
+                     std::string shown_prefix, std::string origin) {
+  writes_.push_back({std::move(path), std::move(shown), std::move(shown_prefix), std::move(origin)});
+}
+
+namespace {
+
+bool is_index(const std::string& s) {
+  return !s.empty() && s.find_first_not_of("0123456789") == std::string::npos;
+}
+
+}  // namespace
+
+std::string KeyOrigins::describe(const std::vector<std::string>& path,
+                                 const std::string& problem) const {
+  for (auto w = writes_.rbegin(); w != writes_.rend(); ++w) {
+    const size_t common = std::min(w->path.size(), path.size());
+    if (!std::equal(w->path.begin(), w->path.begin() + static_cast<long>(common), path.begin())) {
+      continue;
+    }
+    // The write is at or above the key, or it wrote elements of the list the key names.
+    bool match = w->path.size() <= path.size();
+    if (!match) {
+      match = std::all_of(w->path.begin() + static_cast<long>(common), w->path.end(), is_index);
+    }
+    if (!match) continue;
+    std::string shown = w->shown_prefix;
+    for (size_t i = 0; i < path.size(); ++i) {
+      shown += (shown.empty() ? "" : ".") + (i < w->shown.size() ? w->shown[i] : path[i]);
+    }
+    return w->origin + ": " + (shown.empty() ? "(top level)" : shown) + ": " + problem;
+  }
+  return "";
+}
+
+YAML::Node ConfigNode::parse(const std::string& text, const std::string& name) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -54,18 +105,24 @@ ConfigNode ConfigNode::load_string(const std::string& text, const std::string& n
   if (!root.IsMap()) {
     throw ConfigError(name + ":1: the file must be a YAML mapping of keys to values");
   }
-  return ConfigNode(root, name, "");
+  return root;
+}
+
+ConfigNode ConfigNode::load_string(const std::string& text, const std::string& name) {
+  return ConfigNode(parse(text, name), name, "");
 }
 
 ConfigNode ConfigNode::load_file(const std::string& path) {
   return load_string(read_text_file(path), path);
 }
 
-ConfigNode::ConfigNode(YAML::Node node, std::string file, std::string path)
+ConfigNode::ConfigNode(YAML::Node node, std::string file, std::string path,
+                       std::shared_ptr<const KeyOrigins> origins)
     : node_(std::move(node)),
       file_(std::move(file)),
       path_(std::move(path)),
-      used_(std::make_shared<std::map<std::string, bool>>()) {}
+      used_(std::make_shared<std::map<std::string, bool>>()),
+      origins_(std::move(origins)) {}
 
 std::string ConfigNode::key_path(const std::string& key) const {
   if (key.empty()) return path_.empty() ? "(top level)" : path_;
@@ -79,12 +136,20 @@ int ConfigNode::line_of(const YAML::Node& n) const {
   return own.line >= 0 ? own.line + 1 : 1;
 }
 
+void ConfigNode::raise(int line, const std::string& key_path, const std::string& problem) const {
+  const std::string kp = key_path == "(top level)" ? "" : key_path;
+  if (origins_) {
+    const std::string named = origins_->describe(split_key_path(kp), problem);
+    if (!named.empty()) throw ConfigError(named, kp);
+  }
+  throw ConfigError(file_ + ":" + std::to_string(line) + ": " + key_path + ": " + problem, kp);
+}
+
 void ConfigNode::fail(const std::string& key, const std::string& problem) const {
   const YAML::Node& self = node_;
   YAML::Node at = self;
   if (!key.empty() && self.IsMap() && self[key]) at = self[key];
-  throw ConfigError(file_ + ":" + std::to_string(line_of(at)) + ": " + key_path(key) + ": " +
-                    problem);
+  raise(line_of(at), key_path(key), problem);
 }
 
 bool ConfigNode::has(const std::string& key) const {
@@ -199,9 +264,11 @@ void ConfigNode::require(const std::string& key, std::string* out) {
 
 ConfigNode ConfigNode::child(const std::string& key, bool required) {
   const YAML::Node n = value(key, required);
-  if (!n.IsDefined()) return ConfigNode(YAML::Node(YAML::NodeType::Map), file_, key_path(key));
+  if (!n.IsDefined()) {
+    return ConfigNode(YAML::Node(YAML::NodeType::Map), file_, key_path(key), origins_);
+  }
   if (!n.IsMap()) fail(key, "expected a mapping of keys to values");
-  return ConfigNode(n, file_, key_path(key));
+  return ConfigNode(n, file_, key_path(key), origins_);
 }
 
 std::vector<ConfigNode> ConfigNode::list(const std::string& key, bool required) {
@@ -211,13 +278,23 @@ std::vector<ConfigNode> ConfigNode::list(const std::string& key, bool required) 
   if (!n.IsSequence()) fail(key, "expected a list");
   for (std::size_t i = 0; i < n.size(); ++i) {
     const std::string p = key_path(key) + "[" + std::to_string(i) + "]";
-    if (!n[i].IsMap()) {
-      throw ConfigError(file_ + ":" + std::to_string(line_of(n[i])) + ": " + p +
-                        ": expected a mapping of keys to values");
-    }
-    out.emplace_back(n[i], file_, p);
+    if (!n[i].IsMap()) raise(line_of(n[i]), p, "expected a mapping of keys to values");
+    out.emplace_back(n[i], file_, p, origins_);
   }
   return out;
+}
+
+void ConfigNode::get_strings(const std::string& key, std::vector<std::string>* out) {
+  const YAML::Node n = value(key, false);
+  if (!n.IsDefined()) return;
+  if (!n.IsSequence()) fail(key, "expected a list of strings");
+  out->clear();
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    if (!n[i].IsScalar()) {
+      raise(line_of(n[i]), key_path(key) + "[" + std::to_string(i) + "]", "expected a string");
+    }
+    out->push_back(n[i].Scalar());
+  }
 }
 
 void ConfigNode::finish() const {
@@ -225,8 +302,7 @@ void ConfigNode::finish() const {
   for (const auto& kv : node_) {
     const std::string k = kv.first.as<std::string>();
     if (!used_->count(k)) {
-      throw ConfigError(file_ + ":" + std::to_string(line_of(kv.first)) + ": " + key_path(k) +
-                        ": unknown key");
+      raise(line_of(kv.first), key_path(k), "unknown key");
     }
   }
 }

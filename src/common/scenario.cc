@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "shoal/frames.h"
 
@@ -58,7 +59,13 @@ void load_tank(ConfigNode t, TankSpec* tank) {
   t.finish();
 }
 
-void load_start(ConfigNode s, StartSpec* st) {
+bool inside_tank(const TankSpec& t, const Eigen::Vector3d& p) {
+  if (p.z() < 0.0 || p.z() > t.depth_m) return false;
+  if (t.type == "box") return std::fabs(p.x()) < 0.5 * t.length_m && std::fabs(p.y()) < 0.5 * t.width_m;
+  return std::hypot(p.x(), p.y()) < 0.5 * t.diameter_m;
+}
+
+void load_start(ConfigNode s, const TankSpec& tank, const std::string& who, StartSpec* st) {
   s.get("random", &st->random);
   if (st->random) {
     s.get("ring_min_m", &st->ring_min_m, Range::non_negative());
@@ -73,18 +80,21 @@ void load_start(ConfigNode s, StartSpec* st) {
     s.get_vector("position_m", p, 3);
     if (p[2] < 0.0) s.fail("position_m", "depth (z) must be >= 0: z is positive down from the surface");
     st->position_m = Eigen::Vector3d(p[0], p[1], p[2]);
+    if (!inside_tank(tank, st->position_m)) {
+      s.fail("position_m", "robot " + who + " starts outside the tank");
+    }
     s.get_deg("yaw_deg", &st->yaw_rad, Range::closed(-360.0, 360.0));
   }
   s.finish();
 }
 
-RobotSpec load_robot(ConfigNode r, Role role, int id) {
+RobotSpec load_robot(ConfigNode r, Role role, int id, const TankSpec& tank) {
   RobotSpec spec;
   spec.id = id;
   spec.role = role;
   spec.name = (role == Role::kLeader ? "leader" : "follower") + std::to_string(id);
   r.get("name", &spec.name);
-  load_start(r.child("start", true), &spec.start);
+  load_start(r.child("start", true), tank, spec.name, &spec.start);
   spec.leds_on = role == Role::kLeader;
   ConfigNode leds = r.child("leds");
   leds.get("on", &spec.leds_on);
@@ -103,27 +113,38 @@ RobotSpec load_robot(ConfigNode r, Role role, int id) {
   return spec;
 }
 
-bool inside_tank(const TankSpec& t, const Eigen::Vector3d& p) {
-  if (p.z() < 0.0 || p.z() > t.depth_m) return false;
-  if (t.type == "box") return std::fabs(p.x()) < 0.5 * t.length_m && std::fabs(p.y()) < 0.5 * t.width_m;
-  return std::hypot(p.x(), p.y()) < 0.5 * t.diameter_m;
-}
-
 }  // namespace
 
 Scenario load_scenario_text(const std::string& text, const std::string& name,
                             int64_t seed_override, const std::string* robot_model_text) {
-  ConfigNode root = ConfigNode::load_string(text, name);
+  return load_scenario_text(text, name, seed_override, ResolvedOverrides{}, robot_model_text);
+}
+
+Scenario load_scenario_text(const std::string& text, const std::string& name,
+                            int64_t seed_override, const ResolvedOverrides& o,
+                            const std::string* robot_model_text) {
+  // The merged tree keeps the file's nodes, so errors on keys no override wrote keep FILE:LINE.
+  YAML::Node tree = ConfigNode::parse(text, name);
+  const auto origins = std::make_shared<KeyOrigins>();
+  apply_overrides(tree, ConfigTree::kScenario, o, origins.get());
+  record_applied(tree, o);
+  ConfigNode root(tree, name, "", origins);
   Scenario s;
   s.file = name;
-  s.text = text;
+  s.text = o.empty() ? text : emit_yaml(tree);
   root.require("name", &s.name);
   root.get("section", &s.section);
   std::string model = "../bluebot.yaml";
   root.get("robot_model", &model);
   s.robot_model_file = resolve_relative(name, model);
   s.robot_model_text = robot_model_text ? *robot_model_text : read_text_file(s.robot_model_file);
-  s.robot = load_bluebot(ConfigNode::load_string(s.robot_model_text, s.robot_model_file));
+  {
+    YAML::Node model_tree = ConfigNode::parse(s.robot_model_text, s.robot_model_file);
+    const auto model_origins = std::make_shared<KeyOrigins>();
+    apply_overrides(model_tree, ConfigTree::kRobot, o, model_origins.get());
+    if (!model_origins->empty()) s.robot_model_text = emit_yaml(model_tree);
+    s.robot = load_bluebot(ConfigNode(model_tree, s.robot_model_file, "", model_origins));
+  }
   load_tank(root.child("tank", true), &s.tank);
   root.get("duration_s", &s.duration_s, Range::positive());
   root.get("seed", &s.seed, Range::non_negative());
@@ -140,9 +161,18 @@ Scenario load_scenario_text(const std::string& text, const std::string& name,
   s.sim = root.child("sim");
   s.vision = root.child("vision");
   int id = 0;
-  for (ConfigNode r : root.list("leaders")) s.robots.push_back(load_robot(r, Role::kLeader, id++));
+  for (ConfigNode r : root.list("leaders")) {
+    s.robots.push_back(load_robot(r, Role::kLeader, id++, s.tank));
+  }
   for (ConfigNode r : root.list("followers")) {
-    s.robots.push_back(load_robot(r, Role::kFollower, id++));
+    s.robots.push_back(load_robot(r, Role::kFollower, id++, s.tank));
+  }
+  {
+    ConfigNode a = root.child("applied");
+    a.get("profile", &s.applied_profile);
+    a.get("profile_file", &s.applied_profile_file);
+    a.get_strings("set", &s.applied_sets);
+    a.finish();
   }
   if (s.robots.empty()) root.fail("", "a scenario needs at least one robot under 'leaders' or 'followers'");
   root.finish();
@@ -150,12 +180,7 @@ Scenario load_scenario_text(const std::string& text, const std::string& name,
   // Random starts: one stream per robot, so adding a robot does not move the others.
   for (RobotSpec& r : s.robots) {
     StartSpec& st = r.start;
-    if (!st.random) {
-      if (!inside_tank(s.tank, st.position_m)) {
-        throw ConfigError(name + ": robot " + r.name + " starts outside the tank");
-      }
-      continue;
-    }
+    if (!st.random) continue;
     Rng rng(derive_seed(s.seed, /*stream=*/1, static_cast<uint64_t>(r.id)));
     const double radius = rng.uniform(st.ring_min_m, st.ring_max_m);
     const double angle = rng.uniform(-kPi, kPi);
@@ -171,6 +196,11 @@ Scenario load_scenario_text(const std::string& text, const std::string& name,
 
 Scenario load_scenario_file(const std::string& path, int64_t seed_override) {
   return load_scenario_text(read_text_file(path), path, seed_override);
+}
+
+Scenario load_scenario_file(const std::string& path, int64_t seed_override, const Overrides& o) {
+  const ResolvedOverrides resolved = resolve_overrides(o);
+  return load_scenario_text(read_text_file(path), path, seed_override, resolved);
 }
 
 }  // namespace shoal

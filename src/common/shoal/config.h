@@ -16,10 +16,44 @@
 
 namespace shoal {
 
-// Bad input from a config file. what() reads "FILE:LINE: KEY.PATH: problem".
+// Bad input from a config file. what() reads "FILE:LINE: KEY.PATH: problem", or "OVERRIDE:
+// KEY.PATH: problem" for a key that a profile or --set wrote (see KeyOrigins).
 class ConfigError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit ConfigError(const std::string& what, std::string key_path = "")
+      : std::runtime_error(what), key_path_(std::move(key_path)) {}
+  // The offending key, as ConfigNode spells it ("followers[0].controller.law"); "" when the
+  // error is not about one key.
+  const std::string& key_path() const { return key_path_; }
+
+ private:
+  std::string key_path_;
+};
+
+// Splits a ConfigNode key path into keys and list indices: "followers[0].law" -> followers, 0,
+// law.
+std::vector<std::string> split_key_path(const std::string& key_path);
+
+// Which nodes of a tree were written by an override rather than read from its file. An error on
+// such a key names the override (a profile line or a --set) instead of FILE:LINE.
+class KeyOrigins {
+ public:
+  // `path`: the node written, as keys and decimal list indices from the tree's root; `shown`: the
+  // same steps as the override spelled them (`*` kept), prefixed by `shown_prefix` ("robot" for
+  // the robot model); `origin`: "--set PATH=VALUE" or "profile FILE:LINE".
+  void add(std::vector<std::string> path, std::vector<std::string> shown,
+           std::string shown_prefix, std::string origin);
+  // "ORIGIN: SHOWN.PATH: problem" for the latest override that wrote `path`, a node above it, or
+  // an element of the list at `path`; "" when none did.
+  std::string describe(const std::vector<std::string>& path, const std::string& problem) const;
+  bool empty() const { return writes_.empty(); }
+
+ private:
+  struct Write {
+    std::vector<std::string> path, shown;
+    std::string shown_prefix, origin;
+  };
+  std::vector<Write> writes_;
 };
 
 // A closed interval check for a numeric value; both ends optional.
@@ -42,8 +76,13 @@ class ConfigNode {
   static ConfigNode load_file(const std::string& path);
   // Parses text (tests, or a scenario recorded in a log); `name` stands in for the file name.
   static ConfigNode load_string(const std::string& text, const std::string& name);
+  // Parses text into a YAML mapping; throws ConfigError "NAME:LINE: ..." on a syntax error or
+  // when the document is not a mapping.
+  static YAML::Node parse(const std::string& text, const std::string& name);
 
-  ConfigNode(YAML::Node node, std::string file, std::string path);
+  // `origins`, when given, names the overrides that wrote parts of `node` in errors.
+  ConfigNode(YAML::Node node, std::string file, std::string path,
+             std::shared_ptr<const KeyOrigins> origins = nullptr);
   ConfigNode() : ConfigNode(YAML::Node(YAML::NodeType::Map), "", "") {}
 
   bool has(const std::string& key) const;
@@ -69,6 +108,8 @@ class ConfigNode {
   ConfigNode child(const std::string& key, bool required = false);
   // A sequence of mappings.
   std::vector<ConfigNode> list(const std::string& key, bool required = false);
+  // A sequence of strings; absent -> *out unchanged.
+  void get_strings(const std::string& key, std::vector<std::string>* out);
 
   // Throws on any key of this mapping that no get/require/child/list asked for. Call once the
   // struct is filled. Children are checked by their own finish().
@@ -88,11 +129,13 @@ class ConfigNode {
   template <typename T>
   T scalar(const std::string& key, const YAML::Node& n, const char* type_name) const;
   void check_range(const std::string& key, const YAML::Node& n, double v, const Range& r) const;
+  [[noreturn]] void raise(int line, const std::string& key_path, const std::string& problem) const;
 
   YAML::Node node_;
   std::string file_;
   std::string path_;
   std::shared_ptr<std::map<std::string, bool>> used_;
+  std::shared_ptr<const KeyOrigins> origins_;
 };
 
 // Resolves `path` relative to the directory of `relative_to_file` unless it is absolute.

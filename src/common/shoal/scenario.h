@@ -11,6 +11,7 @@
 
 #include "shoal/bluebot.h"
 #include "shoal/config.h"
+#include "shoal/overrides.h"
 
 namespace shoal {
 
@@ -58,9 +59,13 @@ struct Scenario {
   std::string name;
   std::string section;           // the paper section it reproduces
   std::string file;              // path it was loaded from
-  std::string text;              // the file's full text (recorded in logs)
+  std::string text;              // the effective text, overrides applied (recorded in logs)
   std::string robot_model_file;
-  std::string robot_model_text;
+  std::string robot_model_text;  // the effective robot model text, overrides applied
+  // What was applied on top of the file (the `applied:` key of a merged scenario, informational).
+  std::string applied_profile;            // as given: a name or a file; "" = none
+  std::string applied_profile_file;       // where the profile was read
+  std::vector<std::string> applied_sets;  // the --set PATH=VALUE texts, in order
   BluebotModel robot;
   TankSpec tank;
   PerceptionSpec perception;
@@ -81,6 +86,14 @@ Scenario load_scenario_file(const std::string& path, int64_t seed_override = -1)
 // scenario recorded in a log carries its robot model).
 Scenario load_scenario_text(const std::string& text, const std::string& name,
                             int64_t seed_override = -1,
+                            const std::string* robot_model_text = nullptr);
+
+// The same with a profile and --set overrides applied (scenario < profile < each --set): `text`
+// and `robot_model_text` of the result are the merged trees and record them under `applied:`.
+// An error on a key an override wrote names the override; other errors keep FILE:LINE.
+Scenario load_scenario_file(const std::string& path, int64_t seed_override, const Overrides& o);
+Scenario load_scenario_text(const std::string& text, const std::string& name,
+                            int64_t seed_override, const ResolvedOverrides& o,
                             const std::string* robot_model_text = nullptr);
 
 // Small deterministic generator (splitmix64), identical on every platform and standard library;
