@@ -107,6 +107,8 @@ RunMetrics compute_metrics(const LogContents& log, const Scenario& s, const Metr
   RunMetrics m;
   m.scenario = s.name;
   m.seed = s.seed;
+  m.profile = s.applied_profile;
+  m.overrides = s.applied_sets;
   m.log_error = log.error;
   m.converge_threshold_m = opt.converge_threshold_m;
   for (const LogEvent& ev : log.events) {
@@ -291,7 +293,12 @@ std::string metrics_json(const RunMetrics& m) {
   o << "  \"dropped\": " << m.dropped << ", \"late\": " << m.late << ", \"missing\": " << m.missing
     << ", \"steady_from_s\": " << m.steady_from_s
     << ", \"converge_threshold_m\": " << m.converge_threshold_m << ",\n";
-  o << "  \"log_error\": \"" << json_escape(m.log_error) << "\",\n  \"followers\": [";
+  o << "  \"log_error\": \"" << json_escape(m.log_error) << "\",\n";
+  o << "  \"profile\": \"" << json_escape(m.profile) << "\", \"overrides\": [";
+  for (size_t i = 0; i < m.overrides.size(); ++i) {
+    o << (i ? ", " : "") << "\"" << json_escape(m.overrides[i]) << "\"";
+  }
+  o << "],\n  \"followers\": [";
   for (size_t i = 0; i < m.followers.size(); ++i) {
     const FollowerMetrics& f = m.followers[i];
     o << (i ? "," : "") << "\n    {\"id\": " << f.id << ", \"name\": \"" << json_escape(f.name)
@@ -338,6 +345,8 @@ std::string metrics_text(const RunMetrics& m) {
                 "to %.0f s:\n", m.scenario.c_str(), static_cast<long long>(m.seed), m.steady_from_s,
                 m.sim_time_s);
   o << b;
+  if (!m.profile.empty()) o << "  profile " << m.profile << "\n";
+  for (const std::string& set : m.overrides) o << "  --set " << set << "\n";
   for (const FollowerMetrics& f : m.followers) {
     std::snprintf(b, sizeof b,
                   "  %-10s slot %+.0f deg at %.3f m of R%d: to slot %.3f +- %.3f m (end %.3f m), "

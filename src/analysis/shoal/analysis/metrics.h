@@ -58,6 +58,8 @@ struct RunMetrics {
   std::vector<VisionMetrics> vision;
   std::vector<std::string> events;
   std::string log_error;  // non-empty when the log was cut short
+  std::string profile;                 // the profile the run applied ("" = none)
+  std::vector<std::string> overrides;  // its --set PATH=VALUE texts, in order
 };
 
 // The scenario recorded in the log (SHOAL_RUN_INFO); throws when there is none.
