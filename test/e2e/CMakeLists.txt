@@ -7,3 +7,4 @@ shoal_netns_test(e2e_kill_controller TIMEOUT 300 COMMAND bash ${e2e}/kill_contro
 shoal_netns_test(e2e_replay TIMEOUT 600 COMMAND bash ${e2e}/replay.sh)
 shoal_netns_test(e2e_robot_bus TIMEOUT 300 COMMAND bash ${e2e}/robot_bus.sh)
 shoal_netns_test(e2e_realtime TIMEOUT 300 COMMAND bash ${e2e}/realtime.sh)
+shoal_netns_test(e2e_overrides TIMEOUT 300 COMMAND bash ${e2e}/overrides.sh)
