@@ -28,11 +28,13 @@ struct Where {
 struct Writer {
   std::string origin;        // "--set a=1" or "profile FILE:LINE" (line of the key at hand)
   std::string shown_prefix;  // "robot" or ""
-  KeyOrigins* origins;
+  KeyOrigins* origins;       // nullptr: inside a node already recorded
   [[noreturn]] void fail(const Where& at, const std::string& problem) const {
     throw ConfigError(origin + ": " + at.text(shown_prefix) + ": " + problem);
   }
-  void wrote(const Where& at) const { origins->add(at.path, at.shown, shown_prefix, origin); }
+  void wrote(const Where& at) const {
+    if (origins) origins->add(at.path, at.shown, shown_prefix, origin);
+  }
 };
 
 bool parse_index(const std::string& s, int* out) {
@@ -107,10 +109,9 @@ void set_below(YAML::Node node, const std::vector<PathStep>& path, size_t i,
       YAML::Node fresh(YAML::NodeType::Map);
       node[step.key] = fresh;
       w.wrote(here);
-      Writer quiet = w;
-      KeyOrigins ignored;
-      quiet.origins = &ignored;
-      set_below(node[step.key], path, i + 1, value, here, quiet);
+      Writer inside = w;
+      inside.origins = nullptr;
+      set_below(node[step.key], path, i + 1, value, here, inside);
       return;
     }
     set_below(node[step.key], path, i + 1, value, here, w);
