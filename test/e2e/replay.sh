@@ -16,10 +16,10 @@ vision=$!
 c0=$!
 "$BIN/shoal-controller" --robot 1 --scenario $s --lcm-url "$url" --robot-bus shared > "$WORK/c1.out" 2>&1 &
 c1=$!
-sleep 1
+sleep 3  # every process subscribed, even on a loaded machine
 # Sensors only (the processes make the rest); slowly enough that nothing is dropped.
-lcm-logplayer -s 2 -e 'SHOAL_R[0-9]+_(CAM_LEFT|CAM_RIGHT|DEPTH)' -l "$url" "$WORK/run.lcmlog"
-sleep 1.5
+lcm-logplayer -s 1 -e 'SHOAL_R[0-9]+_(CAM_LEFT|CAM_RIGHT|DEPTH)' -l "$url" "$WORK/run.lcmlog"
+sleep 3
 kill $vision $c0 $c1 2>/dev/null || true
 wait $vision $c0 $c1 2>/dev/null || true
 kill -INT $logger; wait $logger 2>/dev/null || true
