@@ -1,0 +1,972 @@
+#!/usr/bin/python3
+"""Validates shoal against the authors' simulator (FastSim) on the paper's section 5
+experiments, and runs the section 4 hardware scenarios: writes docs/VALIDATION.md and
+docs/validation/*.png (generated; never edit them by hand).
+
+  scripts/validate.py [--bin DIR] [--trials 30] [--hexagon-rendered-trials 10] [-j N]
+                      [--experiments A,B,...] [--duration 500] [--out docs] [--check]
+
+Columns: (a) the reference data in test/validation/reference/ (scripts/reference_data.py),
+(b) shoal --profile reference --perception analytic (skipped, with a note, while shoal-sim
+does not list --profile), (c) shoal as shipped, analytic, (d) shoal as shipped, rendered.
+Trial i is --seed i. Every run's log is reduced with scripts/validation/formation.py (the same
+code that reduced the reference) and deleted. --check evaluates loose bounds meant for ctest
+(reference files consistent, shoal tanh followers end within 0.4 m of their slot) and exits 1
+if one fails.
+"""
+import argparse
+import collections
+import datetime
+import io
+import json
+import math
+import multiprocessing
+import os
+import re
+import shlex
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, os.path.join(HERE, 'validation'))
+import formation  # noqa: E402
+
+import matplotlib  # noqa: E402
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402
+from PIL import Image  # noqa: E402  (matplotlib's own dependency)
+
+SECTION5 = ['5_1_outside_zones', '5_1_inside_zones', '5_1_outside_tanh', '5_1_inside_tanh',
+            '5_2_hexagon', '5_2_two_leaders']
+HARDWARE = ['4_1_side_by_side', '4_2_circle_inside', '4_2_circle_outside', '4_3_two_followers']
+COLUMNS = collections.OrderedDict([
+    ('a', 'reference (FastSim)'),
+    ('b', 'shoal --profile reference, analytic'),
+    ('c', 'shoal shipped, analytic'),
+    ('d', 'shoal shipped, rendered'),
+])
+TRAJ_TRIALS = 3
+DPI = 80
+
+# What the paper reports for its hardware runs (section 4), quoted with the figure it is from.
+PAPER_HARDWARE = {
+    '4_1_side_by_side': {
+        'text': 'Sec. 4.1, Fig. 3e-f: "the follower kept about 250 mm from the leader in the '
+                'follow zone"; it descended to the leader\'s plane in 0-14 s, then oscillated '
+                'about its depth with a maximum deviation of about 140 mm (1.06 BL).',
+        'dist_leader_m': 0.250, 'depth_dev_max_m': 0.140},
+    '4_2_circle_outside': {
+        'text': 'Sec. 4.2, Fig. 4c: following on the outside, "the distance to the leader '
+                'averaged around 350 mm, which was ~1 BL larger than the intended following '
+                'distance" (196-212 mm); a lagged, staggered formation.',
+        'dist_leader_m': 0.350},
+    '4_2_circle_inside': {
+        'text': 'Sec. 4.2, Fig. 4c: following on the inside, "the average following distance '
+                '... was approximately 0.5 BL less than the target" (about 140 mm against '
+                '196-212 mm); overshoot in the leader\'s turns, an erratic path.',
+        'dist_leader_m': 0.204 - 0.065},
+    '4_3_two_followers': {
+        'text': 'Sec. 4.3, Fig. 5: the followers "initially started in the wrong position" and '
+                '"quickly achieve the correct side by side formation" (frames t = 0 to 36 s), '
+                'holding it through an unexpected turn of the leader.',
+        'dist_leader_m': None},
+}
+
+
+# ---------------------------------------------------------------------------------------------
+# Running shoal
+
+def scenario_path(name):
+    return os.path.join(ROOT, 'config', 'scenarios', name + '.yaml')
+
+
+def sim_help(bin_dir):
+    r = subprocess.run([os.path.join(bin_dir, 'shoal-sim'), '--help'], capture_output=True,
+                       text=True)
+    return r.stdout + r.stderr
+
+
+def run_shoal(job):
+    """One shoal run, reduced: formation metrics, shoal-log metrics (cross-check), distance
+    series at 1 s, trajectories at 1 s when asked. The log is deleted afterwards."""
+    d = tempfile.mkdtemp(prefix='run-', dir=job['work'])
+    log = os.path.join(d, 'run.lcmlog')
+    cmd = [os.path.join(job['bin'], 'shoal-sim'), '--scenario', job['scenario'],
+           '--in-process', '--seed', str(job['seed'])]
+    if job.get('duration'):
+        cmd += ['--duration', str(job['duration'])]
+    if job.get('profile'):
+        cmd += ['--profile', 'reference']
+    cmd += ['--perception', job['perception'], '--log', log, '--quiet']
+    out = dict(job, command=' '.join(shlex.quote(c) for c in cmd))
+    try:
+        t0 = time.time()
+        r = subprocess.run(cmd, capture_output=True, text=True)
+        out['wall_s'] = time.time() - t0
+        if r.returncode != 0:
+            out['error'] = 'shoal-sim exit %d: %s' % (r.returncode, r.stderr.strip()[-400:])
+            return out
+        shoal_log = os.path.join(job['bin'], 'shoal-log')
+        subprocess.run([shoal_log, 'csv', log, '-o', d], check=True, capture_output=True)
+        traj = formation.load_truth_csv(os.path.join(d, 'truth.csv'))
+        duration = traj.t[-1]
+        steady, conv = formation.default_windows(job.get('duration') or round(duration))
+        r = subprocess.run([shoal_log, 'metrics', log, '--json', '--from', str(steady),
+                            '--threshold', str(formation.SLOT_THRESHOLD_M)],
+                           capture_output=True, text=True)
+        shoal_metrics = json.loads(r.stdout)
+        leaders = [i for i in traj.ids if traj.leds_on[i]]
+        followers = [(f['id'], math.radians(f['slot_alpha_deg']), f['slot_lateral_m'])
+                     for f in shoal_metrics['followers']]
+        m = formation.run_metrics(traj, leaders, followers, steady, conv)
+        m['turn'] = {str(l): formation.turn_direction(traj, l) for l in leaders}
+        m['shoal_log'] = {str(f['id']): {k: f.get(k) for k in (
+            'leader_id', 'dist_leader_mean_m', 'dist_leader_std_m', 'dist_slot_mean_m',
+            'converge_time_s', 'collisions', 'depth_offset_mean_m')}
+            for f in shoal_metrics['followers']}
+        m['shoal_collisions'] = sum(f.get('collisions', 0) for f in shoal_metrics['followers'])
+        m['sim_wall_s'] = shoal_metrics.get('wall_time_s')
+        m['version'] = shoal_metrics.get('version')
+        m['depth_offset'] = {str(f['id']): formation.depth_offset(traj, f['id'], f['leader_id'],
+                                                                  steady)
+                             for f in m['followers']}
+        out['metrics'] = m
+        out['dist'] = {}
+        for f in m['followers']:
+            ts, dd = formation.distance_series(traj, f['id'], f['leader_id'])
+            out['dist'][f['id']] = np.round(dd * 1000).astype(int)
+        if job.get('traj'):
+            rs = formation.resample(traj)
+            out['traj'] = (rs.t, rs.xyz, rs.yaw)
+        return out
+    except Exception as e:  # reported in the report, not fatal for the other runs
+        out['error'] = '%s: %s' % (type(e).__name__, e)
+        return out
+    finally:
+        if not job.get('keep_logs'):
+            shutil.rmtree(d, ignore_errors=True)
+
+
+def leader_only_scenario(name, work):
+    """The scenario with its followers removed, to measure the leader's open-loop circle."""
+    src = open(scenario_path(name)).read()
+    base = os.path.dirname(scenario_path(name))
+    src = re.sub(r'^(robot_model:\s*)(\S+)',
+                 lambda m: m.group(1) + os.path.normpath(os.path.join(base, m.group(2))),
+                 src, flags=re.M)
+    src = src[:src.index('\nfollowers:')] + '\nfollowers: []\n'
+    path = os.path.join(work, name + '_leader_only.yaml')
+    open(path, 'w').write(src)
+    return path
+
+
+# ---------------------------------------------------------------------------------------------
+# Reference data
+
+def load_reference(ref_dir, name):
+    path = os.path.join(ref_dir, name + '.json')
+    if not os.path.exists(path):
+        return None
+    doc = json.load(open(path))
+    dist = collections.defaultdict(dict)
+    with open(os.path.join(ref_dir, name + '_distance.csv')) as f:
+        next(f)
+        for line in f:
+            v = [int(x) for x in line.split(',')]
+            dist[v[0]][v[1]] = np.array(v[3:])
+    traj = {}
+    data = np.loadtxt(os.path.join(ref_dir, name + '_traj.csv'), delimiter=',', skiprows=1,
+                      ndmin=2)
+    for trial in np.unique(data[:, 0]).astype(int):
+        rows = data[data[:, 0] == trial]
+        ids = np.unique(rows[:, 2]).astype(int)
+        t = rows[rows[:, 2] == ids[0], 1]
+        traj[trial] = (t, {i: rows[rows[:, 2] == i, 3:6] for i in ids},
+                       {i: rows[rows[:, 2] == i, 6] for i in ids})
+    leaders = [l['id'] for l in doc['experiment']['leaders']]
+    runs = []
+    for m in doc['trials']:
+        m['turn'] = {str(l['id']): ('right' if l['turn'].startswith('right') else 'left')
+                     for l in doc['experiment']['leaders']}
+        runs.append({'seed': m['trial'], 'metrics': m, 'dist': dist[m['trial']],
+                     'traj': traj.get(m['trial'])})
+    return {'doc': doc, 'runs': runs, 'leaders': leaders}
+
+
+def check_reference(ref, name):
+    """Trial 0 of the stored metrics against a recomputation from the stored time series."""
+    problems = []
+    doc = ref['doc']
+    m0 = doc['trials'][0]
+    t, xyz, yaw = ref['runs'][0]['traj']
+    traj = formation.Trajectories(t, xyz, yaw)
+    f = [(x['id'], math.radians(x['alpha_deg']), x['lateral_m'])
+         for x in doc['experiment']['followers']]
+    re_m = formation.run_metrics(traj, ref['leaders'], f, m0['steady_from_s'],
+                                 m0['converge_by_s'])
+    for a, b in zip(m0['followers'], re_m['followers']):
+        for key, tol in (('dist_leader_mean_m', 0.005), ('dist_slot_mean_m', 0.010)):
+            if abs(a[key] - b[key]) > tol:
+                problems.append('%s trial 0 follower %d: %s %.4f stored, %.4f from the 1 s '
+                                'trajectories (tolerance %.3f)' % (name, a['id'], key, a[key],
+                                                                   b[key], tol))
+        d = ref['runs'][0]['dist'][a['id']]
+        steady = np.arange(len(d)) >= m0['steady_from_s']
+        mean = d[steady].mean() / 1000.0
+        if abs(mean - a['dist_leader_mean_m']) > 0.003:
+            problems.append('%s trial 0 follower %d: distance series mean %.4f, stored %.4f'
+                            % (name, a['id'], mean, a['dist_leader_mean_m']))
+    if len(doc['trials']) != doc['source']['trials']:
+        problems.append('%s: %d trials stored, source says %d' % (
+            name, len(doc['trials']), doc['source']['trials']))
+    return problems
+
+
+# ---------------------------------------------------------------------------------------------
+# Summaries
+
+def alpha_key(deg):
+    return int(round(deg)) % 360
+
+
+def summarize(runs):
+    """Aggregates of a list of reduced runs (one column of one experiment)."""
+    ok = [r for r in runs if 'metrics' in r]
+    if not ok:
+        return None
+    fol = [f for r in ok for f in r['metrics']['followers']]
+    means = np.array([f['dist_leader_mean_m'] for f in fol])
+    sds = np.array([f['dist_leader_sd_m'] for f in fol])
+    t_last = np.array([f['t_last_s'] for f in fol])
+    radii = collections.defaultdict(list)
+    for r in ok:
+        for lid, rad in r['metrics']['leader_radius_m'].items():
+            radii[(lid, r['metrics']['turn'][lid])].append(rad)
+    s = {
+        'n_runs': len(ok), 'n_failed': len(runs) - len(ok), 'n_followers': len(fol),
+        'mean_of_means': float(means.mean()), 'median_mean': float(np.median(means)),
+        'median_sd': float(np.median(sds)),
+        'slot_mean': float(np.mean([f['dist_slot_mean_m'] for f in fol])),
+        'converged': int(sum(f['converged'] for f in fol)),
+        'runs_all_converged': int(sum(all(f['converged'] for f in r['metrics']['followers'])
+                                      for r in ok)),
+        't_last_median': float(np.median(t_last)), 't_last_max': float(t_last.max()),
+        'episodes': int(sum(r['metrics']['contact_episodes'] for r in ok)),
+        'longest_leader_contact': float(max(r['metrics']['longest_contact_with_leader_s']
+                                            for r in ok)),
+        'radius': {'%s (%s)' % k: float(np.median(v)) for k, v in sorted(radii.items())},
+        'shoal_collisions': (int(sum(r['metrics'].get('shoal_collisions', 0) for r in ok))
+                             if 'shoal_collisions' in ok[0]['metrics'] else None),
+    }
+    slots = collections.defaultdict(list)
+    for f in fol:
+        slots[alpha_key(f['alpha_deg'])].append(f)
+    s['slots'] = {k: {'mean': float(np.mean([f['dist_leader_mean_m'] for f in v])),
+                      'sd': float(np.median([f['dist_leader_sd_m'] for f in v])),
+                      'slot_mean': float(np.mean([f['dist_slot_mean_m'] for f in v])),
+                      'converged': int(sum(f['converged'] for f in v)), 'n': len(v)}
+                  for k, v in sorted(slots.items())}
+    # Several leaders: followers per leader, leaders named by their turn so that both
+    # simulators' numbering does not matter.
+    if len(ok[0]['metrics']['leader_radius_m']) > 1:
+        splits = collections.Counter()
+        dist_by_turn = collections.defaultdict(list)
+        for r in ok:
+            turn = r['metrics']['turn']
+            c = collections.Counter(turn[str(f['leader_id'])] for f in r['metrics']['followers'])
+            splits[(c.get('left', 0), c.get('right', 0))] += 1
+            for f in r['metrics']['followers']:
+                dist_by_turn[turn[str(f['leader_id'])]].append(f['dist_leader_mean_m'])
+        s['split_mode'] = splits.most_common(1)[0][0]
+        s['split_mode_count'] = splits.most_common(1)[0][1]
+        s['split_mean_left'] = float(np.mean([k[0] for k in splits.elements()]))
+        s['dist_by_turn'] = {k: float(np.mean(v)) for k, v in sorted(dist_by_turn.items())}
+    return s
+
+
+def hexagon_rendered_trials(runs, lo=0.38, hi=0.68, sd_max=0.05):
+    """Trials in which the five non-front slots hold within [lo, hi] with sd <= sd_max."""
+    good = 0
+    for r in runs:
+        if 'metrics' not in r:
+            continue
+        fs = [f for f in r['metrics']['followers'] if alpha_key(f['alpha_deg']) != 0]
+        if all(lo <= f['dist_leader_min_m'] and f['dist_leader_max_m'] <= hi and
+               f['dist_leader_sd_m'] <= sd_max for f in fs):
+            good += 1
+    return good
+
+
+# ---------------------------------------------------------------------------------------------
+# Targets
+
+class Targets:
+    def __init__(self):
+        self.rows = []
+
+    def add(self, name, met, numbers):
+        self.rows.append((name, bool(met), numbers))
+
+    def skip(self, name, why):
+        self.rows.append((name, None, why))
+
+
+def mm(x):
+    return '%.1f mm' % (x * 1000.0) if x is not None else 'n/a'
+
+
+def evaluate(summaries, runs, n_trials, open_loop_radius, open_loop_note):
+    t = Targets()
+    for name in SECTION5[:4]:
+        if name not in summaries:
+            continue
+        a, b = summaries[name].get('a'), summaries[name].get('b')
+        label = '%s (b) vs (a)' % name
+        if a is None:
+            t.skip(label, 'no reference data')
+            continue
+        if b is None:
+            t.skip(label, 'column (b) not run (shoal-sim has no --profile yet)')
+            continue
+        t.add(label + ': mean of trial means within 10 mm',
+              abs(b['mean_of_means'] - a['mean_of_means']) <= 0.010,
+              '%s vs %s' % (mm(b['mean_of_means']), mm(a['mean_of_means'])))
+        tol = max(0.005, 0.5 * a['median_sd'])
+        t.add(label + ': median trial sd within max(5 mm, 50 %)',
+              abs(b['median_sd'] - a['median_sd']) <= tol,
+              '%s vs %s (tolerance %s)' % (mm(b['median_sd']), mm(a['median_sd']), mm(tol)))
+        t.add(label + ': converged count within 3',
+              abs(b['converged'] - a['converged']) <= 3,
+              '%d/%d vs %d/%d' % (b['converged'], b['n_followers'], a['converged'],
+                                  a['n_followers']))
+        t.add(label + ': median convergence time within 20 s',
+              abs(b['t_last_median'] - a['t_last_median']) <= 20,
+              '%.1f s vs %.1f s' % (b['t_last_median'], a['t_last_median']))
+    hx = summaries.get('5_2_hexagon', {})
+    a, b = hx.get('a'), hx.get('b')
+    if '5_2_hexagon' not in summaries:
+        pass
+    elif a and b:
+        worst = max(abs(b['slots'][k]['mean'] - a['slots'][k]['mean'])
+                    for k in a['slots'] if k in b['slots'])
+        t.add('5_2_hexagon (b) vs (a): every slot\'s mean within 30 mm', worst <= 0.030,
+              'largest difference %s' % mm(worst))
+        for col, s in (('a', a), ('b', b)):
+            front = s['slots'].get(0, {}).get('sd', 0)
+            others = max(v['sd'] for k, v in s['slots'].items() if k != 0)
+            t.add('5_2_hexagon (%s): front slot (alpha 0) unstable, sd above every other slot\'s'
+                  % col, front > others, 'front %s, largest other %s' % (mm(front), mm(others)))
+    else:
+        t.skip('5_2_hexagon (b) vs (a)', 'column (b) or (a) missing')
+    tl = summaries.get('5_2_two_leaders', {})
+    a, b = tl.get('a'), tl.get('b')
+    if '5_2_two_leaders' not in summaries:
+        pass
+    elif a and b:
+        t.add('5_2_two_leaders (b) vs (a): same split (followers with the left-/right-turning '
+              'leader, most common over trials)', a['split_mode'] == b['split_mode'],
+              '%s vs %s' % (b['split_mode'], a['split_mode']))
+        diffs = [abs(b['dist_by_turn'][k] - a['dist_by_turn'][k])
+                 for k in a['dist_by_turn'] if k in b['dist_by_turn']]
+        t.add('5_2_two_leaders (b) vs (a): distances to the leader within 30 mm',
+              bool(diffs) and max(diffs) <= 0.030,
+              ', '.join('%s: %s vs %s' % (k, mm(b['dist_by_turn'].get(k)), mm(v))
+                        for k, v in a['dist_by_turn'].items()))
+    else:
+        t.skip('5_2_two_leaders (b) vs (a)', 'column (b) or (a) missing')
+    for col in ('c', 'd'):
+        for side in ('outside', 'inside'):
+            tanh = summaries.get('5_1_%s_tanh' % side, {}).get(col)
+            zones = summaries.get('5_1_%s_zones' % side, {}).get(col)
+            if tanh:
+                n = tanh['n_followers']
+                t.add('5_1_%s_tanh (%s): converges %d/%d, median sd <= 15 mm' % (side, col, n, n),
+                      tanh['converged'] == n and tanh['median_sd'] <= 0.015,
+                      '%d/%d, median sd %s' % (tanh['converged'], n, mm(tanh['median_sd'])))
+            if zones:
+                n = zones['n_followers']
+                need = math.ceil(0.9 * n)
+                met = zones['converged'] >= need and (tanh is None or
+                                                      zones['median_sd'] > tanh['median_sd'])
+                t.add('5_1_%s_zones (%s): >= %d/%d converge, median sd above tanh\'s'
+                      % (side, col, need, n), met,
+                      '%d/%d, median sd %s (tanh %s)' % (
+                          zones['converged'], n, mm(zones['median_sd']),
+                          mm(tanh['median_sd']) if tanh else 'n/a'))
+    d = hx.get('d')
+    if d:
+        rruns = runs['5_2_hexagon']['d']
+        n = len(rruns)
+        good = hexagon_rendered_trials(rruns)
+        need = math.ceil(0.8 * n)
+        t.add('5_2_hexagon (d): in >= %d of %d trials the five non-front slots hold within '
+              '380-680 mm with sd <= 50 mm' % (need, n), good >= need, '%d of %d' % (good, n))
+        rad = list(d['radius'].values())[0]
+        t.add('5_2_hexagon (d): leader circle radius within 10 %% of its open-loop radius (%s)'
+              % open_loop_note, abs(rad - open_loop_radius) <= 0.1 * open_loop_radius,
+              '%.3f m vs %.3f m' % (rad, open_loop_radius))
+        t.add('5_2_hexagon (d): no follower in contact with the leader longer than 2 s',
+              d['longest_leader_contact'] <= 2.0,
+              'longest %.2f s' % d['longest_leader_contact'])
+    return t
+
+
+# ---------------------------------------------------------------------------------------------
+# Figures
+
+def save(fig, path):
+    """A small PNG: rendered at DPI, then reduced to a 64-colour palette."""
+    buf = io.BytesIO()
+    fig.savefig(buf, dpi=DPI, format='png')
+    plt.close(fig)
+    buf.seek(0)
+    Image.open(buf).convert('RGB').quantize(colors=64).save(path, optimize=True)
+
+
+def leader_frame(xyz_f, xyz_l, yaw_l):
+    rel = xyz_f[:, :2] - xyz_l[:, :2]
+    c, s = np.cos(yaw_l), np.sin(yaw_l)
+    ahead = rel[:, 0] * c + rel[:, 1] * s
+    right = -rel[:, 0] * s + rel[:, 1] * c
+    return right, ahead
+
+
+def fig_5_1(name, runs_by_col, path):
+    cols = [c for c in COLUMNS if runs_by_col.get(c)]
+    fig, axes = plt.subplots(len(cols), 3, figsize=(12, 3.6 * len(cols)), squeeze=False)
+    for row, col in enumerate(cols):
+        runs = [r for r in runs_by_col[col] if 'metrics' in r]
+        ax_lab, ax_rel, ax_d = axes[row]
+        cmap = plt.get_cmap('viridis')
+        with_traj = [r for r in runs if r.get('traj') is not None]
+        for r in with_traj:
+            t, xyz, yaw = r['traj']
+            ax_lab.plot(xyz[0][:, 0], xyz[0][:, 1], color='tab:blue', lw=0.6, alpha=0.5)
+            ax_lab.plot(xyz[1][:, 0], xyz[1][:, 1], color='tab:red', lw=0.5, alpha=0.4)
+            right, ahead = leader_frame(xyz[1], xyz[0], yaw[0])
+            steady = t >= 100
+            ax_rel.plot(right[steady], ahead[steady], lw=0.5, alpha=0.5)
+        ax_lab.set_title('%s: lab frame (%d trials)' % (COLUMNS[col], len(with_traj)),
+                         fontsize=9)
+        ax_lab.set_aspect('equal')
+        ax_lab.set_xlabel('x (m)')
+        ax_lab.set_ylabel('y (m)')
+        ax_lab.invert_yaxis()  # z down: +y is clockwise of +x seen from above
+        ax_rel.arrow(0, -0.05, 0, 0.1, width=0.01, color='tab:blue')
+        ax_rel.set_xlim(-0.6, 0.6)
+        ax_rel.set_ylim(-0.6, 0.6)
+        ax_rel.set_aspect('equal')
+        ax_rel.set_xlabel('right of the leader (m)')
+        ax_rel.set_ylabel('ahead (m)')
+        ax_rel.set_title('follower in the leader frame, t >= 100 s', fontsize=9)
+        for i, r in enumerate(runs):
+            for fid, d in r['dist'].items():
+                ax_d.plot(np.arange(len(d)), d / 1000.0, lw=0.5,
+                          color=cmap(i / max(1, len(runs) - 1)))
+        ax_d.axhline(0.2, color='k', lw=0.8, ls='--')
+        ax_d.set_ylim(0, 1.0)
+        ax_d.set_xlabel('t (s)')
+        ax_d.set_ylabel('distance to the leader (m)')
+        ax_d.set_title('%d trials' % len(runs), fontsize=9)
+    fig.suptitle(name)
+    fig.tight_layout()
+    save(fig, path)
+
+
+def fig_hexagon(runs_by_col, path):
+    cols = [c for c in COLUMNS if runs_by_col.get(c)]
+    fig, axes = plt.subplots(len(cols), 2, figsize=(11, 3.4 * len(cols)), squeeze=False)
+    for row, col in enumerate(cols):
+        runs = [r for r in runs_by_col[col] if 'metrics' in r]
+        if not runs:
+            continue
+        r = runs[0]
+        alpha = {f['id']: alpha_key(f['alpha_deg']) for f in r['metrics']['followers']}
+        ax_t, ax_d = axes[row]
+        if r.get('traj') is not None:
+            t, xyz, yaw = r['traj']
+            for i in sorted(xyz):
+                ax_t.plot(xyz[i][:, 0], xyz[i][:, 1], lw=0.6,
+                          label='leader' if i not in alpha else 'alpha %d' % alpha[i])
+            ax_t.set_aspect('equal')
+            ax_t.invert_yaxis()
+            ax_t.legend(fontsize=6, ncol=2)
+        ax_t.set_title('%s: trial %d' % (COLUMNS[col], r['seed']), fontsize=9)
+        for fid, d in sorted(r['dist'].items()):
+            ax_d.plot(np.arange(len(d)), d / 1000.0, lw=0.7, label='alpha %d' % alpha[fid])
+        ax_d.axhline(0.5, color='k', lw=0.8, ls='--')
+        ax_d.set_ylim(0, 1.5)
+        ax_d.set_xlabel('t (s)')
+        ax_d.set_ylabel('distance to the leader (m)')
+        ax_d.legend(fontsize=6, ncol=3)
+    fig.tight_layout()
+    save(fig, path)
+
+
+def fig_two_leaders(runs_by_col, path):
+    cols = [c for c in COLUMNS if runs_by_col.get(c)]
+    fig, axes = plt.subplots(1, len(cols), figsize=(4.2 * len(cols), 4.2), squeeze=False)
+    for k, col in enumerate(cols):
+        ax = axes[0][k]
+        runs = [r for r in runs_by_col[col] if 'metrics' in r and r.get('traj') is not None]
+        if not runs:
+            continue
+        r = runs[0]
+        t, xyz, yaw = r['traj']
+        turn = r['metrics']['turn']
+        for i in sorted(xyz):
+            if str(i) in turn:
+                ax.plot(xyz[i][:, 0], xyz[i][:, 1], lw=1.6, color='k',
+                        ls='-' if turn[str(i)] == 'right' else '--',
+                        label='leader %d (%s)' % (i, turn[str(i)]))
+            else:
+                ax.plot(xyz[i][:, 0], xyz[i][:, 1], lw=0.5, alpha=0.7)
+        ax.set_aspect('equal')
+        ax.invert_yaxis()
+        ax.legend(fontsize=6)
+        ax.set_title('%s: trial %d' % (COLUMNS[col], r['seed']), fontsize=9)
+    fig.tight_layout()
+    save(fig, path)
+
+
+def fig_hardware(name, r, path):
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
+    t, xyz, yaw = r['traj']
+    leaders = [int(l) for l in r['metrics']['leader_radius_m']]
+    for i in sorted(xyz):
+        axes[0].plot(xyz[i][:, 0], xyz[i][:, 1], lw=1.0,
+                     color='tab:blue' if i in leaders else None,
+                     label=('leader %d' if i in leaders else 'follower %d') % i)
+        axes[2].plot(t, xyz[i][:, 2], lw=0.8, label='%d' % i)
+    axes[0].set_aspect('equal')
+    axes[0].invert_yaxis()
+    axes[0].legend(fontsize=7)
+    axes[0].set_title('%s: top view' % name, fontsize=9)
+    for fid, d in sorted(r['dist'].items()):
+        axes[1].plot(np.arange(len(d)), d / 1000.0, lw=0.8, label='follower %d' % fid)
+    axes[1].set_xlabel('t (s)')
+    axes[1].set_ylabel('distance to the leader (m)')
+    axes[1].legend(fontsize=7)
+    axes[2].invert_yaxis()
+    axes[2].set_xlabel('t (s)')
+    axes[2].set_ylabel('depth (m)')
+    fig.tight_layout()
+    save(fig, path)
+
+
+# ---------------------------------------------------------------------------------------------
+# Report
+
+DEFINITIONS = """\
+All numbers, for the reference and for shoal, come from the same code,
+`scripts/validation/formation.py`, applied to ground-truth trajectories (the reference's
+logfiles every 0.5 s; shoal's `SHOAL_TRUTH` via `shoal-log csv`, every perception tick). A
+robot's position is its LED1 (upper rear LED); z is down.
+
+- **steady window**: t >= 200 s of a 500 s run (0.4 of the duration).
+- **distance to the leader**: 3D LED1-to-LED1 distance; per trial its mean and sd over the
+  steady window. "median" is the median over trials (and followers), "mean of means" the mean
+  of the trial means.
+- **slot**: leader LED1 + l (cos(yaw_L + alpha), sin(yaw_L + alpha)), horizontal; alpha from the
+  leader's heading, positive to the right. **distance to the slot**: horizontal.
+- **t_last** (convergence time): the last time the follower was farther than 0.4 m from its
+  slot (0 if never). **converged**: t_last <= 250 s (half the run).
+- **leader** of a follower (two leaders): the one it is nearest to (3D) in most of the steady
+  window. **split**: followers with the left-turning / right-turning leader (the leaders are
+  named by the way they turn, so both simulators' numbering does not matter).
+- **leader circle radius**: least-squares circle through the leader's xy track, steady window.
+- **contact episode**: a maximal run of consecutive samples with two robots' LED1s closer than
+  0.10 m; its length is samples x the median sample interval. "episodes" counts them over all
+  pairs and trials; "longest with a leader" is the longest episode involving a leader.
+  shoal's own physics contacts (`shoal-log metrics` `collisions`) are listed beside them.
+"""
+
+
+def fmt_summary_rows(name, summ, cols):
+    def cell(col, f):
+        s = summ.get(col)
+        if s is None:
+            return '-'
+        try:
+            return f(s)
+        except (KeyError, TypeError, IndexError):
+            return '-'
+    rows = [
+        ('runs (failed)', lambda s: '%d (%d)' % (s['n_runs'], s['n_failed'])),
+        ('distance to the leader, median of trial means', lambda s: mm(s['median_mean'])),
+        ('distance to the leader, mean of trial means', lambda s: mm(s['mean_of_means'])),
+        ('distance to the leader, median trial sd', lambda s: mm(s['median_sd'])),
+        ('distance to the slot, mean', lambda s: mm(s['slot_mean'])),
+        ('converged (followers)', lambda s: '%d/%d' % (s['converged'], s['n_followers'])),
+        ('convergence time t_last, median / max',
+         lambda s: '%.1f / %.1f s' % (s['t_last_median'], s['t_last_max'])),
+        ('contact episodes (all trials)', lambda s: '%d' % s['episodes']),
+        ('longest contact with a leader', lambda s: '%.1f s' % s['longest_leader_contact']),
+        ('shoal physics collisions (shoal-log)',
+         lambda s: '-' if s['shoal_collisions'] is None else '%d' % s['shoal_collisions']),
+        ('leader circle radius, median',
+         lambda s: ', '.join('%.3f m' % v for v in s['radius'].values())),
+    ]
+    if name == '5_2_hexagon':
+        keys = sorted({k for s in summ.values() if s for k in s['slots']})
+        for k in keys:
+            rows.append(('slot alpha %d: mean / median sd%s' % (k, ' (front)' if k == 0 else ''),
+                         lambda s, k=k: '%s / %s' % (mm(s['slots'][k]['mean']),
+                                                     mm(s['slots'][k]['sd']))))
+    if name == '5_2_two_leaders':
+        rows.append(('split left/right-turning leader (most common, trials)',
+                     lambda s: '%d/%d (%d)' % (s['split_mode'] + (s['split_mode_count'],))))
+        rows.append(('followers with the left-turning leader, mean',
+                     lambda s: '%.2f' % s['split_mean_left']))
+        for turn in ('left', 'right'):
+            rows.append(('distance to the %s-turning leader, mean' % turn,
+                         lambda s, turn=turn: mm(s['dist_by_turn'][turn])))
+    out = ['| | ' + ' | '.join('(%s) %s' % (c, COLUMNS[c]) for c in cols) + ' |',
+           '|---|' + '---|' * len(cols)]
+    for label, f in rows:
+        out.append('| %s | %s |' % (label, ' | '.join(cell(c, f) for c in cols)))
+    return out
+
+
+def write_report(path, ctx):
+    L = []
+    L.append('# Validation against the authors\' simulator')
+    L.append('')
+    L.append('Generated by `scripts/validate.py`; do not edit by hand (`make validate` rewrites '
+             'it).')
+    L.append('')
+    L.append('- command: `%s`' % ctx['command'])
+    L.append('- machine: %d cores (`nproc`), %s' % (ctx['nproc'], ctx['cpu']))
+    L.append('- shoal: %s (commit %s), binaries in `%s`' % (ctx['version'], ctx['commit'],
+                                                           ctx['bin']))
+    L.append('- date: %s; the whole run took %.0f s with %d workers (%s)' % (
+        ctx['date'], ctx['wall_s'], ctx['jobs'], ctx['timing']))
+    L.append('- trials: %d per experiment (trial i = `--seed i`; the hexagon rendered %d); '
+             'duration %g s' % (ctx['trials'], ctx['hex_trials'], ctx['duration']))
+    ref = ctx['reference_source']
+    if ref:
+        L.append('- reference: %s, branch %s, commit %s, %d trials, generated %s with `%s`' % (
+            ref['repository'], ref['branch'], ref['commit'], ref['trials'], ref['date'],
+            ref['command']))
+    L.append('')
+    for note in ctx['notes']:
+        L.append('> **Note:** %s' % note)
+        L.append('')
+    L.append('## How each metric is defined')
+    L.append('')
+    L.append(DEFINITIONS)
+    L.append('## Targets')
+    L.append('')
+    t = ctx['targets']
+    met = sum(1 for r in t.rows if r[1] is True)
+    missed = sum(1 for r in t.rows if r[1] is False)
+    skipped = sum(1 for r in t.rows if r[1] is None)
+    L.append('%d met, %d missed, %d not evaluated.' % (met, missed, skipped))
+    L.append('')
+    L.append('| target | result | numbers (shoal vs reference where both) |')
+    L.append('|---|---|---|')
+    for name, ok, numbers in t.rows:
+        L.append('| %s | %s | %s |' % (name, {True: 'met', False: '**missed**',
+                                             None: 'not evaluated'}[ok], numbers))
+    L.append('')
+    L.append('## Section 5 experiments')
+    L.append('')
+    for name in ctx['experiments']:
+        if name not in SECTION5:
+            continue
+        summ = ctx['summaries'][name]
+        cols = [c for c in COLUMNS if c in ctx['columns_run'][name]]
+        L.append('### %s' % name)
+        L.append('')
+        if name in ctx['scenario_notes']:
+            L.append(ctx['scenario_notes'][name])
+            L.append('')
+        L.extend(fmt_summary_rows(name, summ, cols))
+        L.append('')
+        for err in ctx['errors'].get(name, [])[:5]:
+            L.append('- failed run: %s' % err)
+        if ctx['errors'].get(name):
+            L.append('')
+        if name in ctx['figures']:
+            L.append('![%s](%s)' % (name, ctx['figures'][name]))
+            L.append('')
+    if ctx['hardware']:
+        L.append('## Section 4 hardware scenarios (shoal, rendered, seed 0)')
+        L.append('')
+        L.append('The paper\'s numbers are estimates by the robot\'s own vision on hardware; '
+                 'shoal\'s are ground truth in simulation (steady window: the last 60 % of the '
+                 'run).')
+        L.append('')
+        for name, h in ctx['hardware'].items():
+            L.append('### %s' % name)
+            L.append('')
+            L.append('Paper: %s' % PAPER_HARDWARE[name]['text'])
+            L.append('')
+            if 'error' in h:
+                L.append('shoal: the run failed: %s' % h['error'])
+                L.append('')
+                continue
+            m = h['metrics']
+            for f in m['followers']:
+                dz = m['depth_offset'][str(f['id'])]
+                L.append('- shoal follower %d (alpha %g, l = %g m): distance to the leader %s '
+                         '+- %s (steady), to the slot %s; last farther than 0.4 m from its slot '
+                         'at %.1f s; depth offset %s (follower minus leader, max |.| %s)' % (
+                             f['id'], f['alpha_deg'], f['lateral_m'],
+                             mm(f['dist_leader_mean_m']), mm(f['dist_leader_sd_m']),
+                             mm(f['dist_slot_mean_m']), f['t_last_s'], mm(dz['mean']),
+                             mm(dz['max_abs'])))
+            L.append('')
+            L.append(h['verdict'])
+            L.append('')
+            L.append('![%s](%s)' % (name, h['figure']))
+            L.append('')
+    with open(path, 'w') as f:
+        f.write('\n'.join(L).rstrip() + '\n')
+
+
+def hardware_verdict(name, m):
+    paper = PAPER_HARDWARE[name]
+    fol = m['followers']
+    d = np.mean([f['dist_leader_mean_m'] for f in fol])
+    if paper['dist_leader_m'] is None:
+        ok = all(f['converged'] for f in fol)
+        return ('shoal %s: every follower %s its slot by %.1f s (the paper: correct formation '
+                'within 36 s).' % ('agrees' if ok else 'differs', 'reached' if ok else
+                                   'did not hold', max(f['t_last_s'] for f in fol)))
+    diff = d - paper['dist_leader_m']
+    if abs(diff) <= 0.05:
+        return 'shoal agrees: mean distance %s against the paper\'s %s.' % (
+            mm(d), mm(paper['dist_leader_m']))
+    return ('shoal differs: mean distance to the leader %s against the paper\'s about %s '
+            '(%+.0f mm)%s.' % (mm(d), mm(paper['dist_leader_m']), diff * 1000,
+                               '; simulation has no wakes, vision errors or wall collisions, '
+                               'which the paper names as causes' if diff < 0 else ''))
+
+
+# ---------------------------------------------------------------------------------------------
+
+def git(*args):
+    r = subprocess.run(['git', '-C', ROOT] + list(args), capture_output=True, text=True)
+    return r.stdout.strip() if r.returncode == 0 else 'unknown'
+
+
+def cpu_model():
+    try:
+        for line in open('/proc/cpuinfo'):
+            if line.startswith('model name'):
+                return line.split(':', 1)[1].strip()
+    except OSError:
+        pass
+    return 'unknown CPU'
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    ap.add_argument('--bin', default=os.path.join(ROOT, 'build', 'bin'))
+    ap.add_argument('--trials', type=int, default=30)
+    ap.add_argument('--hexagon-rendered-trials', type=int, default=10)
+    ap.add_argument('-j', type=int, default=os.cpu_count() or 1)
+    ap.add_argument('--experiments', default=','.join(SECTION5 + HARDWARE))
+    ap.add_argument('--duration', type=float, default=500.0)
+    ap.add_argument('--reference', default=os.path.join(ROOT, 'test', 'validation', 'reference'))
+    ap.add_argument('--out', default=os.path.join(ROOT, 'docs'),
+                    help='writes OUT/VALIDATION.md and OUT/validation/*.png')
+    ap.add_argument('--check', action='store_true',
+                    help='evaluate loose bounds (for ctest); exit 1 if one fails')
+    ap.add_argument('--keep-logs', metavar='DIR', help='keep the runs in DIR')
+    args = ap.parse_args()
+
+    t_start = time.time()
+    bin_dir = os.path.abspath(args.bin)
+    for exe in ('shoal-sim', 'shoal-log'):
+        if not os.access(os.path.join(bin_dir, exe), os.X_OK):
+            sys.exit('validate.py: %s not found in %s (build first, or pass --bin DIR)'
+                     % (exe, bin_dir))
+    experiments = [e for e in args.experiments.split(',') if e]
+    unknown = [e for e in experiments if e not in SECTION5 + HARDWARE]
+    if unknown:
+        sys.exit('validate.py: unknown experiment(s) %s; known: %s' % (
+            ', '.join(unknown), ', '.join(SECTION5 + HARDWARE)))
+    has_profile = '--profile' in sim_help(bin_dir)
+    notes = []
+    if not has_profile:
+        notes.append('column (b) skipped: `shoal-sim --help` does not list `--profile` in %s; '
+                     'its targets are reported as not evaluated.' % bin_dir)
+    if args.duration != 500:
+        notes.append('shoal runs last %g s (steady window from %g s, converged by %g s); the '
+                     'reference data are 500 s runs.' % ((args.duration,) +
+                                                          formation.default_windows(
+                                                              args.duration)))
+    work = args.keep_logs or tempfile.mkdtemp(prefix='shoal-validate-')
+    os.makedirs(work, exist_ok=True)
+    fig_dir = os.path.join(args.out, 'validation')
+    os.makedirs(fig_dir, exist_ok=True)
+
+    # Jobs: every (experiment, column, seed), plus the hardware runs and the open-loop leader.
+    jobs = []
+    columns_run = {}
+    for name in experiments:
+        if name not in SECTION5:
+            continue
+        cols = (['b'] if has_profile else []) + ['c', 'd']
+        columns_run[name] = ['a'] + cols
+        for col in cols:
+            n = args.hexagon_rendered_trials if (name == '5_2_hexagon' and col == 'd') \
+                else args.trials
+            for seed in range(n):
+                jobs.append({'exp': name, 'col': col, 'seed': seed, 'bin': bin_dir,
+                             'scenario': scenario_path(name), 'duration': args.duration,
+                             'profile': col == 'b',
+                             'perception': 'rendered' if col == 'd' else 'analytic',
+                             'traj': name.startswith('5_1') or seed < TRAJ_TRIALS,
+                             'work': work, 'keep_logs': bool(args.keep_logs)})
+    for name in experiments:
+        if name in HARDWARE:
+            jobs.append({'exp': name, 'col': 'hw', 'seed': 0, 'bin': bin_dir,
+                         'scenario': scenario_path(name), 'duration': None,
+                         'perception': 'rendered', 'traj': True, 'work': work,
+                         'keep_logs': bool(args.keep_logs)})
+    if '5_2_hexagon' in experiments:
+        jobs.append({'exp': '5_2_hexagon', 'col': 'open-loop', 'seed': 0, 'bin': bin_dir,
+                     'scenario': leader_only_scenario('5_2_hexagon', work),
+                     'duration': args.duration, 'perception': 'analytic', 'traj': True,
+                     'work': work, 'keep_logs': bool(args.keep_logs)})
+    # Longest first (rendered, many robots) so that the pool ends together.
+    cost = {'d': 3, 'hw': 3, 'b': 1, 'c': 1, 'open-loop': 1}
+    jobs.sort(key=lambda j: -cost[j['col']] * (4 if j['exp'].startswith('5_2') else 1))
+    timing = collections.defaultdict(float)
+    results = collections.defaultdict(lambda: collections.defaultdict(list))
+    with multiprocessing.Pool(args.j) as pool:
+        for r in pool.imap_unordered(run_shoal, jobs):
+            results[r['exp']][r['col']].append(r)
+            timing[r['col']] += r.get('wall_s', 0.0)
+    for e in results.values():
+        for runs in e.values():
+            runs.sort(key=lambda r: r['seed'])
+    sim_wall = time.time() - t_start
+
+    # Reference, summaries, targets.
+    summaries, runs, errors, figures = {}, {}, {}, {}
+    check_problems = []
+    reference_source = None
+    scenario_notes = {}
+    for name in experiments:
+        if name not in SECTION5:
+            continue
+        ref = load_reference(args.reference, name)
+        cols = {c: results[name][c] for c in results[name] if c in COLUMNS}
+        if ref is not None:
+            cols['a'] = ref['runs']
+            reference_source = reference_source or ref['doc']['source']
+            if args.check:
+                check_problems += check_reference(ref, name)
+            exp = ref['doc']['experiment']
+            scenario_notes[name] = (
+                'Reference: FastSim `%s`, %s law, leader(s) %s; follower slots %s.' % (
+                    exp['fastsim_experiment'], exp['follower_law'],
+                    '; '.join('%d turns %s at depth %.2f m' % (l['id'], l['turn'].split(' ')[0],
+                                                              l['depth_target_m'])
+                              for l in exp['leaders']),
+                    ', '.join('%d: alpha %g, l %g m' % (f['id'], f['alpha_deg'], f['lateral_m'])
+                              for f in exp['followers'])))
+        else:
+            notes.append('no reference data for %s in %s' % (name, args.reference))
+            if args.check:
+                check_problems.append('no reference data for %s' % name)
+        runs[name] = cols
+        summaries[name] = {c: summarize(v) for c, v in cols.items()}
+        errors[name] = ['(%s) seed %d: %s' % (r['col'], r['seed'], r['error'])
+                        for c, v in cols.items() if c != 'a' for r in v if 'error' in r]
+        fig = os.path.join(fig_dir, name + '.png')
+        if name.startswith('5_1'):
+            fig_5_1(name, cols, fig)
+        elif name == '5_2_hexagon':
+            fig_hexagon(cols, fig)
+        else:
+            fig_two_leaders(cols, fig)
+        figures[name] = os.path.relpath(fig, args.out)
+
+    open_loop_radius, open_loop_note = 0.97, '0.97 m from BLUEBOT.md'
+    ol = results.get('5_2_hexagon', {}).get('open-loop')
+    if ol and 'metrics' in ol[0]:
+        open_loop_radius = list(ol[0]['metrics']['leader_radius_m'].values())[0]
+        open_loop_note = 'the leader alone, analytic, %.3f m' % open_loop_radius
+    targets = evaluate(summaries, runs, args.trials, open_loop_radius, open_loop_note)
+
+    hardware = collections.OrderedDict()
+    for name in HARDWARE:
+        if name not in experiments:
+            continue
+        r = results[name]['hw'][0]
+        if 'metrics' in r:
+            fig = os.path.join(fig_dir, name + '.png')
+            fig_hardware(name, r, fig)
+            r['figure'] = os.path.relpath(fig, args.out)
+            r['verdict'] = hardware_verdict(name, r['metrics'])
+        hardware[name] = r
+
+    if args.check:
+        for name in experiments:
+            for col in ('c', 'd'):
+                for r in results.get(name, {}).get(col, []):
+                    if 'error' in r:
+                        check_problems.append('%s (%s) seed %d: %s' % (name, col, r['seed'],
+                                                                       r['error']))
+                        continue
+                    if name.endswith('_tanh'):
+                        for f in r['metrics']['followers']:
+                            if f['final_dist_slot_m'] > formation.SLOT_THRESHOLD_M:
+                                check_problems.append(
+                                    '%s (%s) seed %d: follower %d ends %.3f m from its slot '
+                                    '(bound 0.4 m)' % (name, col, r['seed'], f['id'],
+                                                       f['final_dist_slot_m']))
+                    for f in r['metrics']['followers']:  # the two reductions agree
+                        sl = r['metrics']['shoal_log'].get(str(f['id']))
+                        if sl and abs(sl['dist_leader_mean_m'] - f['dist_leader_mean_m']) > 0.01:
+                            check_problems.append(
+                                '%s (%s) seed %d: follower %d mean distance %.4f (formation.py) '
+                                'vs %.4f (shoal-log metrics)' % (
+                                    name, col, r['seed'], f['id'], f['dist_leader_mean_m'],
+                                    sl['dist_leader_mean_m']))
+
+    versions = [r['metrics']['version'] for e in results.values() for v in e.values()
+                for r in v if 'metrics' in r and r['metrics'].get('version')]
+    ctx = {
+        'command': ' '.join(shlex.quote(a) for a in
+                            [os.path.relpath(sys.argv[0], ROOT)] + sys.argv[1:]),
+        'nproc': os.cpu_count(), 'cpu': cpu_model(), 'bin': bin_dir,
+        'version': versions[0] if versions else 'unknown', 'commit': git('rev-parse', 'HEAD'),
+        'date': datetime.datetime.now().astimezone().isoformat(timespec='seconds'),
+        'wall_s': time.time() - t_start, 'jobs': args.j,
+        'timing': 'runs and reduction %.0f s; summed per-run wall time: %s' % (
+            sim_wall, ', '.join('%s %.0f s' % (k, v) for k, v in sorted(timing.items()))),
+        'trials': args.trials, 'hex_trials': args.hexagon_rendered_trials,
+        'duration': args.duration, 'reference_source': reference_source, 'notes': notes,
+        'targets': targets, 'experiments': experiments, 'summaries': summaries,
+        'columns_run': columns_run, 'errors': errors, 'figures': figures,
+        'hardware': hardware, 'scenario_notes': scenario_notes,
+    }
+    report = os.path.join(args.out, 'VALIDATION.md')
+    write_report(report, ctx)
+    if not args.keep_logs:
+        shutil.rmtree(work, ignore_errors=True)
+    print('validate.py: wrote %s (%d met, %d missed) in %.0f s' % (
+        report, sum(1 for r in targets.rows if r[1] is True),
+        sum(1 for r in targets.rows if r[1] is False), time.time() - t_start))
+    if args.check:
+        for p in check_problems:
+            print('CHECK FAILED: ' + p)
+        if check_problems:
+            sys.exit(1)
+        print('validate.py --check: all bounds hold')
+
+
+if __name__ == '__main__':
+    main()
