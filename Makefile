@@ -5,8 +5,11 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 SCENARIO ?= config/scenarios/4_1_side_by_side.yaml
+# Debian's python3 (numpy, scipy, matplotlib), not whatever python3 comes first on PATH.
+PYTHON3 ?= $(shell test -x /usr/bin/python3 && echo /usr/bin/python3 || echo python3)
+VALIDATE_ARGS ?=
 
-.PHONY: all deps configure build demo test bench figures robot clean
+.PHONY: all deps configure build demo test bench figures validate robot clean
 
 all: build
 
@@ -33,6 +36,10 @@ bench: build
 # The paper's section 5.1 and 5.2 figures (out/figures/*.png).
 figures: build
 	@bash scripts/figures.sh $(BUILD) out/figures
+
+# shoal against the authors' simulator: docs/VALIDATION.md and docs/validation/*.png.
+validate: build
+	$(PYTHON3) scripts/validate.py --bin $(BUILD)/bin -j $(JOBS) $(VALIDATE_ARGS)
 
 # The robot-side processes alone, as on the robot: no Bullet, no OSMesa.
 robot: deps

@@ -736,10 +736,12 @@ def hardware_verdict(name, m):
     fol = m['followers']
     d = np.mean([f['dist_leader_mean_m'] for f in fol])
     if paper['dist_leader_m'] is None:
-        ok = all(f['converged'] for f in fol)
-        return ('shoal %s: every follower %s its slot by %.1f s (the paper: correct formation '
-                'within 36 s).' % ('agrees' if ok else 'differs', 'reached' if ok else
-                                   'did not hold', max(f['t_last_s'] for f in fol)))
+        t_last = max(f['t_last_s'] for f in fol)
+        ok = t_last <= 36.0
+        return ('shoal %s: the followers were last farther than 0.4 m from their slots at '
+                '%.1f s (the paper: the correct formation within the 36 s of Fig. 5); steady '
+                'distance to the slot %s.' % ('agrees' if ok else 'differs', t_last,
+                                              ', '.join(mm(f['dist_slot_mean_m']) for f in fol)))
     diff = d - paper['dist_leader_m']
     if abs(diff) <= 0.05:
         return 'shoal agrees: mean distance %s against the paper\'s %s.' % (

@@ -1,0 +1,18 @@
+# The validation scripts (scripts/validate.py, scripts/validation/formation.py): Debian's python3
+# with numpy, scipy and matplotlib (the pyenv shims that may come first on PATH lack them).
+find_program(SHOAL_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT SHOAL_PYTHON3)
+  find_program(SHOAL_PYTHON3 python3 REQUIRED)
+endif()
+set(validation ${CMAKE_CURRENT_SOURCE_DIR})
+add_test(NAME validation_formation
+         COMMAND ${SHOAL_PYTHON3} ${validation}/formation_test.py
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(validation_formation PROPERTIES TIMEOUT 60)
+if(SHOAL_BUILD_SIM)
+  # A reduced validation run: the reference files and shoal's tanh followers, loose bounds.
+  add_test(NAME validation_check
+           COMMAND bash ${validation}/check.sh ${SHOAL_PYTHON3} ${PROJECT_BINARY_DIR}/bin
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(validation_check PROPERTIES TIMEOUT 300 LABELS "multiprocess")
+endif()
