@@ -264,6 +264,12 @@ def summarize(runs):
         'shoal_collisions': (int(sum(r['metrics'].get('shoal_collisions', 0) for r in ok))
                              if 'shoal_collisions' in ok[0]['metrics'] else None),
     }
+    # Cross-check: formation.py against shoal-log metrics over the same window.
+    diffs = [abs(f['dist_leader_mean_m'] - r['metrics']['shoal_log'][str(f['id'])]
+                 ['dist_leader_mean_m'])
+             for r in ok if 'shoal_log' in r['metrics'] for f in r['metrics']['followers']
+             if str(f['id']) in r['metrics']['shoal_log']]
+    s['crosscheck_max'] = float(max(diffs)) if diffs else None
     slots = collections.defaultdict(list)
     for f in fol:
         slots[alpha_key(f['alpha_deg'])].append(f)
@@ -492,14 +498,16 @@ def fig_hexagon(runs_by_col, path):
         if r.get('traj') is not None:
             t, xyz, yaw = r['traj']
             for i in sorted(xyz):
-                ax_t.plot(xyz[i][:, 0], xyz[i][:, 1], lw=0.6,
+                ax_t.plot(xyz[i][:, 0], xyz[i][:, 1], lw=1.4 if i not in alpha else 0.6,
+                          color='k' if i not in alpha else 'C%d' % (alpha[i] // 60),
                           label='leader' if i not in alpha else 'alpha %d' % alpha[i])
             ax_t.set_aspect('equal')
             ax_t.invert_yaxis()
             ax_t.legend(fontsize=6, ncol=2)
         ax_t.set_title('%s: trial %d' % (COLUMNS[col], r['seed']), fontsize=9)
         for fid, d in sorted(r['dist'].items()):
-            ax_d.plot(np.arange(len(d)), d / 1000.0, lw=0.7, label='alpha %d' % alpha[fid])
+            ax_d.plot(np.arange(len(d)), d / 1000.0, lw=0.7, color='C%d' % (alpha[fid] // 60),
+                      label='alpha %d' % alpha[fid])
         ax_d.axhline(0.5, color='k', lw=0.8, ls='--')
         ax_d.set_ylim(0, 1.5)
         ax_d.set_xlabel('t (s)')
@@ -539,17 +547,19 @@ def fig_hardware(name, r, path):
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
     t, xyz, yaw = r['traj']
     leaders = [int(l) for l in r['metrics']['leader_radius_m']]
+    others = iter(['tab:red', 'tab:orange', 'tab:green', 'tab:purple', 'tab:brown'])
+    colour = {i: 'tab:blue' if i in leaders else next(others) for i in sorted(xyz)}
     for i in sorted(xyz):
-        axes[0].plot(xyz[i][:, 0], xyz[i][:, 1], lw=1.0,
-                     color='tab:blue' if i in leaders else None,
+        axes[0].plot(xyz[i][:, 0], xyz[i][:, 1], lw=1.0, color=colour[i],
                      label=('leader %d' if i in leaders else 'follower %d') % i)
-        axes[2].plot(t, xyz[i][:, 2], lw=0.8, label='%d' % i)
+        axes[2].plot(t, xyz[i][:, 2], lw=0.8, color=colour[i], label='%d' % i)
     axes[0].set_aspect('equal')
     axes[0].invert_yaxis()
     axes[0].legend(fontsize=7)
     axes[0].set_title('%s: top view' % name, fontsize=9)
     for fid, d in sorted(r['dist'].items()):
-        axes[1].plot(np.arange(len(d)), d / 1000.0, lw=0.8, label='follower %d' % fid)
+        axes[1].plot(np.arange(len(d)), d / 1000.0, lw=0.8, color=colour[fid],
+                     label='follower %d' % fid)
     axes[1].set_xlabel('t (s)')
     axes[1].set_ylabel('distance to the leader (m)')
     axes[1].legend(fontsize=7)
@@ -610,6 +620,8 @@ def fmt_summary_rows(name, summ, cols):
         ('longest contact with a leader', lambda s: '%.1f s' % s['longest_leader_contact']),
         ('shoal physics collisions (shoal-log)',
          lambda s: '-' if s['shoal_collisions'] is None else '%d' % s['shoal_collisions']),
+        ('cross-check: largest difference in mean distance, formation.py vs shoal-log metrics',
+         lambda s: '-' if s['crosscheck_max'] is None else mm(s['crosscheck_max'])),
         ('leader circle radius, median',
          lambda s: ', '.join('%.3f m' % v for v in s['radius'].values())),
     ]
