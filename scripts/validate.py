@@ -858,9 +858,13 @@ def main():
     timing = collections.defaultdict(float)
     results = collections.defaultdict(lambda: collections.defaultdict(list))
     with multiprocessing.Pool(args.j) as pool:
-        for r in pool.imap_unordered(run_shoal, jobs):
+        for k, r in enumerate(pool.imap_unordered(run_shoal, jobs), 1):
             results[r['exp']][r['col']].append(r)
             timing[r['col']] += r.get('wall_s', 0.0)
+            if k % max(1, len(jobs) // 10) == 0 or k == len(jobs):
+                print('validate.py: %d/%d runs done, %.0f s' % (k, len(jobs),
+                                                               time.time() - t_start),
+                      file=sys.stderr, flush=True)
     for e in results.values():
         for runs in e.values():
             runs.sort(key=lambda r: r['seed'])

@@ -14,5 +14,5 @@ if(SHOAL_BUILD_SIM)
   add_test(NAME validation_check
            COMMAND bash ${validation}/check.sh ${SHOAL_PYTHON3} ${PROJECT_BINARY_DIR}/bin
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(validation_check PROPERTIES TIMEOUT 300 LABELS "multiprocess")
+  set_tests_properties(validation_check PROPERTIES TIMEOUT 300 LABELS "validation")
 endif()
