@@ -92,6 +92,16 @@ def sim_help(bin_dir):
     return r.stdout + r.stderr
 
 
+def wait_for_binaries(bin_dir, timeout_s=600):
+    """Another engineer may be relinking build/bin: wait until both tools are executable."""
+    t0 = time.time()
+    while not all(os.access(os.path.join(bin_dir, e), os.X_OK) for e in ('shoal-sim', 'shoal-log')):
+        if time.time() - t0 > timeout_s:
+            raise RuntimeError('shoal-sim or shoal-log not executable in %s for %d s'
+                               % (bin_dir, timeout_s))
+        time.sleep(5)
+
+
 def run_shoal(job):
     """One shoal run, reduced: formation metrics, shoal-log metrics (cross-check), distance
     series at 1 s, trajectories at 1 s when asked. The log is deleted afterwards."""
@@ -106,6 +116,7 @@ def run_shoal(job):
     cmd += ['--perception', job['perception'], '--log', log, '--quiet']
     out = dict(job, command=' '.join(shlex.quote(c) for c in cmd))
     try:
+        wait_for_binaries(job['bin'])
         t0 = time.time()
         r = subprocess.run(cmd, capture_output=True, text=True)
         out['wall_s'] = time.time() - t0
@@ -113,6 +124,7 @@ def run_shoal(job):
             out['error'] = 'shoal-sim exit %d: %s' % (r.returncode, r.stderr.strip()[-400:])
             return out
         shoal_log = os.path.join(job['bin'], 'shoal-log')
+        wait_for_binaries(job['bin'])
         subprocess.run([shoal_log, 'csv', log, '-o', d], check=True, capture_output=True)
         traj = formation.load_truth_csv(os.path.join(d, 'truth.csv'))
         duration = traj.t[-1]
@@ -246,8 +258,10 @@ def summarize(runs):
     t_last = np.array([f['t_last_s'] for f in fol])
     radii = collections.defaultdict(list)
     for r in ok:
+        several = len(r['metrics']['leader_radius_m']) > 1
         for lid, rad in r['metrics']['leader_radius_m'].items():
-            radii[(lid, r['metrics']['turn'][lid])].append(rad)
+            # Several leaders are told apart by the way they turn; one is just the leader.
+            radii[(lid, r['metrics']['turn'][lid]) if several else (lid,)].append(rad)
     s = {
         'n_runs': len(ok), 'n_failed': len(runs) - len(ok), 'n_followers': len(fol),
         'mean_of_means': float(means.mean()), 'median_mean': float(np.median(means)),
@@ -260,7 +274,7 @@ def summarize(runs):
         'episodes': int(sum(r['metrics']['contact_episodes'] for r in ok)),
         'longest_leader_contact': float(max(r['metrics']['longest_contact_with_leader_s']
                                             for r in ok)),
-        'radius': {'%s (%s)' % k: float(np.median(v)) for k, v in sorted(radii.items())},
+        'radius': {' '.join(k): float(np.median(v)) for k, v in sorted(radii.items())},
         'shoal_collisions': (int(sum(r['metrics'].get('shoal_collisions', 0) for r in ok))
                              if 'shoal_collisions' in ok[0]['metrics'] else None),
     }
@@ -268,7 +282,8 @@ def summarize(runs):
     diffs = [abs(f['dist_leader_mean_m'] - r['metrics']['shoal_log'][str(f['id'])]
                  ['dist_leader_mean_m'])
              for r in ok if 'shoal_log' in r['metrics'] for f in r['metrics']['followers']
-             if str(f['id']) in r['metrics']['shoal_log']]
+             if str(f['id']) in r['metrics']['shoal_log'] and
+             r['metrics']['shoal_log'][str(f['id'])]['leader_id'] == f['leader_id']]
     s['crosscheck_max'] = float(max(diffs)) if diffs else None
     slots = collections.defaultdict(list)
     for f in fol:
@@ -347,8 +362,10 @@ def evaluate(summaries, runs, n_trials, open_loop_radius, open_loop_note):
         t.add(label + ': median trial sd within max(5 mm, 50 %)',
               abs(b['median_sd'] - a['median_sd']) <= tol,
               '%s vs %s (tolerance %s)' % (mm(b['median_sd']), mm(a['median_sd']), mm(tol)))
+        # With fewer shoal trials than reference trials, the reference's count is scaled.
+        a_conv = a['converged'] * b['n_followers'] / a['n_followers']
         t.add(label + ': converged count within 3',
-              abs(b['converged'] - a['converged']) <= 3,
+              abs(b['converged'] - a_conv) <= 3,
               '%d/%d vs %d/%d' % (b['converged'], b['n_followers'], a['converged'],
                                   a['n_followers']))
         t.add(label + ': median convergence time within 20 s',
@@ -614,16 +631,21 @@ def fmt_summary_rows(name, summ, cols):
         ('distance to the leader, median trial sd', lambda s: mm(s['median_sd'])),
         ('distance to the slot, mean', lambda s: mm(s['slot_mean'])),
         ('converged (followers)', lambda s: '%d/%d' % (s['converged'], s['n_followers'])),
+        ('trials with every follower converged',
+         lambda s: '%d/%d' % (s['runs_all_converged'], s['n_runs'])),
         ('convergence time t_last, median / max',
          lambda s: '%.1f / %.1f s' % (s['t_last_median'], s['t_last_max'])),
         ('contact episodes (all trials)', lambda s: '%d' % s['episodes']),
         ('longest contact with a leader', lambda s: '%.1f s' % s['longest_leader_contact']),
         ('shoal physics collisions (shoal-log)',
          lambda s: '-' if s['shoal_collisions'] is None else '%d' % s['shoal_collisions']),
-        ('cross-check: largest difference in mean distance, formation.py vs shoal-log metrics',
+        ('cross-check: largest difference in mean distance, formation.py vs shoal-log metrics '
+         '(followers both give the same leader)',
          lambda s: '-' if s['crosscheck_max'] is None else mm(s['crosscheck_max'])),
         ('leader circle radius, median',
-         lambda s: ', '.join('%.3f m' % v for v in s['radius'].values())),
+         lambda s: ', '.join('%.3f m' % v if len(s['radius']) == 1 else
+                             '%.3f m (%s)' % (v, k.split(' ')[-1])
+                             for k, v in s['radius'].items())),
     ]
     if name == '5_2_hexagon':
         keys = sorted({k for s in summ.values() if s for k in s['slots']})
@@ -655,8 +677,8 @@ def write_report(path, ctx):
     L.append('')
     L.append('- command: `%s`' % ctx['command'])
     L.append('- machine: %d cores (`nproc`), %s' % (ctx['nproc'], ctx['cpu']))
-    L.append('- shoal: %s (commit %s), binaries in `%s`' % (ctx['version'], ctx['commit'],
-                                                           ctx['bin']))
+    L.append('- shoal: binaries in `%s` report version %s (SHOAL_RUN_INFO); these scripts at '
+             'commit %s' % (ctx['bin'], ctx['version'], ctx['commit']))
     L.append('- date: %s; the whole run took %.0f s with %d workers (%s)' % (
         ctx['date'], ctx['wall_s'], ctx['jobs'], ctx['timing']))
     L.append('- trials: %d per experiment (trial i = `--seed i`; the hexagon rendered %d); '
@@ -898,6 +920,16 @@ def main():
             notes.append('no reference data for %s in %s' % (name, args.reference))
             if args.check:
                 check_problems.append('no reference data for %s' % name)
+        shoal_runs = [r for c in ('b', 'c', 'd') for r in cols.get(c, []) if 'metrics' in r]
+        if shoal_runs:
+            m = shoal_runs[0]['metrics']
+            scenario_notes[name] = (scenario_notes.get(name, '') + ' shoal (`%s`): leader(s) %s; '
+                                    'follower slots %s.' % (
+                                        os.path.relpath(scenario_path(name), ROOT),
+                                        ', '.join('%s turns %s' % kv for kv in m['turn'].items()),
+                                        ', '.join('%d: alpha %g, l %g m' % (
+                                            f['id'], f['alpha_deg'], f['lateral_m'])
+                                            for f in m['followers']))).strip()
         runs[name] = cols
         summaries[name] = {c: summarize(v) for c, v in cols.items()}
         errors[name] = ['(%s) seed %d: %s' % (r['col'], r['seed'], r['error'])
@@ -947,7 +979,8 @@ def main():
                                                        f['final_dist_slot_m']))
                     for f in r['metrics']['followers']:  # the two reductions agree
                         sl = r['metrics']['shoal_log'].get(str(f['id']))
-                        if sl and abs(sl['dist_leader_mean_m'] - f['dist_leader_mean_m']) > 0.01:
+                        if sl and sl['leader_id'] == f['leader_id'] and \
+                                abs(sl['dist_leader_mean_m'] - f['dist_leader_mean_m']) > 0.01:
                             check_problems.append(
                                 '%s (%s) seed %d: follower %d mean distance %.4f (formation.py) '
                                 'vs %.4f (shoal-log metrics)' % (
