@@ -279,8 +279,9 @@ def summarize(runs):
                              if 'shoal_collisions' in ok[0]['metrics'] else None),
     }
     # Cross-check: formation.py against shoal-log metrics over the same window.
-    diffs = [abs(f['dist_leader_mean_m'] - r['metrics']['shoal_log'][str(f['id'])]
-                 ['dist_leader_mean_m'])
+    # With several leaders shoal-log measures the distance to the nearest leader per sample.
+    diffs = [abs(f.get('dist_nearest_leader_mean_m', f['dist_leader_mean_m']) -
+                 r['metrics']['shoal_log'][str(f['id'])]['dist_leader_mean_m'])
              for r in ok if 'shoal_log' in r['metrics'] for f in r['metrics']['followers']
              if str(f['id']) in r['metrics']['shoal_log'] and
              r['metrics']['shoal_log'][str(f['id'])]['leader_id'] == f['leader_id']]
@@ -640,7 +641,7 @@ def fmt_summary_rows(name, summ, cols):
         ('shoal physics collisions (shoal-log)',
          lambda s: '-' if s['shoal_collisions'] is None else '%d' % s['shoal_collisions']),
         ('cross-check: largest difference in mean distance, formation.py vs shoal-log metrics '
-         '(followers both give the same leader)',
+         '(same leader; with two leaders, to the nearest leader per sample)',
          lambda s: '-' if s['crosscheck_max'] is None else mm(s['crosscheck_max'])),
         ('leader circle radius, median',
          lambda s: ', '.join('%.3f m' % v if len(s['radius']) == 1 else
@@ -979,12 +980,13 @@ def main():
                                                        f['final_dist_slot_m']))
                     for f in r['metrics']['followers']:  # the two reductions agree
                         sl = r['metrics']['shoal_log'].get(str(f['id']))
+                        mine = f.get('dist_nearest_leader_mean_m', f['dist_leader_mean_m'])
                         if sl and sl['leader_id'] == f['leader_id'] and \
-                                abs(sl['dist_leader_mean_m'] - f['dist_leader_mean_m']) > 0.01:
+                                abs(sl['dist_leader_mean_m'] - mine) > 0.01:
                             check_problems.append(
                                 '%s (%s) seed %d: follower %d mean distance %.4f (formation.py) '
                                 'vs %.4f (shoal-log metrics)' % (
-                                    name, col, r['seed'], f['id'], f['dist_leader_mean_m'],
+                                    name, col, r['seed'], f['id'], mine,
                                     sl['dist_leader_mean_m']))
 
     versions = [r['metrics']['version'] for e in results.values() for v in e.values()

@@ -182,7 +182,13 @@ def run_metrics(traj, leader_ids, followers, steady_from_s, converge_by_s):
     out_f = []
     for fid, alpha, lat in followers:
         lid = nearest_leader(traj, fid, list(leader_ids), steady)
-        out_f.append(follower_metrics(traj, fid, lid, alpha, lat, steady_from_s, converge_by_s))
+        fm = follower_metrics(traj, fid, lid, alpha, lat, steady_from_s, converge_by_s)
+        if len(leader_ids) > 1:
+            # The distance to whichever leader is nearest at each sample (what shoal-log
+            # metrics reports with several leaders), beside the distance to its leader.
+            d = np.min([distance_3d(traj, fid, l)[steady] for l in leader_ids], axis=0)
+            fm['dist_nearest_leader_mean_m'] = float(d.mean())
+        out_f.append(fm)
     radii = {}
     for lid in leader_ids:
         radii[str(lid)] = circle_fit(traj.xyz[lid][steady, :2])[2]

@@ -127,6 +127,7 @@ class FormationTest(unittest.TestCase):
         self.assertEqual([f['leader_id'] for f in m['followers']], [1, 0])
         self.assertEqual(m['split'], {'0': 1, '1': 1})
         self.assertAlmostEqual(m['followers'][0]['dist_leader_mean_m'], 0.3, places=9)
+        self.assertAlmostEqual(m['followers'][0]['dist_nearest_leader_mean_m'], 0.3, places=9)
         self.assertEqual(formation.turn_direction(traj, 0), 'right')
 
     def test_fastsim_loader_units_and_time(self):
