@@ -50,7 +50,23 @@ COLUMNS = collections.OrderedDict([
     ('b', 'shoal --profile reference, analytic'),
     ('c', 'shoal shipped, analytic'),
     ('d', 'shoal shipped, rendered'),
+    ('e', 'shipped, analytic, steering.damping_s 0 (the paper steers on the bearing alone)'),
+    ('f', 'shipped, analytic, avoid.radius_m 0 (the paper has no avoid rule)'),
+    ('g', "shipped, analytic, vision.smoothing_alpha 0.3 (the robots' distance EMA)"),
 ])
+# Each default of shoal's that goes beyond the paper's law, switched back to the paper's rule
+# one at a time on the shipped analytic runs: the default stays only where it does as well.
+ABLATIONS = {
+    'e': ['followers.*.controller.steering.damping_s=0'],
+    'f': ['followers.*.controller.avoid.radius_m=0'],
+    'g': ['vision.smoothing_alpha=0.3'],
+}
+# The reference's two-leader experiment turns right at once when it sees no leader (caudal 0.1,
+# left pectoral 0.1, the dorsal as it was) where its other experiments keep the last commands.
+REFERENCE_SETS = {
+    '5_2_two_leaders': ['followers.*.controller.lost={hold_s: 0, search: turn, search_side: right, '
+                        'search_caudal_hz: 0.3, search_pectoral_hz: 1.0, search_dorsal: hold}'],
+}
 TRAJ_TRIALS = 3
 DPI = 80
 
@@ -113,6 +129,8 @@ def run_shoal(job):
         cmd += ['--duration', str(job['duration'])]
     if job.get('profile'):
         cmd += ['--profile', 'reference']
+    for a in job.get('sets', []):
+        cmd += ['--set', a]
     cmd += ['--perception', job['perception'], '--log', log, '--quiet']
     out = dict(job, command=' '.join(shlex.quote(c) for c in cmd))
     try:
@@ -462,7 +480,7 @@ def leader_frame(xyz_f, xyz_l, yaw_l):
 
 
 def fig_5_1(name, runs_by_col, path):
-    cols = [c for c in COLUMNS if runs_by_col.get(c)]
+    cols = [c for c in COLUMNS if runs_by_col.get(c) and c not in ABLATIONS]
     fig, axes = plt.subplots(len(cols), 3, figsize=(12, 3.6 * len(cols)), squeeze=False)
     for row, col in enumerate(cols):
         runs = [r for r in runs_by_col[col] if 'metrics' in r]
@@ -504,7 +522,7 @@ def fig_5_1(name, runs_by_col, path):
 
 
 def fig_hexagon(runs_by_col, path):
-    cols = [c for c in COLUMNS if runs_by_col.get(c)]
+    cols = [c for c in COLUMNS if runs_by_col.get(c) and c not in ABLATIONS]
     fig, axes = plt.subplots(len(cols), 2, figsize=(11, 3.4 * len(cols)), squeeze=False)
     for row, col in enumerate(cols):
         runs = [r for r in runs_by_col[col] if 'metrics' in r]
@@ -536,7 +554,7 @@ def fig_hexagon(runs_by_col, path):
 
 
 def fig_two_leaders(runs_by_col, path):
-    cols = [c for c in COLUMNS if runs_by_col.get(c)]
+    cols = [c for c in COLUMNS if runs_by_col.get(c) and c not in ABLATIONS]
     fig, axes = plt.subplots(1, len(cols), figsize=(4.2 * len(cols), 4.2), squeeze=False)
     for k, col in enumerate(cols):
         ax = axes[0][k]
@@ -852,7 +870,8 @@ def main():
     for name in experiments:
         if name not in SECTION5:
             continue
-        cols = (['b'] if has_profile else []) + ['c', 'd']
+        cols = (['b'] if has_profile else []) + ['c', 'd'] + \
+            (list(ABLATIONS) if has_profile else [])
         columns_run[name] = ['a'] + cols
         for col in cols:
             n = args.hexagon_rendered_trials if (name == '5_2_hexagon' and col == 'd') \
@@ -861,6 +880,8 @@ def main():
                 jobs.append({'exp': name, 'col': col, 'seed': seed, 'bin': bin_dir,
                              'scenario': scenario_path(name), 'duration': args.duration,
                              'profile': col == 'b',
+                             'sets': ABLATIONS.get(col, REFERENCE_SETS.get(name, [])
+                                                   if col == 'b' else []),
                              'perception': 'rendered' if col == 'd' else 'analytic',
                              'traj': name.startswith('5_1') or seed < TRAJ_TRIALS,
                              'work': work, 'keep_logs': bool(args.keep_logs)})
@@ -876,7 +897,7 @@ def main():
                      'duration': args.duration, 'perception': 'analytic', 'traj': True,
                      'work': work, 'keep_logs': bool(args.keep_logs)})
     # Longest first (rendered, many robots) so that the pool ends together.
-    cost = {'d': 3, 'hw': 3, 'b': 1, 'c': 1, 'open-loop': 1}
+    cost = {'d': 3, 'hw': 3, 'b': 1, 'c': 1, 'e': 1, 'f': 1, 'g': 1, 'open-loop': 1}
     jobs.sort(key=lambda j: -cost[j['col']] * (4 if j['exp'].startswith('5_2') else 1))
     timing = collections.defaultdict(float)
     results = collections.defaultdict(lambda: collections.defaultdict(list))
