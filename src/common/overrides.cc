@@ -45,6 +45,17 @@ bool parse_index(const std::string& s, int* out) {
   return true;
 }
 
+// A segment that addresses list elements ("*" or an index) as a step; false for a plain key.
+bool list_step(const std::string& s, PathStep* step) {
+  if (s == "*") {
+    step->kind = PathStep::Kind::kEvery;
+    return true;
+  }
+  if (!parse_index(s, &step->index)) return false;
+  step->kind = PathStep::Kind::kIndex;
+  return true;
+}
+
 bool present(const YAML::Node& n) { return n.IsDefined() && !n.IsNull(); }
 
 const char* kind_of(const YAML::Node& n) {
@@ -154,11 +165,7 @@ void merge(YAML::Node node, const YAML::Node& over, const Where& at, const Write
       continue;
     }
     PathStep step;
-    if (key == "*") {
-      step.kind = PathStep::Kind::kEvery;
-    } else if (parse_index(key, &step.index)) {
-      step.kind = PathStep::Kind::kIndex;
-    } else {
+    if (!list_step(key, &step)) {
       w.fail(at, "is a list: address its elements by index or \"*\", not '" + key + "'");
     }
     for (const int e : elements(node, step, at, w)) {
@@ -208,13 +215,7 @@ std::vector<PathStep> parse_path(const std::string& path) {
       throw ConfigError(path + ": empty segment at character " + std::to_string(from + 1));
     }
     PathStep step;
-    if (seg == "*") {
-      step.kind = PathStep::Kind::kEvery;
-    } else if (parse_index(seg, &step.index)) {
-      step.kind = PathStep::Kind::kIndex;
-    } else {
-      step.key = seg;
-    }
+    if (!list_step(seg, &step)) step.key = seg;
     out.push_back(step);
     if (dot == std::string::npos) break;
     from = dot + 1;

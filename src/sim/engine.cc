@@ -43,8 +43,14 @@ void reference_led_rays(const Scenario& s, const std::vector<RobotState>& states
   const ReferenceVisibility& v = s.perception.reference;
   const RobotState& o = states[static_cast<size_t>(observer)];
   const size_t n = states.size();
-  std::vector<int> seen;
-  std::vector<double> dist(n, 0.0);
+  // Scratch reused across calls: this runs for every follower at every perception stop.
+  static thread_local std::vector<int> seen, verified;
+  static thread_local std::vector<double> dist;
+  static thread_local std::vector<char> visible;
+  seen.clear();
+  verified.clear();
+  dist.assign(n, 0.0);
+  visible.assign(n, 0);
   for (size_t r = 0; r < n; ++r) {
     if (static_cast<int>(r) == observer) continue;
     const Eigen::Vector3d rel = states[r].position_m - o.position_m;
@@ -59,8 +65,6 @@ void reference_led_rays(const Scenario& s, const std::vector<RobotState>& states
     seen.push_back(static_cast<int>(r));
   }
   std::stable_sort(seen.begin(), seen.end(), [&](int a, int b) { return dist[a] < dist[b]; });
-  std::vector<int> verified;
-  std::vector<bool> visible(n, false);
   for (int r : seen) {
     if (dist[r] == 0.0) continue;
     const Eigen::Vector3d rel = states[r].position_m - o.position_m;
@@ -75,7 +79,7 @@ void reference_led_rays(const Scenario& s, const std::vector<RobotState>& states
     }
     if (hidden) continue;
     verified.push_back(r);
-    visible[static_cast<size_t>(r)] = true;
+    visible[static_cast<size_t>(r)] = 1;
   }
   const Eigen::Matrix3d o_rot_t = rot_z(o.yaw_rad).transpose();
   for (size_t r = 0; r < n; ++r) {

@@ -33,8 +33,9 @@ bool parse_pitch_order(const Eigen::Vector3d rays[3], const BluebotModel& robot,
       std::fabs(azimuth(u[led3]) - azimuth(low)) < same_azimuth) {
     std::swap(led1, led3);
   }
-  Eigen::Vector3d a = u[static_cast<size_t>(led1)], b = low;
-  if (b.z() < a.z()) std::swap(a, b);  // the upper ray is LED1's
+  // LED2 has the largest pitch, so LED1's ray is the upper of the two.
+  const Eigen::Vector3d& a = u[static_cast<size_t>(led1)];
+  const Eigen::Vector3d& b = low;
   // LED2 = LED1 + (0, 0, drop): d1 a + drop z = d2 b; the x components give d1.
   const double drop = robot.leds_m[1].z() - robot.leds_m[0].z();
   const double den = b.z() * a.x() - a.z() * b.x();

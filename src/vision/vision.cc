@@ -229,10 +229,12 @@ void Vision::parse_groups(const Eigen::Vector3d* rays_robot, int n, int64_t utim
     LeaderObservation o;
     if (parse_pitch_order(rays_robot + g, model_, &o)) e.leaders.push_back(o);
   }
-  std::stable_sort(e.leaders.begin(), e.leaders.end(),
-                   [](const LeaderObservation& a, const LeaderObservation& b) {
-                     return a.distance_m < b.distance_m;
-                   });
+  // Nearest first, ties by bearing (std::sort: stable_sort would allocate).
+  std::sort(e.leaders.begin(), e.leaders.end(),
+            [](const LeaderObservation& a, const LeaderObservation& b) {
+              if (a.distance_m != b.distance_m) return a.distance_m < b.distance_m;
+              return a.bearing_rad < b.bearing_rad;
+            });
   e.seen = !e.leaders.empty();
 }
 

@@ -222,7 +222,7 @@ TEST_F(Follower, RightKeepOtherSpotTurnLeavesTheRightPectoralAsItWas) {
   const FinCommand b = see(c, leader_for_slot(polar(1.0, 170.0)), 0.5);
   EXPECT_EQ(c.steer(), Steer::kSpotTurn);
   expect_fins(b, 0.0, 5.0, 5.0 + 10.0 * 30.0 / 155.0, 0.0);
-  // A second spot turn keeps it again; a straight cycle clears it.
+  // A second spot turn keeps it again.
   const FinCommand d = see(c, leader_for_slot(polar(1.0, -170.0)), 1.0);
   expect_fins(d, 0.0, 5.0, 5.0 + 10.0 * 30.0 / 155.0, 0.0);
 }
