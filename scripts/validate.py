@@ -53,6 +53,7 @@ COLUMNS = collections.OrderedDict([
     ('e', 'shipped, analytic, steering.damping_s 0 (the paper steers on the bearing alone)'),
     ('f', 'shipped, analytic, avoid.radius_m 0 (the paper has no avoid rule)'),
     ('g', "shipped, analytic, vision.smoothing_alpha 0.3 (the robots' distance EMA)"),
+    ('h', 'shipped, rendered, avoid.front_m 0 and lost.distance_invalid bearing (the paper)'),
 ])
 # Each default of shoal's that goes beyond the paper's law, switched back to the paper's rule
 # one at a time on the shipped analytic runs: the default stays only where it does as well.
@@ -60,7 +61,10 @@ ABLATIONS = {
     'e': ['followers.*.controller.steering.damping_s=0'],
     'f': ['followers.*.controller.avoid.radius_m=0'],
     'g': ['vision.smoothing_alpha=0.3'],
+    'h': ['followers.*.controller.avoid.front_m=0',
+          'followers.*.controller.lost.distance_invalid=bearing'],
 }
+RENDERED_COLUMNS = ('d', 'h')
 # The reference's two-leader experiment turns right at once when it sees no leader (caudal 0.1,
 # left pectoral 0.1, the dorsal as it was) where its other experiments keep the last commands.
 REFERENCE_SETS = {
@@ -874,7 +878,7 @@ def main():
             (list(ABLATIONS) if has_profile else [])
         columns_run[name] = ['a'] + cols
         for col in cols:
-            n = args.hexagon_rendered_trials if (name == '5_2_hexagon' and col == 'd') \
+            n = args.hexagon_rendered_trials if (name == '5_2_hexagon' and col in RENDERED_COLUMNS) \
                 else args.trials
             for seed in range(n):
                 jobs.append({'exp': name, 'col': col, 'seed': seed, 'bin': bin_dir,
@@ -882,7 +886,7 @@ def main():
                              'profile': col == 'b',
                              'sets': ABLATIONS.get(col, REFERENCE_SETS.get(name, [])
                                                    if col == 'b' else []),
-                             'perception': 'rendered' if col == 'd' else 'analytic',
+                             'perception': 'rendered' if col in RENDERED_COLUMNS else 'analytic',
                              'traj': name.startswith('5_1') or seed < TRAJ_TRIALS,
                              'work': work, 'keep_logs': bool(args.keep_logs)})
     for name in experiments:
@@ -897,7 +901,7 @@ def main():
                      'duration': args.duration, 'perception': 'analytic', 'traj': True,
                      'work': work, 'keep_logs': bool(args.keep_logs)})
     # Longest first (rendered, many robots) so that the pool ends together.
-    cost = {'d': 3, 'hw': 3, 'b': 1, 'c': 1, 'e': 1, 'f': 1, 'g': 1, 'open-loop': 1}
+    cost = {'d': 3, 'h': 3, 'hw': 3, 'b': 1, 'c': 1, 'e': 1, 'f': 1, 'g': 1, 'open-loop': 1}
     jobs.sort(key=lambda j: -cost[j['col']] * (4 if j['exp'].startswith('5_2') else 1))
     timing = collections.defaultdict(float)
     results = collections.defaultdict(lambda: collections.defaultdict(list))

@@ -147,7 +147,35 @@ void Controller::step_follower(const ControllerInputs& in) {
   lost(in);
 }
 
-bool Controller::follow_observation(const LeaderObservation& o, int64_t utime) {
+bool Controller::follow_observation(const LeaderObservation& seen, int64_t utime) {
+  LeaderObservation o = seen;
+  if (!o.distance_valid && p_.follower.distance_invalid == DistanceInvalid::kApproximate &&
+      finite(o.distance_m) && o.distance_m > 0.0 && o.position_m.allFinite()) {
+    o.distance_valid = true;  // the vision's range, a few per cent off at most
+  }
+  if (!follow_law(o, utime)) return false;
+  // Never push the leader: no caudal while its hull centre is close ahead of ours. The reported
+  // distance is used even when the vision marks it uncertain (a few per cent off at most).
+  const FollowerParams& f = p_.follower;
+  if (f.avoid_front_m > 0.0 && std::isfinite(o.distance_m) &&
+      std::fabs(o.position_m.z()) < f.avoid_vertical_m) {
+    const double h = std::hypot(o.position_m.x(), o.position_m.y());
+    const double scale = o.distance_m / std::max(o.position_m.norm(), 1e-9);
+    Eigen::Vector2d centre = scale * o.position_m.head<2>() - f.leader_center_m;
+    if (o.heading_valid) {
+      const double ch = std::cos(o.heading_rad), sh = std::sin(o.heading_rad);
+      centre += Eigen::Vector2d(ch * f.leader_center_m.x() - sh * f.leader_center_m.y(),
+                                sh * f.leader_center_m.x() + ch * f.leader_center_m.y());
+    }
+    if (h > 0.0 && centre.norm() < f.avoid_front_m &&
+        std::fabs(std::atan2(centre.y(), centre.x())) < f.avoid_front_rad) {
+      cmd_.hz[kCaudal] = 0.0;
+    }
+  }
+  return true;
+}
+
+bool Controller::follow_law(const LeaderObservation& o, int64_t utime) {
   const FollowerParams& f = p_.follower;
   depth_by_pitch(o.pitch_rad);
 

@@ -169,6 +169,8 @@ FollowerParams load_follower(ConfigNode& b, const BluebotModel& robot) {
     n.get("radius_m", &p.avoid_radius_m, Range::non_negative());
     n.get("caudal_hz", &p.avoid_caudal_hz, hz_range(robot, kCaudal));
     n.get("vertical_m", &p.avoid_vertical_m, Range::non_negative());
+    n.get("front_m", &p.avoid_front_m, Range::non_negative());
+    n.get_deg("front_deg", &p.avoid_front_rad, Range::closed(0.0, 180.0));
     n.finish();
     p.leader_center_m = Eigen::Vector2d(robot.hull_center_m.x(), robot.hull_center_m.y());
   }
@@ -221,9 +223,11 @@ FollowerParams load_follower(ConfigNode& b, const BluebotModel& robot) {
                         : s == "last"     ? HeadingInvalid::kLast
                         : s == "standoff" ? HeadingInvalid::kStandoff
                                           : HeadingInvalid::kAssumeAway;
-    s = "bearing";
-    n.get_enum("distance_invalid", &s, {"bearing", "lost"});
-    p.distance_invalid = s == "lost" ? DistanceInvalid::kLost : DistanceInvalid::kBearing;
+    s = "approximate";
+    n.get_enum("distance_invalid", &s, {"bearing", "lost", "approximate"});
+    p.distance_invalid = s == "lost"          ? DistanceInvalid::kLost
+                         : s == "approximate" ? DistanceInvalid::kApproximate
+                                              : DistanceInvalid::kBearing;
     n.get("heading_hold_s", &p.heading_hold_s, Range::non_negative());
     n.get("bearing_caudal_hz", &p.bearing_caudal_hz, hz_range(robot, kCaudal));
     n.finish();

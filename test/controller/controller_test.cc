@@ -474,6 +474,7 @@ TEST_F(Follower, InvalidHeadingStandsOffAtTheLateralDistance) {
 }
 
 TEST_F(Follower, InvalidDistanceSteersAtTheBearing) {
+  f().distance_invalid = DistanceInvalid::kBearing;
   LeaderObservation o = observe({0.0, 0.0, 0.0}, 0.0);
   o.distance_valid = false;
   o.heading_valid = false;
@@ -489,9 +490,48 @@ TEST_F(Follower, InvalidDistanceSteersAtTheBearing) {
   EXPECT_EQ(mode_, Mode::kHold);
 }
 
+TEST_F(Follower, InvalidDistanceApproximateUsesTheReportedRange) {
+  // The default: the range the vision marked uncertain is used as if valid. Leader at (0.6, -0.4)
+  // heading +x, slot 0.2 m to its right: the tanh law on the slot (0.6, -0.2).
+  f().law = FollowLaw::kTanh;
+  LeaderObservation o = observe({0.6, -0.4, 0.0}, 0.0);
+  o.distance_valid = false;
+  Controller c(params_, robot_);
+  see(c, o);
+  EXPECT_EQ(c.mode(), Mode::kTanh);
+  EXPECT_NEAR(c.target_m().x(), 0.6, kTol);
+  EXPECT_NEAR(c.target_m().y(), -0.2, kTol);
+  // A range that is not a number is not used: the bearing policy's fallback.
+  o.distance_m = std::numeric_limits<double>::quiet_NaN();
+  Controller d(params_, robot_);
+  see(d, o);
+  EXPECT_EQ(d.mode(), Mode::kBearingOnly);
+}
+
+TEST_F(Follower, NoCaudalWhileTheLeaderIsCloseAhead) {
+  // Trailing in line 0.2 m behind LED1 to LED1 (hull centres 0.2 m apart, inside front_m 0.25,
+  // dead ahead) with the slot 0.5 m beyond the leader's side: whatever the law asks, the caudal
+  // stays off. At 0.3 m it is on again.
+  f().law = FollowLaw::kTanh;
+  f().avoid_radius_m = 0.0;
+  f().alpha_rad = deg2rad(-90.0);
+  f().lateral_m = 0.5;
+  f().damping_s = 0.0;
+  Controller c(params_, robot_);
+  see(c, observe({0.2, 0.0, 0.0}, 0.0));
+  EXPECT_EQ(c.command().hz[kCaudal], 0.0);
+  // The slot at (0.2, -0.5) is 68 deg left: the right pectoral turns, as the law says.
+  EXPECT_GT(c.command().hz[kPectoralRight], 5.0);
+  f().alpha_rad = 0.0;
+  Controller e(params_, robot_);
+  see(e, observe({0.3, 0.0, 0.0}, 0.0));  // way blocked only for the avoid rule (off here)
+  EXPECT_NEAR(e.command().hz[kCaudal], 3.0 * std::tanh(0.8 / 0.6), kTol);
+}
+
 // ---- several leaders ------------------------------------------------------------------------
 
 TEST_F(Follower, FollowsTheNearestUsableLeader) {
+  f().distance_invalid = DistanceInvalid::kBearing;
   Controller c(params_, robot_);
   LeaderEstimate e;
   e.seen = true;

@@ -92,6 +92,9 @@
 //                                  slots of sections 4.1 and 5.1 (0.206 m from the centre)
 //     vertical_m: 0.10             only while the leader's LED1 is within this of ours in depth
 //                                  (hulls are 0.08 m tall; section 4.2's follower is deeper)
+//     front_m: 0.25                and whatever the law: no caudal while the leader's hull
+//     front_deg: 45                centre is closer than front_m to ours and within front_deg of
+//                                  straight ahead (hulls touch in line at 0.15 m); 0 = off
 //     caudal_hz: 1.2               the most caudal while the tangent rule steers, so the
 //                                  follower goes round at about the leader's speed
 //   depth:                         pitch of the leader, positive = leader below
@@ -121,8 +124,11 @@
 //                                  changes while a formation holds) if it is younger than
 //                                  heading_hold_s, else assume_away
 //     heading_hold_s: 5.0
-//     distance_invalid: bearing    bearing known, distance not: bearing: steer at the leader
-//                                  with caudal bearing_caudal_hz | lost: the lost policy
+//     distance_invalid: approximate  bearing known, distance not: bearing: steer at the leader
+//                                  with caudal bearing_caudal_hz | lost: the lost policy |
+//                                  approximate: use the range the vision reports anyway (it
+//                                  marks it uncertain when LED3 may hide in LED1's blob, a few
+//                                  per cent at most), as if it were valid
 //     bearing_caudal_hz: 1.2
 //   The leader followed is the nearest usable observation (valid distance first, then the
 //   vision's order). Observations with non-finite numbers are never used.
@@ -158,7 +164,7 @@ enum class SearchSide { kLastSeen, kRight, kLeft };
 enum class InRange { kOff, kHold };
 enum class SearchAction { kTurn, kStop };
 enum class HeadingInvalid { kAssumeAway, kStandoff, kLeader, kLost, kLast };
-enum class DistanceInvalid { kBearing, kLost };
+enum class DistanceInvalid { kBearing, kLost, kApproximate };
 
 struct ScriptEntry {
   double at_s = 0.0;  // simulation seconds
@@ -211,6 +217,8 @@ struct FollowerParams {
   // Keeping clear of the leader.
   double avoid_radius_m = 0.15;
   double avoid_vertical_m = 0.10;
+  double avoid_front_m = 0.25;
+  double avoid_front_rad = deg2rad(45.0);
   double avoid_caudal_hz = 1.2;
   Eigen::Vector2d leader_center_m = Eigen::Vector2d(0.05, 0.0);  // hull centre from LED1, leader frame
   // Depth by the leader's pitch.
@@ -229,7 +237,7 @@ struct FollowerParams {
   double stale_s = 1.0;
   HeadingInvalid heading_invalid = HeadingInvalid::kAssumeAway;
   double heading_hold_s = 5.0;
-  DistanceInvalid distance_invalid = DistanceInvalid::kBearing;
+  DistanceInvalid distance_invalid = DistanceInvalid::kApproximate;
   double bearing_caudal_hz = 1.2;
 };
 
@@ -304,6 +312,7 @@ class Controller {
   void step_leader(const ControllerInputs& in);
   void step_follower(const ControllerInputs& in);
   bool follow_observation(const LeaderObservation& o, int64_t utime);  // false: use the lost policy
+  bool follow_law(const LeaderObservation& o, int64_t utime);  // the law, before the front rule
   void lost(const ControllerInputs& in);
   void steer_to(double bearing_rad, double caudal_hz);
   // The bearing round the leader's hull centre `centre` (robot frame) when the straight way to
