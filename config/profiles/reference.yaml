@@ -68,6 +68,7 @@ followers:
         target: slot              # 0.8 toward the slot itself beyond 1 m
         caudal_hz: 2.4
       tanh: {scale_m: 0.6, caudal_max_hz: 3.0}
+      avoid: {radius_m: 0, front_m: 0}   # no rule of shoal's for keeping clear of the leader
       lost:
         hold_s: 1.0e9             # leader unseen: the previous fin commands, for ever
         stale_s: 1.0
