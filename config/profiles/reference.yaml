@@ -2,8 +2,10 @@
 # behind the paper's section 5 figures), to check shoal against it: docs/VALIDATION.md compares
 # the two, experiment by experiment. Each entry names the reference's rule it reproduces.
 # Kept from shoal: Bullet's integration (10 ms steps, forces applied continuously) where the
-# reference takes 10 Euler steps per 0.5 s clock and moves one robot at a time, and the tank's
-# wall as a contact where the reference clips positions to its radius.
+# reference takes 10 Euler steps per 0.5 s clock and moves one robot at a time (its log rows mix
+# robots up to 0.5 s apart), and the tank's wall as a contact where the reference clips
+# positions to its radius. Its velocity integration without the rotating frame's term does
+# matter (the circle's radius): sim.physics.sideslip reproduces it.
 description: the authors' simulator (FastSim) as shoal can run it
 robot:
   body:
@@ -28,6 +30,8 @@ perception:
 sim:
   physics:
     robot_contacts: false         # its robots pass through each other
+    sideslip: false               # its velocity turns with the body (no omega x v term): the
+                                  # leader circles at 0.97 m (shoal's rigid body: 0.93 m)
 vision:
   smoothing_alpha: 0              # no filtering of the distance
   ray_parse: pitch_order          # its LED labelling: by pitch, then LED2's azimuth within 1 deg

@@ -124,6 +124,7 @@ PhysicsParams load_physics_params(ConfigNode n) {
   n.get("solver_iterations", &p.solver_iterations, Range::closed(1, 1000));
   n.get("cylinder_wall_segments", &p.cylinder_wall_segments, Range::closed(16, 4096));
   n.get("robot_contacts", &p.robot_contacts);
+  n.get("sideslip", &p.sideslip);
   n.finish();
   return p;
 }
@@ -135,6 +136,7 @@ struct World::Impl {
     BodyWrench thrust;         // of `command`, robot frame
     Rng noise{0};
     double depth_reading_m = 0.0;
+    double yaw_before = 0.0;   // at the start of the step (sideslip off)
   };
 
   BluebotModel model;
@@ -377,6 +379,15 @@ struct World::Impl {
   // bits equal Bullet's: gravity (zero) into the force, damping (zero), velocity += the external
   // impulse (the solver adds its zero contact delta and zero gyroscopic torque first), then the
   // exponential-map pose update, then cleared forces. Non-inline Bullet calls run Bullet's code.
+  // The authors' simulator integrates the velocity in the robot frame without the rotating
+  // frame's term (omega x v): its velocity turns with the body, so a turn makes no sideslip.
+  void turn_velocity_with_body(Robot& r) {
+    const double dyaw = yaw_of(r.body) - r.yaw_before;
+    const double c = std::cos(dyaw), s = std::sin(dyaw);
+    const btVector3 v = r.body->getLinearVelocity();
+    r.body->setLinearVelocity(btVector3(c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z()));
+  }
+
   void free_step(btRigidBody* b) {
     const double dt = params.step_s;
     b->applyGravity();
@@ -398,8 +409,16 @@ struct World::Impl {
     b->clearForces();
   }
 
+  static double yaw_of(const btRigidBody* b) {
+    const btMatrix3x3& m = b->getWorldTransform().getBasis();
+    return std::atan2(m[1][0], m[0][0]);
+  }
+
   void step() {
-    for (Robot& r : robots) apply_forces(r);
+    for (Robot& r : robots) {
+      apply_forces(r);
+      if (!params.sideslip) r.yaw_before = yaw_of(r.body);
+    }
     if (params.free_flight_fast_path && in_free_flight()) {
       // Bullet would drop every cached contact point now (all beyond its breaking threshold).
       for (int i = 0; i < dispatcher.getNumManifolds(); ++i) {
@@ -411,6 +430,7 @@ struct World::Impl {
       world.stepSimulation(params.step_s, 0);  // exactly one internal step of step_s
     }
     for (Robot& r : robots) {
+      if (!params.sideslip) turn_velocity_with_body(r);
       enforce_limits(r);
       r.depth_reading_m = read_depth(r);
     }

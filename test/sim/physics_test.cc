@@ -144,6 +144,30 @@ TEST(Physics, LeaderCirclesWithTheFactsSheetRadius) {
   EXPECT_NEAR(v_plain / std::sqrt(torque / yaw_k(v_plain)), 0.97, 0.005 * 0.97);
 }
 
+TEST(Physics, WithoutSideslipTheCircleIsThePlainBalance) {
+  // sideslip: false turns the velocity with the body (the authors' simulator): no sway in the
+  // turn, so the steady turn is surge drag = thrust, yaw drag = torque, radius v / w = 0.97 m
+  // (the facts sheet's), for the hull centre; LED1, 0.05 m behind it, at hypot(r, 0.05).
+  PhysicsParams p;
+  p.sideslip = false;
+  World w = one_robot(big_cylinder(), {{0.0, -1.0, 1.2}, 0.0}, p);
+  w.set_command(0, fins(0.1 * kCaudalFullHz, 0.1 * kPectoralFullHz));
+  w.advance(150.0);
+  std::vector<Eigen::Vector2d> pts;
+  for (int i = 0; i < 140; ++i) {
+    w.advance(1.0);
+    pts.push_back(w.state(0).position_m.head<2>());
+  }
+  const double s30 = std::sin(deg2rad(30));
+  const double fx = 0.1 * kCaudalMax - 0.1 * kPectoralMax * s30;
+  const double torque = 0.055 * 0.1 * kPectoralMax * std::cos(deg2rad(30));
+  const double v = closed_form_speed(fx, kSurgeK);
+  const double yaw_k = 0.5 * kRho * 1.0 * (1 + 9 * v / 0.16) * 1.09e-2 * std::pow(0.150 / 6, 2);
+  const double r = v / std::sqrt(torque / yaw_k);
+  EXPECT_NEAR(fit_circle_radius(pts), std::hypot(r, 0.05), 0.005 * r);
+  EXPECT_NEAR(horizontal_speed(w.state(0)), v, 0.01 * v);
+}
+
 TEST(Physics, RisesWithFinsOffAndRestsAtTheSurface) {
   World w = one_robot(big_cylinder(), {{0.0, 0.0, 1.0}, 0.3});
   w.advance(20.0);

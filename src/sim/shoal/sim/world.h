@@ -43,6 +43,10 @@ struct PhysicsParams {
   // Robots collide with each other (true) or pass through one another (false: the authors'
   // simulator, whose robots are points); the tank's walls and floor always stop them.
   bool robot_contacts = true;
+  // A rigid body that turns keeps its velocity in the world, so it slides outward in a turn
+  // (true). false: the velocity turns with the body each step, as the authors' simulator
+  // integrates it (robot-frame velocities, no omega x v term).
+  bool sideslip = true;
   // Free-flight fast path: a step in which no hull is within free_flight_clearance_m of a wall,
   // the floor or another hull cannot produce a contact, so the World integrates the bodies itself
   // with Bullet's own update (same operations, same bits) instead of running Bullet's collision
