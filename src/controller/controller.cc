@@ -153,6 +153,10 @@ bool Controller::follow_observation(const LeaderObservation& seen, int64_t utime
       finite(o.distance_m) && o.distance_m > 0.0 && o.position_m.allFinite()) {
     o.distance_valid = true;  // the vision's range, a few per cent off at most
   }
+  if (!o.heading_valid && p_.follower.heading_invalid == HeadingInvalid::kBestFit &&
+      o.num_blobs >= 3 && finite(o.heading_rad)) {
+    o.heading_valid = true;  // the better of the vision's two LED3 fits
+  }
   if (!follow_law(o, utime)) return false;
   // Never push the leader: no caudal while its hull centre is close ahead of ours. The reported
   // distance is used even when the vision marks it uncertain (a few per cent off at most).
@@ -217,7 +221,8 @@ bool Controller::follow_law(const LeaderObservation& o, int64_t utime) {
       static_cast<double>(utime - valid_heading_utime_) * 1e-6 <= f.heading_hold_s;
   const bool assume_away =
       !o.heading_valid && !use_last &&
-      (f.heading_invalid == HeadingInvalid::kAssumeAway || f.heading_invalid == HeadingInvalid::kLast);
+      (f.heading_invalid == HeadingInvalid::kAssumeAway || f.heading_invalid == HeadingInvalid::kLast ||
+       f.heading_invalid == HeadingInvalid::kBestFit);
   if (o.heading_valid || use_last || assume_away) {
     // Without a heading, assume_away takes the leader as swimming straight away along the line
     // of sight, the geometry in which its heading is hidden while trailing in line.

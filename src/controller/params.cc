@@ -216,9 +216,11 @@ FollowerParams load_follower(ConfigNode& b, const BluebotModel& robot) {
                     : s == "left" ? SearchSide::kLeft
                                   : SearchSide::kLastSeen;
     n.get("stale_s", &p.stale_s, Range::positive());
-    s = "assume_away";
-    n.get_enum("heading_invalid", &s, {"assume_away", "standoff", "leader", "lost", "last"});
-    p.heading_invalid = s == "leader"     ? HeadingInvalid::kLeader
+    s = "best_fit";
+    n.get_enum("heading_invalid", &s,
+               {"best_fit", "assume_away", "standoff", "leader", "lost", "last"});
+    p.heading_invalid = s == "best_fit"   ? HeadingInvalid::kBestFit
+                        : s == "leader"   ? HeadingInvalid::kLeader
                         : s == "lost"     ? HeadingInvalid::kLost
                         : s == "last"     ? HeadingInvalid::kLast
                         : s == "standoff" ? HeadingInvalid::kStandoff

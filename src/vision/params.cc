@@ -58,6 +58,7 @@ VisionParams load_vision_params(ConfigNode node) {
   node.get_deg("blob_merge_deg", &p.blob_merge_rad, Range::closed(0, 30));
   node.get("merged_max_range_error", &p.merged_max_range_error, Range::positive());
   node.get("led_radius_m", &p.led_radius_m, Range::non_negative());
+  node.get("pair_min_area_frac", &p.pair_min_area_frac, Range::closed(0, 1));
   node.get("rim_margin_px", &p.rim_margin_px, Range::non_negative());
   node.get_deg("min_pair_separation_deg", &p.min_pair_separation_rad, Range::closed(0, 30));
   node.get("missing_led3_cost", &p.missing_led3_cost, Range::non_negative());
@@ -66,6 +67,10 @@ VisionParams load_vision_params(ConfigNode node) {
   std::string parse = "fit";
   node.get_enum("ray_parse", &parse, {"fit", "pitch_order"});
   p.ray_parse = parse == "pitch_order" ? RayParse::kPitchOrder : RayParse::kFit;
+  std::string lone = "bearing";
+  node.get_enum("lone_blob", &lone, {"ignore", "bearing"});
+  p.lone_blob = lone == "ignore" ? LoneBlob::kIgnore : LoneBlob::kBearing;
+  node.get_deg("lone_max_elevation_deg", &p.lone_max_elevation_rad, Range::closed(0, 90));
   node.get("max_leaders", &p.max_leaders, Range::closed(1, 64));
   node.finish();
   if (p.max_blob_px < p.min_blob_px) node.fail("max_blob_px", "must be >= min_blob_px");

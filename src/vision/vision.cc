@@ -51,6 +51,13 @@ Vision::Vision(const BluebotModel& robot, const VisionParams& p)
   if (std::hypot(led3_offset_.x(), led3_offset_.y()) < 1e-6) {
     throw std::invalid_argument("vision: LED3 must lie horizontally apart from LED1");
   }
+  {
+    Eigen::Vector3d a, b;
+    const double uc = 0.5 * (lens_.width() - 1), vc = 0.5 * (lens_.height() - 1);
+    if (lens_.pixel_to_ray(uc, vc, &a) && lens_.pixel_to_ray(uc + 1.0, vc, &b)) {
+      rad_per_px_ = std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0));
+    }
+  }
   const size_t per_cam = static_cast<size_t>(p_.max_blobs_per_camera);
   cam_rays_[0].resize(per_cam);
   cam_rays_[1].resize(per_cam);
@@ -501,6 +508,13 @@ void Vision::parse(int64_t utime, int64_t tick) {
       const double range_h = led2_drop_m_ / (tan2 - tan1);
       const double dist = range_h * std::sqrt(1.0 + tan1 * tan1);
       if (!(dist >= p_.min_distance_m && dist <= p_.max_distance_m)) continue;
+      // Up close an LED is a large blob; two small ones that solve to a short range are not a
+      // pair (a far leader's merged LEDs and their reflection above, or two clutter blobs).
+      if (merge_radius_rad_ > 0.0 && p_.pair_min_area_frac > 0.0 && rad_per_px_ > 0.0) {
+        const double r_px = std::asin(std::min(1.0, p_.led_radius_m / dist)) / rad_per_px_;
+        const double need = p_.pair_min_area_frac * kPi * r_px * r_px;
+        if (std::min(upper.pixels, lower.pixels) < need) continue;
+      }
       // Tighter than the image resolves (images only): the centroids bleed into each other, or in
       // the front overlap the two cameras' views pair up wrongly. Kept for its bearing only, and
       // costed so that any resolved reading of the same blobs wins.
@@ -609,7 +623,23 @@ void Vision::parse(int64_t utime, int64_t tick) {
     e.leaders.push_back(o);
   }
   for (size_t s = static_cast<size_t>(m); s < smoothed_.size(); ++s) smoothed_[s] = -1.0;
-  e.seen = m > 0;
+  if (m == 0 && p_.lone_blob == LoneBlob::kBearing) {
+    // No pair: the lowest blob below Snell's window is a leader too far for its LEDs to resolve.
+    // order_ runs lowest first; pitch is positive below, so elevation = -pitch.
+    for (int oi = 0; oi < n; ++oi) {
+      const Ray& r = rays_[static_cast<size_t>(order_[static_cast<size_t>(oi)])];
+      if (-r.pitch > p_.lone_max_elevation_rad) break;
+      LeaderObservation o;
+      o.bearing_rad = r.azimuth;
+      o.pitch_rad = r.pitch;
+      o.distance_m = 0.0;  // no range: distance_valid is false and position_m stays zero
+      o.num_blobs = 1;
+      e.leaders.push_back(o);
+      ++stats_.lone_blobs;
+      break;
+    }
+  }
+  e.seen = !e.leaders.empty();
 }
 
 }  // namespace shoal::vision

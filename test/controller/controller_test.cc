@@ -307,6 +307,32 @@ TEST_F(Follower, InvalidHeadingCanUseTheLastValidHeading) {
   EXPECT_NEAR(c.target_m().y(), -0.5 + 0.2 * std::sin(away), kTol);
 }
 
+TEST_F(Follower, UncertainHeadingWithLed3UsesTheBestFit) {
+  // heading_invalid best_fit: LED3 was found (3 blobs) but the vision marks the heading
+  // uncertain: the slot comes from the reported heading. Without LED3 (2 blobs): assume_away.
+  f().heading_invalid = HeadingInvalid::kBestFit;
+  f().law = FollowLaw::kTanh;
+  f().avoid_radius_m = 0.0;
+  Controller c(params_, robot_);
+  LeaderObservation o = observe({0.5, -0.5, 0.0}, 0.0);
+  o.heading_valid = false;
+  o.num_blobs = 3;
+  see(c, o, 0.0);
+  EXPECT_NEAR(c.target_m().x(), 0.5, kTol);  // slot = LED1 + 0.2 (cos 90, sin 90)
+  EXPECT_NEAR(c.target_m().y(), -0.3, kTol);
+  o.num_blobs = 2;
+  see(c, o, 0.5);
+  const double away = std::atan2(-0.5, 0.5) + kPi / 2;
+  EXPECT_NEAR(c.target_m().x(), 0.5 + 0.2 * std::cos(away), kTol);
+  EXPECT_NEAR(c.target_m().y(), -0.5 + 0.2 * std::sin(away), kTol);
+  // assume_away ignores the uncertain heading even with LED3.
+  f().heading_invalid = HeadingInvalid::kAssumeAway;
+  Controller d(params_, robot_);
+  o.num_blobs = 3;
+  see(d, o, 0.0);
+  EXPECT_NEAR(d.target_m().x(), 0.5 + 0.2 * std::cos(away), kTol);
+}
+
 TEST_F(Follower, SearchToAFixedSideHoldingTheDorsal) {
   // The two-leader experiment's lost rule: at once (hold_s 0) caudal 0.3, left pectoral 1 Hz (a
   // right turn whatever side the leader was last seen on), the dorsal as it was.

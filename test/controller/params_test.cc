@@ -34,7 +34,7 @@ TEST(ControllerParams, ShortFollowerBlockGetsTheDefaults) {
   EXPECT_NEAR(f.pitch_lo_rad, deg2rad(-1.0), 1e-12);
   EXPECT_NEAR(f.pitch_hi_rad, deg2rad(1.0), 1e-12);
   EXPECT_EQ(f.in_line_m, 0.2);
-  EXPECT_EQ(f.heading_invalid, HeadingInvalid::kAssumeAway);
+  EXPECT_EQ(f.heading_invalid, HeadingInvalid::kBestFit);
   // Dorsal thrust 20 mN at 6 Hz against 1 mN of net buoyancy: 6 * 1 / 20 = 0.3 Hz holds depth.
   EXPECT_NEAR(f.search_dorsal_hz, 0.3, 1e-12);
   EXPECT_EQ(load("{}").follower.alpha_rad, f.alpha_rad);

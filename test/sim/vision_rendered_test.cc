@@ -72,7 +72,8 @@ TEST(VisionOnRenderedImages, AccuracyOverGridOfPoses) {
           const LeaderObservation& o = e.leaders[0];
           const double be = rad2deg(std::fabs(wrap_angle(o.bearing_rad - br)));
           band.bearing_err.push_back(be);
-          EXPECT_LT(be, 1.0) << d << " " << b << " " << pitch << " " << yaw << ": blobs left "
+          // One blob (the pair unresolved, bearing only): LED3 may pull it by the merge angle.
+          EXPECT_LT(be, o.num_blobs == 1 ? 4.0 : 1.0) << d << " " << b << " " << pitch << " " << yaw << ": blobs left "
                              << vision.stats().blobs_left << " right " << vision.stats().blobs_right
                              << ", leader blobs " << o.num_blobs;
           if (o.distance_valid) {

@@ -65,7 +65,10 @@ TEST(VisionAccuracy, SynthesisedImagesOverGridOfPoses) {
           const LeaderObservation& o = e.leaders[0];
           const double be = rad2deg(std::fabs(wrap_angle(o.bearing_rad - pose.bearing_rad)));
           band.bearing_err.push_back(be);
-          EXPECT_LT(be, 1.0) << d << " " << b << " " << pitch << " " << yaw;
+          // One blob (a pair too tight to resolve, bearing only): LED3 may share it and pull its
+          // centroid by up to the blob merge angle.
+          EXPECT_LT(be, o.num_blobs == 1 ? 4.0 : 1.0) << d << " " << b << " " << pitch << " " << yaw;
+          if (o.num_blobs == 1) EXPECT_FALSE(o.distance_valid || o.heading_valid);
           if (o.distance_valid) {
             ++band.range_valid;
             const double de = std::fabs(o.distance_m - d) / d;
@@ -237,6 +240,68 @@ TEST(VisionReflections, LampFarAboveIsNotTheLeader) {
     ASSERT_TRUE(e.seen);
     EXPECT_LT((e.leaders[0].position_m - pose.led1()).norm(), 0.04) << lamp_bearing;
   }
+}
+
+TEST(VisionLoneBlob, FarLeaderIsOneBlobWithABearingOnly) {
+  // At 3.5 m the 86 mm pair is ~1.4 deg apart: one blob. Reported as a leader without range or
+  // heading (lone_blob: bearing), or not at all (ignore).
+  const BluebotModel model;
+  const RelPose pose{3.5, deg2rad(50.0), deg2rad(2.0), deg2rad(90.0)};
+  Synth synth(model);
+  synth.draw_leader(pose);
+  {
+    Vision vision(model, unsmoothed());
+    const LeaderEstimate& e = vision.process(synth.left(), synth.right(), 0, 0);
+    ASSERT_EQ(e.num_blobs, 1);
+    ASSERT_TRUE(e.seen);
+    ASSERT_EQ(e.leaders.size(), 1u);
+    const LeaderObservation& o = e.leaders[0];
+    EXPECT_EQ(o.num_blobs, 1);
+    EXPECT_FALSE(o.distance_valid);
+    EXPECT_FALSE(o.heading_valid);
+    EXPECT_NEAR(o.bearing_rad, pose.bearing_rad, deg2rad(2.5));
+    EXPECT_EQ(vision.stats().lone_blobs, 1);
+  }
+  VisionParams p = unsmoothed();
+  p.lone_blob = LoneBlob::kIgnore;
+  Vision ignore(model, p);
+  EXPECT_FALSE(ignore.process(synth.left(), synth.right(), 0, 0).seen);
+}
+
+TEST(VisionLoneBlob, BlobHighInSnellsWindowIsNotALeader) {
+  const BluebotModel model;
+  Synth synth(model);
+  const double up = deg2rad(-60.0);
+  synth.draw_led(3.0 * Eigen::Vector3d(std::cos(up), 0.0, std::sin(up)));
+  Vision vision(model, unsmoothed());
+  EXPECT_FALSE(vision.process(synth.left(), synth.right(), 0, 0).seen);
+}
+
+TEST(VisionPairs, TwoSmallBlobsFarApartInPitchAreNotALeaderUpClose) {
+  // A far leader's merged LEDs (one small blob at the horizon) under their surface reflection
+  // (a small blob 33 deg higher at the same azimuth) solve, as a pair, to a leader 0.13 m away,
+  // whose LEDs would be large blobs. Not a pair: the lower blob is the leader, bearing only.
+  const BluebotModel model;
+  const double az = deg2rad(40.0), up = deg2rad(-33.0);
+  Synth synth(model);
+  synth.draw_led(3.0 * Eigen::Vector3d(std::cos(az), std::sin(az), 0.0));
+  synth.draw_led(3.6 * Eigen::Vector3d(std::cos(up) * std::cos(az), std::cos(up) * std::sin(az),
+                                       std::sin(up)));
+  Vision vision(model, unsmoothed());
+  const LeaderEstimate& e = vision.process(synth.left(), synth.right(), 0, 0);
+  ASSERT_TRUE(e.seen);
+  EXPECT_FALSE(e.leaders[0].distance_valid);
+  EXPECT_EQ(e.leaders[0].num_blobs, 1);
+  EXPECT_NEAR(e.leaders[0].bearing_rad, az, deg2rad(1.0));
+  EXPECT_NEAR(e.leaders[0].pitch_rad, 0.0, deg2rad(1.0));
+  // Without the rule the two blobs are read as a leader 0.13 m away.
+  VisionParams p = unsmoothed();
+  p.pair_min_area_frac = 0.0;
+  Vision off(model, p);
+  const LeaderEstimate& g = off.process(synth.left(), synth.right(), 0, 0);
+  ASSERT_TRUE(g.seen);
+  EXPECT_TRUE(g.leaders[0].distance_valid);
+  EXPECT_LT(g.leaders[0].distance_m, 0.2);
 }
 
 TEST(VisionLeaders, TwoLeadersNearestFirst) {

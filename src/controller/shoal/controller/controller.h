@@ -113,8 +113,12 @@
 //     search_dorsal: fixed         fixed: search_dorsal_hz | hold: the dorsal as it last was
 //     search_side: last_seen       turn toward the side the target was last seen | right | left
 //     stale_s: 1.0                 an estimate older than this (utime) counts as no estimate
-//     heading_invalid: assume_away leader seen at a known distance but without heading:
-//                                  assume_away: take the leader as heading straight away from the
+//     heading_invalid: best_fit    leader seen at a known distance but without a valid heading:
+//                                  best_fit: the heading of the vision's best LED3 fit when it
+//                                  found an LED3 (num_blobs 3) but marks the heading uncertain
+//                                  (its mirror fits nearly as well, or it is poorly conditioned
+//                                  broadside), else as assume_away | assume_away: take the
+//                                  leader as heading straight away from the
 //                                  follower (true when it trails in line, where the heading is
 //                                  hidden; wrong by 180 deg for a leader coming head on) and
 //                                  aim for the slot that gives | standoff: steer at the leader,
@@ -163,7 +167,7 @@ enum class SearchDorsal { kFixed, kHold };
 enum class SearchSide { kLastSeen, kRight, kLeft };
 enum class InRange { kOff, kHold };
 enum class SearchAction { kTurn, kStop };
-enum class HeadingInvalid { kAssumeAway, kStandoff, kLeader, kLost, kLast };
+enum class HeadingInvalid { kAssumeAway, kStandoff, kLeader, kLost, kLast, kBestFit };
 enum class DistanceInvalid { kBearing, kLost, kApproximate };
 
 struct ScriptEntry {
@@ -235,7 +239,7 @@ struct FollowerParams {
   SearchDorsal search_dorsal = SearchDorsal::kFixed;
   SearchSide search_side = SearchSide::kLastSeen;
   double stale_s = 1.0;
-  HeadingInvalid heading_invalid = HeadingInvalid::kAssumeAway;
+  HeadingInvalid heading_invalid = HeadingInvalid::kBestFit;
   double heading_hold_s = 5.0;
   DistanceInvalid distance_invalid = DistanceInvalid::kApproximate;
   double bearing_caudal_hz = 1.2;

@@ -31,6 +31,13 @@ namespace shoal::vision {
 // consecutive groups of three, one leader each, as the sim's `visibility: reference` sends them.
 enum class RayParse { kFit, kPitchOrder };
 
+// What a cycle with blobs but no LED pair reports. kIgnore: nothing (the leader is unseen).
+// kBearing: the lowest blob below the Snell's-window edge as a leader with a bearing and pitch
+// but no range or heading. Beyond about 1.5 m the 86 mm LED1/LED2 pair merges into one blob at
+// 256 x 192, so a far leader is one blob; reflections sit above it and lamps shine through
+// Snell's window (elevations above 41.4 degrees), hence the lowest blob below that edge.
+enum class LoneBlob { kIgnore, kBearing };
+
 struct VisionParams {
   // Blob pass.
   int threshold = 40;              // 0..254: a pixel is bright when its value exceeds this
@@ -64,11 +71,18 @@ struct VisionParams {
                                          // LED2's blob, biasing the range by more than this
                                          // fraction, is reported with distance_valid = false
   double led_radius_m = 0.005;           // an LED and its glow, for the merge radius up close
+  double pair_min_area_frac = 0.25;      // images: a pair read at range d whose smaller blob has
+                                         // fewer pixels than this fraction of the disc an LED of
+                                         // led_radius_m covers at d is not a pair (a far leader's
+                                         // merged LEDs under their faint surface reflection read
+                                         // as a leader 0.1 m away); 0 = off
   double min_pair_separation_rad = 0.0349;  // 2 deg: a tighter LED1/LED2 pair (images) is at the
                                             // resolution limit and not read as a pair
   double missing_led3_cost = 16.0;       // cost of explaining no LED3, in squared noise units
   double unexplained_cost = 25.0;        // per blob left between or below a pair at its azimuth
   RayParse ray_parse = RayParse::kFit;  // YAML ray_parse: fit | pitch_order
+  LoneBlob lone_blob = LoneBlob::kBearing;  // YAML lone_blob: ignore | bearing (fit only)
+  double lone_max_elevation_rad = 0.7227;   // 41.4 deg: lone blobs higher than this are lamps
   // Output.
   // EMA weight of the new distance; 0 = off (the default: at the paper's 0.5 s cycles the robots'
   // alpha 0.3 lags the leader by seconds and the follower weaves, docs/VALIDATION.md).
@@ -90,6 +104,7 @@ struct VisionStats {
   int overflow = 0;                     // blobs that did not fit in storage
   int reflections = 0;                  // pairs rejected as reflections
   int range_ambiguous = 0;              // leaders reported with distance_valid = false
+  int lone_blobs = 0;                   // leaders reported from one blob (bearing only)
 };
 
 class Vision {
@@ -175,6 +190,7 @@ class Vision {
   double led2_drop_m_;          // LED2 below LED1
   Eigen::Vector3d led3_offset_; // LED3 - LED1 in the leader's frame
   double led3_reach_m_ = 0.0;   // LED3's horizontal distance from LED1
+  double rad_per_px_ = 0.0;     // the lens's angular pixel pitch at the image centre
   BlobDetector detector_;
   std::vector<Ray> rays_, cam_rays_[2];
   std::vector<int> order_;
