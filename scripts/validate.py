@@ -334,15 +334,20 @@ def summarize(runs):
     return s
 
 
-def hexagon_rendered_trials(runs, lo=0.38, hi=0.68, sd_max=0.05):
-    """Trials in which the five non-front slots hold within [lo, hi] with sd <= sd_max."""
+def hexagon_rendered_trials(runs, lo=0.38, hi=0.68, sd_max=0.05, every_sample=False):
+    """Trials in which the five non-front slots hold: each one's steady mean distance to the
+    leader within [lo, hi] and its sd <= sd_max (as the issue describes the reference's trial:
+    "five slots 464-610 mm with sd <= 34 mm"); every_sample: also its minimum and maximum."""
     good = 0
     for r in runs:
         if 'metrics' not in r:
             continue
         fs = [f for f in r['metrics']['followers'] if alpha_key(f['alpha_deg']) != 0]
-        if all(lo <= f['dist_leader_min_m'] and f['dist_leader_max_m'] <= hi and
-               f['dist_leader_sd_m'] <= sd_max for f in fs):
+        if every_sample:
+            ok = all(lo <= f['dist_leader_min_m'] and f['dist_leader_max_m'] <= hi for f in fs)
+        else:
+            ok = all(lo <= f['dist_leader_mean_m'] <= hi for f in fs)
+        if ok and all(f['dist_leader_sd_m'] <= sd_max for f in fs):
             good += 1
     return good
 
@@ -450,9 +455,11 @@ def evaluate(summaries, runs, n_trials, open_loop_radius, open_loop_note):
         rruns = runs['5_2_hexagon']['d']
         n = len(rruns)
         good = hexagon_rendered_trials(rruns)
+        strict = hexagon_rendered_trials(rruns, every_sample=True)
         need = math.ceil(0.8 * n)
         t.add('5_2_hexagon (d): in >= %d of %d trials the five non-front slots hold within '
-              '380-680 mm with sd <= 50 mm' % (need, n), good >= need, '%d of %d' % (good, n))
+              '380-680 mm (steady mean) with sd <= 50 mm' % (need, n), good >= need,
+              '%d of %d (every sample within the band as well: %d of %d)' % (good, n, strict, n))
         rad = list(d['radius'].values())[0]
         t.add('5_2_hexagon (d): leader circle radius within 10 %% of its open-loop radius (%s)'
               % open_loop_note, abs(rad - open_loop_radius) <= 0.1 * open_loop_radius,

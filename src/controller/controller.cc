@@ -37,6 +37,10 @@ namespace {
 
 bool finite(double v) { return std::isfinite(v); }
 
+// Inside avoid.escape_frac of the avoid circle with the target away from the leader: how hard
+// the way is pushed away from it (at the centre, twice the unit way to the target).
+constexpr double kAvoidPush = 2.0;
+
 // The observation's numbers this controller may act on.
 bool usable(const LeaderObservation& o) {
   if (!finite(o.bearing_rad) || !finite(o.pitch_rad)) return false;
@@ -154,8 +158,8 @@ bool Controller::follow_observation(const LeaderObservation& seen, int64_t utime
     o.distance_valid = true;  // the vision's range, a few per cent off at most
   }
   if (!o.heading_valid && p_.follower.heading_invalid == HeadingInvalid::kBestFit &&
-      o.num_blobs >= 3 && finite(o.heading_rad)) {
-    o.heading_valid = true;  // the better of the vision's two LED3 fits
+      finite(o.heading_rad)) {
+    o.heading_valid = true;  // the vision's best guess (NaN when it has none)
   }
   if (!follow_law(o, utime)) return false;
   // Never push the leader: no caudal while its hull centre is close ahead of ours. The reported
@@ -267,6 +271,12 @@ bool Controller::follow_law(const LeaderObservation& o, int64_t utime) {
                                 ? f.tanh_caudal_max_hz * std::tanh(d / f.tanh_scale_m)
                                 : f.approach_caudal_hz;
       steer_to(around, std::min(caudal, f.avoid_caudal_hz));
+      // Inside the circle a turn on the spot leaves us in the leader's way (it swims on, open
+      // loop): swim on while turning, unless the leader is ahead of us.
+      const double r = std::max(f.avoid_radius_m, f.avoid_slot_frac * f.lateral_m);
+      if (centre.norm() < r && std::fabs(std::atan2(centre.y(), centre.x())) > f.avoid_front_rad) {
+        cmd_.hz[kCaudal] = f.avoid_caudal_hz;
+      }
       return true;
     }
   }
@@ -299,7 +309,8 @@ bool Controller::follow_law(const LeaderObservation& o, int64_t utime) {
 
 bool Controller::avoid_bearing(const Eigen::Vector2d& centre, const Eigen::Vector2d& target,
                                double* bearing) const {
-  const double r = p_.follower.avoid_radius_m;
+  const FollowerParams& f = p_.follower;
+  const double r = std::max(f.avoid_radius_m, f.avoid_slot_frac * f.lateral_m);
   const double dc = centre.norm();
   const double dt = target.norm();
   if (dc == 0.0 || dt == 0.0) return false;
@@ -309,7 +320,16 @@ bool Controller::avoid_bearing(const Eigen::Vector2d& centre, const Eigen::Vecto
   const double along = centre.dot(u);
   const double across = u.x() * centre.y() - u.y() * centre.x();  // > 0: centre right of path
   const bool inside = dc < r;
-  if (along <= 0.0) return false;  // the way leads away from the leader
+  if (along <= 0.0) {
+    // The way leads away from the leader: clear, unless we are right beside it (both swimming
+    // on side by side, hulls touching): then the way to the target, pushed away from the leader
+    // the more, the closer it is.
+    if (!(dc < p_.follower.avoid_escape_frac * r)) return false;
+    const Eigen::Vector2d away = u - kAvoidPush * (1.0 - dc / r) * centre / dc;
+    if (away.squaredNorm() == 0.0) return false;
+    *bearing = std::atan2(away.y(), away.x());
+    return true;
+  }
   if (!inside && (along >= dt || std::fabs(across) >= r)) return false;
   // Go round on the target's side of the centre: the side away from the centre's offset.
   const double side = across > 0.0 ? -1.0 : 1.0;  // -1: pass with the centre on our right

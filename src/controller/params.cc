@@ -167,6 +167,8 @@ FollowerParams load_follower(ConfigNode& b, const BluebotModel& robot) {
   {
     ConfigNode n = b.child("avoid");
     n.get("radius_m", &p.avoid_radius_m, Range::non_negative());
+    n.get("slot_frac", &p.avoid_slot_frac, Range::closed(0.0, 1.0));
+    n.get("escape_frac", &p.avoid_escape_frac, Range::closed(0.0, 1.0));
     n.get("caudal_hz", &p.avoid_caudal_hz, hz_range(robot, kCaudal));
     n.get("vertical_m", &p.avoid_vertical_m, Range::non_negative());
     n.get("front_m", &p.avoid_front_m, Range::non_negative());

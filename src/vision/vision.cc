@@ -427,8 +427,19 @@ Vision::Candidate Vision::make_candidate(const Hypothesis& h) const {
   cd.horizontal_m = pr.range_h;
   cd.azimuth = pr.azimuth;
   cd.led1_pitch = rays_[static_cast<size_t>(pr.led1)].pitch;
-  cd.heading = h.led3 >= 0 ? h.heading : 0.0;
+  cd.heading = h.led3 >= 0 ? h.heading : std::numeric_limits<double>::quiet_NaN();
   cd.heading_valid = h.led3 >= 0 && h.heading_valid;
+  if (h.led3 < 0 && !stacked_pair && bearing == r2.azimuth && merge_radius_rad_ > 0.0) {
+    // LED3 hidden in LED1's blob (seen from behind or ahead, within ~15 deg of the leader's
+    // axis) pulls the blob's centroid halfway toward itself, away from LED2's azimuth, which is
+    // LED1's: LED3 sits about twice that shift aside. Its distance along the line of sight is
+    // unknown (nearer or farther), so the guess takes the leader as heading away, and the heading
+    // stays invalid: heading_rad holds the guess for a controller that wants one.
+    const double shift = wrap_angle(r1.azimuth - r2.azimuth);
+    const double a = led3_reach_m_;
+    const double s = std::clamp(2.0 * shift * (pr.range_h + a) / a, -1.0, 1.0);
+    cd.heading = wrap_angle(r2.azimuth + std::asin(s));
+  }
   cd.blobs = h.led3 >= 0 ? 3 : 2;
   cd.position = cam_origin_ + Eigen::Vector3d(pr.range_h * std::cos(bearing),
                                               pr.range_h * std::sin(bearing), pr.range_h * pr.tan1);
@@ -633,6 +644,7 @@ void Vision::parse(int64_t utime, int64_t tick) {
       o.bearing_rad = r.azimuth;
       o.pitch_rad = r.pitch;
       o.distance_m = 0.0;  // no range: distance_valid is false and position_m stays zero
+      o.heading_rad = std::numeric_limits<double>::quiet_NaN();  // no guess either
       o.num_blobs = 1;
       e.leaders.push_back(o);
       ++stats_.lone_blobs;

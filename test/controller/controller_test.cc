@@ -266,6 +266,7 @@ TEST_F(Follower, GoesRoundTheLeaderWhenTheWayToTheSlotPassesThroughIt) {
   f().alpha_rad = 0.0;
   f().lateral_m = 0.5;
   f().damping_s = 0.0;
+  f().avoid_slot_frac = 0.0;  // the radius alone (below: at least 0.7 of the slot's distance)
   Controller c(params_, robot_);
   see(c, observe({0.4, 0.0, 0.0}, 0.0));
   EXPECT_EQ(c.mode(), Mode::kAvoid);
@@ -285,6 +286,56 @@ TEST_F(Follower, GoesRoundTheLeaderWhenTheWayToTheSlotPassesThroughIt) {
   Controller e(params_, robot_);
   see(e, observe({0.4, 0.0, 0.2}, 0.0));
   EXPECT_EQ(e.mode(), Mode::kTanh);
+}
+
+TEST_F(Follower, AvoidRadiusGrowsWithTheSlotDistance) {
+  // slot_frac 0.7 of a 0.5 m slot: a 0.35 m circle, the tangent asin(0.35 / 0.4) = 61 deg off.
+  f().law = FollowLaw::kTanh;
+  f().alpha_rad = 0.0;
+  f().lateral_m = 0.5;
+  f().damping_s = 0.0;
+  f().avoid_slot_frac = 0.7;
+  Controller c(params_, robot_);
+  see(c, observe({0.4, 0.0, 0.0}, 0.0));
+  EXPECT_EQ(c.mode(), Mode::kAvoid);
+  const double off = rad2deg(std::asin(0.35 / 0.4));
+  const FinCommand cmd = c.command();
+  EXPECT_NEAR(cmd.hz[kPectoralLeft] + cmd.hz[kPectoralRight], 5.0 + 5.0 * off / 180.0, kTol);
+  // A 0.2 m slot: 0.14 m, below the 0.15 m radius, which stays.
+  f().lateral_m = 0.2;
+  Controller d(params_, robot_);
+  see(d, observe({0.4, 0.0, 0.0}, 0.0));
+  const double off2 = rad2deg(std::asin(0.15 / 0.4));
+  const FinCommand cmd2 = d.command();
+  EXPECT_NEAR(cmd2.hz[kPectoralLeft] + cmd2.hz[kPectoralRight], 5.0 + 5.0 * off2 / 180.0, kTol);
+}
+
+TEST_F(Follower, BesideTheLeaderSteersAwayFromItEvenToATargetAhead) {
+  // Leader's LED1 at (-0.1, 0.1), heading +x: its hull centre is 0.141 m from ours, inside
+  // escape_frac 0.6 of the 0.35 m circle. The slot 0.5 m ahead of it lies away from it; the way
+  // there is pushed away: u - 2 (1 - 0.141 / 0.35) centre / |centre|, 17.6 deg to the left,
+  // swimming (the leader is not ahead).
+  f().law = FollowLaw::kTanh;
+  f().alpha_rad = 0.0;
+  f().lateral_m = 0.5;
+  f().damping_s = 0.0;
+  Controller c(params_, robot_);
+  see(c, observe({-0.1, 0.1, 0.0}, 0.0));
+  EXPECT_EQ(c.mode(), Mode::kAvoid);
+  const Eigen::Vector2d centre(-0.1, 0.1), to_slot(0.35, 0.1);
+  const Eigen::Vector2d way =
+      to_slot.normalized() - 2.0 * (1.0 - centre.norm() / 0.35) * centre.normalized();
+  const double b = rad2deg(std::atan2(way.y(), way.x()));
+  ASSERT_LT(b, -2.0);
+  const FinCommand cmd = c.command();
+  EXPECT_NEAR(cmd.hz[kPectoralRight], 5.0 + 5.0 * std::fabs(b) / 180.0, kTol);
+  EXPECT_EQ(cmd.hz[kPectoralLeft], 0.0);
+  EXPECT_NEAR(cmd.hz[kCaudal], 1.2, kTol);
+  // escape_frac 0: the way ahead is clear, the plain tanh law.
+  f().avoid_escape_frac = 0.0;
+  Controller d(params_, robot_);
+  see(d, observe({-0.1, 0.1, 0.0}, 0.0));
+  EXPECT_EQ(d.mode(), Mode::kTanh);
 }
 
 TEST_F(Follower, InvalidHeadingCanUseTheLastValidHeading) {
@@ -308,19 +359,19 @@ TEST_F(Follower, InvalidHeadingCanUseTheLastValidHeading) {
 }
 
 TEST_F(Follower, UncertainHeadingWithLed3UsesTheBestFit) {
-  // heading_invalid best_fit: LED3 was found (3 blobs) but the vision marks the heading
-  // uncertain: the slot comes from the reported heading. Without LED3 (2 blobs): assume_away.
+  // heading_invalid best_fit: the vision marks the heading uncertain but reports a guess: the
+  // slot comes from it. Without a guess (NaN): assume_away.
   f().heading_invalid = HeadingInvalid::kBestFit;
   f().law = FollowLaw::kTanh;
   f().avoid_radius_m = 0.0;
   Controller c(params_, robot_);
   LeaderObservation o = observe({0.5, -0.5, 0.0}, 0.0);
   o.heading_valid = false;
-  o.num_blobs = 3;
   see(c, o, 0.0);
   EXPECT_NEAR(c.target_m().x(), 0.5, kTol);  // slot = LED1 + 0.2 (cos 90, sin 90)
   EXPECT_NEAR(c.target_m().y(), -0.3, kTol);
-  o.num_blobs = 2;
+  const double guess = o.heading_rad;
+  o.heading_rad = std::numeric_limits<double>::quiet_NaN();
   see(c, o, 0.5);
   const double away = std::atan2(-0.5, 0.5) + kPi / 2;
   EXPECT_NEAR(c.target_m().x(), 0.5 + 0.2 * std::cos(away), kTol);
@@ -328,7 +379,7 @@ TEST_F(Follower, UncertainHeadingWithLed3UsesTheBestFit) {
   // assume_away ignores the uncertain heading even with LED3.
   f().heading_invalid = HeadingInvalid::kAssumeAway;
   Controller d(params_, robot_);
-  o.num_blobs = 3;
+  o.heading_rad = guess;
   see(d, o, 0.0);
   EXPECT_NEAR(d.target_m().x(), 0.5 + 0.2 * std::cos(away), kTol);
 }

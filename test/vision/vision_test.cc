@@ -277,6 +277,30 @@ TEST(VisionLoneBlob, BlobHighInSnellsWindowIsNotALeader) {
   EXPECT_FALSE(vision.process(synth.left(), synth.right(), 0, 0).seen);
 }
 
+TEST(VisionHeading, Led3MergedIntoLed1GivesAGuessNotAValidHeading) {
+  // Seen from behind, a few degrees off the leader's axis, LED3 shares LED1's blob and pulls it
+  // aside: the heading is reported invalid, with a guess (leader heading away) from the pull.
+  const BluebotModel model;
+  Vision vision(model, unsmoothed());
+  Synth synth(model);
+  int guessed = 0;
+  for (double off : {-6.0, -3.0, 0.0, 3.0, 6.0}) {
+    const double b = deg2rad(20.0);
+    const RelPose pose{0.6, b, 0.0, b + deg2rad(off)};
+    synth.clear();
+    synth.draw_leader(pose);
+    const LeaderEstimate& e = vision.process(synth.left(), synth.right(), 0, 0);
+    ASSERT_TRUE(e.seen) << off;
+    const LeaderObservation& o = e.leaders[0];
+    if (o.num_blobs != 2) continue;
+    ++guessed;
+    EXPECT_FALSE(o.heading_valid) << off;
+    ASSERT_TRUE(std::isfinite(o.heading_rad)) << off;
+    EXPECT_LT(rad2deg(std::fabs(wrap_angle(o.heading_rad - pose.yaw_rad))), 3.0) << off;
+  }
+  EXPECT_GE(guessed, 3);
+}
+
 TEST(VisionPairs, TwoSmallBlobsFarApartInPitchAreNotALeaderUpClose) {
   // A far leader's merged LEDs (one small blob at the horizon) under their surface reflection
   // (a small blob 33 deg higher at the same azimuth) solve, as a pair, to a leader 0.13 m away,

@@ -87,9 +87,19 @@
 //                                  centre to the leader's (LED1's when its heading is unknown)
 //     radius_m: 0.15               a target whose straight path passes closer than this is
 //                                  replaced by the tangent to this circle on the target's side;
-//                                  from inside the circle, steer along it and outward (unless the
-//                                  target lies away from the leader); 0 = off. Below the 0.2 m
+//                                  from inside the circle, steer along it and outward, swimming
+//                                  unless the leader is ahead (unless the target lies away from
+//                                  the leader: escape_frac); 0 = off. Below the 0.2 m
 //                                  slots of sections 4.1 and 5.1 (0.206 m from the centre)
+//     escape_frac: 0.6             closer than this fraction of the radius, even a target away
+//                                  from the leader is steered to pushed away from it, swimming
+//                                  (beside the leader both swim on: the front slot's follower
+//                                  touched it for 3-5 s); 0 = off
+//     slot_frac: 0.7               the radius is at least this fraction of the slot's lateral_m:
+//                                  0.35 m for the hexagon's 0.5 m slots, where 0.15 m let the
+//                                  follower ahead graze the leader and its neighbours (rendered
+//                                  hexagon, 10 trials: 7/10 formations held against 0/10 with
+//                                  0.15 m; docs/VALIDATION.md)
 //     vertical_m: 0.10             only while the leader's LED1 is within this of ours in depth
 //                                  (hulls are 0.08 m tall; section 4.2's follower is deeper)
 //     front_m: 0.25                and whatever the law: no caudal while the leader's hull
@@ -114,10 +124,13 @@
 //     search_side: last_seen       turn toward the side the target was last seen | right | left
 //     stale_s: 1.0                 an estimate older than this (utime) counts as no estimate
 //     heading_invalid: best_fit    leader seen at a known distance but without a valid heading:
-//                                  best_fit: the heading of the vision's best LED3 fit when it
-//                                  found an LED3 (num_blobs 3) but marks the heading uncertain
-//                                  (its mirror fits nearly as well, or it is poorly conditioned
-//                                  broadside), else as assume_away | assume_away: take the
+//                                  best_fit: the vision's best guess, heading_rad, when finite
+//                                  (shoal-vision: the better LED3 fit when its mirror fits
+//                                  nearly as well or it is poorly conditioned broadside; from
+//                                  LED1's blob widened by a merged LED3, taking the leader as
+//                                  heading away; NaN without a guess), else as assume_away. A
+//                                  vision that reports 0 for "no heading" needs assume_away
+//                                  | assume_away: take the
 //                                  leader as heading straight away from the
 //                                  follower (true when it trails in line, where the heading is
 //                                  hidden; wrong by 180 deg for a leader coming head on) and
@@ -220,6 +233,8 @@ struct FollowerParams {
   double max_heading_rate_rad_s = deg2rad(90.0);  // faster changes are glitches: no damping
   // Keeping clear of the leader.
   double avoid_radius_m = 0.15;
+  double avoid_slot_frac = 0.7;
+  double avoid_escape_frac = 0.6;
   double avoid_vertical_m = 0.10;
   double avoid_front_m = 0.25;
   double avoid_front_rad = deg2rad(45.0);
