@@ -324,7 +324,12 @@ bool Controller::avoid_bearing(const Eigen::Vector2d& centre, const Eigen::Vecto
     // The way leads away from the leader: clear, unless we are right beside it (both swimming
     // on side by side, hulls touching): then the way to the target, pushed away from the leader
     // the more, the closer it is.
-    if (!(dc < p_.follower.avoid_escape_frac * r)) return false;
+    // Only where the circle has grown with the slot: a slot right beside the leader (0.2 m, the
+    // paper's 4.x and 5.1) keeps a follower close to it by design.
+    const FollowerParams& fp = p_.follower;
+    if (!(fp.avoid_slot_frac * fp.lateral_m > fp.avoid_radius_m && dc < fp.avoid_escape_frac * r)) {
+      return false;
+    }
     const Eigen::Vector2d away = u - kAvoidPush * (1.0 - dc / r) * centre / dc;
     if (away.squaredNorm() == 0.0) return false;
     *bearing = std::atan2(away.y(), away.x());

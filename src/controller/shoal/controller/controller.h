@@ -94,7 +94,9 @@
 //     escape_frac: 0.6             closer than this fraction of the radius, even a target away
 //                                  from the leader is steered to pushed away from it, swimming
 //                                  (beside the leader both swim on: the front slot's follower
-//                                  touched it for 3-5 s); 0 = off
+//                                  touched it for 3-5 s); only where slot_frac has grown the
+//                                  radius (a 0.2 m slot keeps its follower close by design:
+//                                  with it, 5.1 inside zones spread 113 mm against 70 mm); 0 = off
 //     slot_frac: 0.7               the radius is at least this fraction of the slot's lateral_m:
 //                                  0.35 m for the hexagon's 0.5 m slots, where 0.15 m let the
 //                                  follower ahead graze the leader and its neighbours (rendered
