@@ -25,7 +25,7 @@ namespace {
 const char* kUsage =
     "usage: shoal-run --scenario FILE [--seed N] [--duration S] [--perception analytic|rendered]\n"
     "                 [--realtime [--rate X]] [--log FILE] [--out DIR] [--lcm-url URL]\n"
-    "                 [--robot-bus per-robot|shared] [--metrics] [--quiet]\n"
+    "                 [--robot-bus per-robot|shared] [--metrics] [--quiet] [--no-log-images]\n"
     "                 [--profile NAME|FILE] [--set PATH=VALUE ...]\n"
     "Starts shoal-sim, one shoal-vision per follower and one shoal-controller per robot, records\n"
     "the bus to an LCM log (default DIR/<scenario>-seed<N>.lcmlog, DIR = out), stops them all on\n"
@@ -157,6 +157,7 @@ int run(int argc, char** argv) {
                 {{"scenario", true}, {"seed", true}, {"duration", true}, {"perception", true},
                  {"realtime", false}, {"rate", true}, {"log", true}, {"out", true},
                  {"lcm-url", true}, {"robot-bus", true}, {"metrics", false}, {"quiet", false},
+                 {"no-log-images", false},
                  {shoal::app::kSetFlag, shoal::app::Arg::kRepeated},
                  {shoal::app::kProfileFlag, true}},
                 kUsage);
@@ -210,6 +211,7 @@ int run(int argc, char** argv) {
   if (f.has("duration")) sim.insert(sim.end(), {"--duration", f.get("duration")});
   if (f.has("perception")) sim.insert(sim.end(), {"--perception", f.get("perception")});
   if (f.has("quiet")) sim.push_back("--quiet");
+  if (f.has("no-log-images")) sim.push_back("--no-log-images");
   sim = with_overrides(sim);
 
   shoal::app::install_stop_handlers();

@@ -14,10 +14,12 @@ const char* kUsage =
     "usage: shoal-sim --scenario FILE [--lockstep | --realtime [--rate X] | --in-process]\n"
     "                 [--duration S] [--seed N] [--perception analytic|rendered]\n"
     "                 [--lcm-url URL] [--robot-bus per-robot|shared] [--log FILE]\n"
+    "                 [--no-log-images]\n"
     "                 [--handshake-timeout S]\n"
     "                 [--response-timeout S] [--quiet]\n"
     "                 [--profile NAME|FILE] [--set PATH=VALUE ...]\n"
     "       shoal-sim --scenario FILE --snapshot DIR [--at S] [--seed N]\n"
+    "  --no-log-images      keep the camera images out of the log (every other channel stays)\n"
     "  --profile NAME|FILE  overlay config/profiles/NAME.yaml (or FILE) on the scenario\n"
     "  --set PATH=VALUE     set one scenario key, e.g. followers.*.controller.slot.lateral_m=0.3\n"
     "                       or robot.drag.heave_cd=10 (repeatable; the last word wins)\n";
@@ -29,6 +31,7 @@ int run(int argc, char** argv) {
                  {"in-process", false}, {"duration", true}, {"seed", true}, {"perception", true},
                  {"lcm-url", true}, {"robot-bus", true}, {"log", true}, {"snapshot", true}, {"at", true},
                  {"handshake-timeout", true}, {"response-timeout", true}, {"quiet", false},
+                 {"no-log-images", false},
                  {shoal::app::kSetFlag, shoal::app::Arg::kRepeated},
                  {shoal::app::kProfileFlag, true}},
                 kUsage);
@@ -54,6 +57,10 @@ int run(int argc, char** argv) {
   opt.lcm_url = shoal::Bus::resolve_url(f.get("lcm-url"));
   opt.robot_bus = shoal::robot_bus_name(shoal::parse_robot_bus(f.get("robot-bus", "per-robot")));
   opt.log_path = f.get("log");
+  if (f.has("no-log-images") && opt.log_path.empty()) {
+    throw shoal::app::UsageError("--no-log-images goes with --log");
+  }
+  opt.log_images = !f.has("no-log-images");
   opt.handshake_timeout_s = f.get_double("handshake-timeout", 30.0);
   opt.response_timeout_s = f.get_double("response-timeout", 5.0);
   opt.progress = !f.has("quiet");

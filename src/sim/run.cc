@@ -186,6 +186,10 @@ class Outbox {
   Outbox(Bus* bus, Recorder* rec, RunStats* st) : bus_(bus), rec_(rec), st_(st) {}
   // False when nothing would be sent anywhere (an in-process run without a log).
   bool active() const { return bus_ || rec_; }
+  // Camera images stay out of the log when false (they still go to the bus).
+  void set_log_images(bool on) { log_images_ = on; }
+  // False when a camera image would go nowhere.
+  bool wants_images() const { return bus_ || (rec_ && log_images_); }
   // Robot `id`'s own buses (nullptr: the main bus). Owned by the caller.
   void set_robot_buses(int id, Bus* robot_bus, Bus* camera_bus) {
     const size_t i = static_cast<size_t>(id);
@@ -212,6 +216,11 @@ class Outbox {
     Bus* cb = at(camera_, id);
     send_on(cb ? cb : bus_, channel, m, utime);
   }
+  // A camera image: like send_camera, logged only when images are (set_log_images).
+  void send_image(int id, const std::string& channel, const image_t& m, int64_t utime) {
+    Bus* cb = at(camera_, id);
+    send_on(cb ? cb : bus_, channel, m, utime, log_images_);
+  }
   // Publishes the last message sent once more on robot `id`'s camera bus and, with
   // `robot_bus_too`, its robot bus, where it has them (not logged again).
   void repeat_on_robot_buses(int id, bool robot_bus_too) {
@@ -225,14 +234,15 @@ class Outbox {
     return static_cast<size_t>(id) < v.size() ? v[static_cast<size_t>(id)] : nullptr;
   }
   template <class M>
-  void send_on(Bus* bus, const std::string& channel, const M& m, int64_t utime) {
-    if (!active()) return;
+  void send_on(Bus* bus, const std::string& channel, const M& m, int64_t utime,
+               bool to_log = true) {
+    if (!bus && !(rec_ && to_log)) return;
     const int size = m.getEncodedSize();
     buf_.resize(static_cast<size_t>(size));
     m.encode(buf_.data(), 0, size);
     last_channel_ = channel;
     if (bus) bus->publish_raw(channel, buf_.data(), size);
-    if (rec_) rec_->write(channel, buf_.data(), size, utime);
+    if (rec_ && to_log) rec_->write(channel, buf_.data(), size, utime);
     ++st_->sent;
   }
 
@@ -242,6 +252,7 @@ class Outbox {
   std::vector<Bus*> robot_, camera_;
   std::vector<uint8_t> buf_;
   std::string last_channel_;
+  bool log_images_ = true;
 };
 
 std::string run_id_for(const Scenario& s) { return s.name + "-seed" + std::to_string(s.seed); }
@@ -330,11 +341,13 @@ double send_sensors(Engine& e, int id, Outbox& out, Scratch& sc, RunStats* st) {
   StageTimer t(st, "publish");
   if (e.is_follower(id) && out.active()) {
     if (e.rendered()) {
-      // The robot's cameras are captured right, then left.
-      fill_image(e, id, 1, &sc.image);
-      out.send_camera(id, channels::cam_right(id), sc.image, e.time_us());
-      fill_image(e, id, 0, &sc.image);
-      out.send_camera(id, channels::cam_left(id), sc.image, e.time_us());
+      if (out.wants_images()) {
+        // The robot's cameras are captured right, then left.
+        fill_image(e, id, 1, &sc.image);
+        out.send_image(id, channels::cam_right(id), sc.image, e.time_us());
+        fill_image(e, id, 0, &sc.image);
+        out.send_image(id, channels::cam_left(id), sc.image, e.time_us());
+      }
     } else {
       fill_rays(e.led_rays(id), e, id, &sc.rays);
       out.send_camera(id, channels::led_rays(id), sc.rays, e.time_us());
@@ -377,6 +390,7 @@ RunStats run_in_process(const Scenario& s, const RunOptions& opt, const std::str
   std::unique_ptr<Recorder> rec;
   if (!opt.log_path.empty()) rec = std::make_unique<Recorder>(opt.log_path);
   Outbox out(nullptr, rec.get(), &st);
+  out.set_log_images(opt.log_images);
   out.send(channels::kRunInfo, make_run_info(s, opt, perception), 0);
 
   const vision::VisionParams vp = vision::load_vision_params(ConfigNode(s.vision));
@@ -453,6 +467,7 @@ class BusRun {
       : s_(s), opt_(opt), perception_(perception), bus_(opt.lcm_url), e_(s, perception) {
     if (!opt.log_path.empty()) rec_ = std::make_unique<Recorder>(opt.log_path);
     out_ = std::make_unique<Outbox>(&bus_, rec_.get(), &st_);
+    out_->set_log_images(opt.log_images);
     const size_t n = s.robots.size();
     const RobotBus rb = parse_robot_bus(opt.robot_bus);
     robot_bus_url_.resize(n);

@@ -20,6 +20,7 @@ struct RunOptions {
   std::string lcm_url;             // resolved URL (not used in process)
   std::string robot_bus = "per-robot";  // "per-robot" or "shared": see RobotBus in bus.h
   std::string log_path;            // LCM log to write; empty: none
+  bool log_images = true;          // false: camera images are not logged (they still go out)
   double handshake_timeout_s = 30.0;  // lockstep: wait this long for every process to announce
   double response_timeout_s = 5.0;    // lockstep: wait this long for a tick's fin commands
   bool progress = true;               // a progress line on stderr
