@@ -13,10 +13,12 @@ common=(
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   # multi-process tests: private network namespaces (unshare, ip)
   iproute2 util-linux
-  # shoal-log plot
-  python3 python3-numpy python3-matplotlib
+  # shoal-log plot, shoal-sweep
+  python3 python3-numpy python3-matplotlib python3-yaml
 )
-sim=(libbullet-dev libosmesa6-dev libgl-dev libpng-dev)
+sim=(libbullet-dev libosmesa6-dev libgl-dev libpng-dev
+  # shoal-sweep's Slurm backend and its test (a single-node Slurm started by test/sweep/slurm.sh)
+  slurm-wlm munge)
 
 pkgs=("${common[@]}")
 if [[ "${1:-}" != "--robot-only" ]]; then pkgs+=("${sim[@]}"); fi
