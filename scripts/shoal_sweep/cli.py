@@ -177,6 +177,8 @@ def report_failures(out, runs):
 
 def cmd_run(a):
     sw = load_sweep(a.sweep)
+    from . import preflight
+    preflight.check(sw, a.jobs or cores())
     runs = expand(sw)
     out = os.path.abspath(a.out)
     os.makedirs(os.path.join(out, 'runs'), exist_ok=True)
@@ -300,6 +302,10 @@ def main(argv=None):
         print('\nshoal-sweep: interrupted; rerun the same command to finish the study',
               file=sys.stderr)
         return 128 + int(signum)
+    except BrokenPipeError:
+        # The reader of our output went away (`| head`): nothing more to say.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     except OSError as e:
         print('shoal-sweep: %s' % e, file=sys.stderr)
         return 2

@@ -21,7 +21,7 @@ def plot(table, runs, path, metrics, x):
     for m in metrics:
         if m not in columns:
             raise ValueError("no column '%s' in the results (some: %s)" % (
-                m, ', '.join(k for k in columns if k.startswith('f')][:12])))
+                m, ', '.join([k for k in columns if k.startswith('f')][:12])))
     x = x or (swept[0] if swept else 'scenario')
     if x not in columns:
         raise ValueError("no column '%s' to plot against (swept: %s)" % (

@@ -172,12 +172,14 @@ def execute(run, out, time_limit_s=None, slurm_job=None):
                      wall_s=round(time.time() - started, 4), command=cmd, **base)
         return state
 
-    def run_step(argv, stdout, stderr):
+    def run_step(argv, stdout, stderr, announce=False):
         """(exit status or None, State or None when it ended by itself)."""
         p = subprocess.Popen(argv, stdout=stdout, stderr=stderr, stdin=subprocess.DEVNULL,
                              start_new_session=True, preexec_fn=_child_setup, cwd=rd)
         if not STOPPER.add(p):
             kill_group(p)
+        elif announce:
+            write_status(out, rid, state=State.RUNNING, child_pid=p.pid, **base)
         try:
             left = None if time_limit_s is None else max(0.1, time_limit_s - (time.time() - started))
             try:
@@ -195,7 +197,7 @@ def execute(run, out, time_limit_s=None, slurm_job=None):
     try:
         with open(os.path.join(rd, 'stdout.txt'), 'w') as so, \
                 open(os.path.join(rd, 'stderr.txt'), 'w') as se:
-            rc, stop = run_step(cmd, so, se)
+            rc, stop = run_step(cmd, so, se, announce=True)
         if stop is not None:
             return finish(stop, rc, 'stopped: %s' % stop.value)
         if rc != 0:

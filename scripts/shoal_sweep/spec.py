@@ -120,12 +120,13 @@ class Sweep:
     """A loaded sweep file."""
 
     def __init__(self):
-        self.file = ''
+        self.file = ''            # as given (errors name it so)
         self.name = ''
         self.scenarios = []       # absolute paths
         self.seeds = []
         self.profiles = ['default']
         self.sets = []            # [(path, [values...])], in file order
+        self.lines = {}           # 'set.PATH[i]', 'scenarios[i]', 'profiles[i]' -> line
         self.duration_s = None    # None: each scenario's
         self.mode = Mode.IN_PROCESS
         self.perception = None    # None: each scenario's
@@ -164,7 +165,7 @@ def load_sweep(file):
             r.fail(root, key, "missing required key '%s'" % key)
     here = os.path.dirname(os.path.abspath(file))
     sw = Sweep()
-    sw.file = os.path.abspath(file)
+    sw.file = file
     sw.name = r.string(top['name'][1], 'name')
     if not re.match(r'^[A-Za-z0-9_.-]+$', sw.name):
         r.fail(top['name'][1], 'name', 'only letters, digits, _ . - please')
@@ -178,6 +179,7 @@ def load_sweep(file):
         if full in sw.scenarios:
             r.fail(n, key, 'listed twice')
         sw.scenarios.append(full)
+        sw.lines[key] = n.start_mark.line + 1
 
     sn = top['seeds'][1]
     if isinstance(sn, yaml.SequenceNode):
@@ -214,6 +216,7 @@ def load_sweep(file):
             if p in sw.profiles:
                 r.fail(n, key, 'listed twice')
             sw.profiles.append(p)
+            sw.lines[key] = n.start_mark.line + 1
 
     if 'set' in top:
         for path, (kn, vn) in r.mapping(top['set'][1], 'set').items():
@@ -228,6 +231,7 @@ def load_sweep(file):
                 if v in values:
                     r.fail(n, '%s[%d]' % (key, i), 'value listed twice')
                 values.append(v)
+                sw.lines['%s[%d]' % (key, i)] = n.start_mark.line + 1
             sw.sets.append((path, values))
 
     if 'duration_s' in top:

@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# Under test/sweep/slurm_cluster.sh: faults in a Slurm study, one array task per run. Run s1's
+# task is killed (scancel --signal=KILL), run s2 hangs past its time limit, run s3 fails once.
+# Each is detected from the run files and squeue (no sacct here: no accounting storage), only
+# those three are resubmitted (attempt 2's array), the study completes, and their status files
+# say attempt 2. With --retries 0 the command exits non-zero naming the failed run.
+source "$(dirname "$0")/lib.sh"
+command -v sbatch >/dev/null || fail "no sbatch: run me under test/sweep/slurm_cluster.sh"
+! command -v sacct >/dev/null || ! sacct -n >/dev/null 2>&1 || fail "sacct works here; the test means to do without"
+f=$(sweep_file faults none in-process analytic 6 10)
+export SHOAL_SWEEP_TEST_FAULTS='*-s1-*:hang-once,*-s2-*:hang-once,*-s3-*:fail-once'
+D=$WORK/faults
+"$SWEEP" run "$f" --out "$D" --backend slurm --chunk 1 --time-limit 6 2>"$WORK/run.err" &
+sp=$!
+bg_pids+=($sp)
+# Wait for s1 to be running in its task, then kill that task.
+for _ in $(seq 300); do
+  [[ $(status_of "$D" '*-s1-*' state 2>/dev/null) == running ]] && break
+  sleep 0.1
+done
+[[ $(status_of "$D" '*-s1-*' state) == running ]] || fail "s1 never ran: $(cat "$WORK/run.err")"
+job=$(cat "$D/slurm/attempt-1/job_id")
+task=$(status_of "$D" '*-s1-*' slurm_job)
+child=$(status_of "$D" '*-s1-*' child_pid)
+scancel --signal=KILL "$task" || fail "scancel $task"
+wait $sp || fail "study did not complete: $(cat "$WORK/run.err")"
+kill -0 "$child" 2>/dev/null && fail "the killed task's run (pid $child) lives on"
+for s in 1 2 3; do
+  [[ $(status_of "$D" "*-s$s-*" attempt) == 2 && $(status_of "$D" "*-s$s-*" state) == done ]] ||
+    fail "s$s: not done at attempt 2"
+done
+for s in 0 4 5; do
+  [[ $(status_of "$D" "*-s$s-*" attempt) == 1 ]] || fail "s$s was rerun"
+done
+first() { py "json.load(open(glob.glob(sys.argv[1] + '/runs/' + sys.argv[2] + '/status.attempt1.json')[0])).get('state')" "$D" "$1"; }
+[[ $(first '*-s1-*') == killed ]] || fail "s1's first attempt: $(first '*-s1-*'), want killed"
+[[ $(first '*-s2-*') == timeout ]] || fail "s2's first attempt: $(first '*-s2-*'), want timeout"
+[[ $(first '*-s3-*') == failed ]] || fail "s3's first attempt: $(first '*-s3-*'), want failed"
+# Attempt 2's array held those three runs and no other.
+py "sorted(sum(json.load(open(sys.argv[1] + '/slurm/attempt-2/tasks.json'))['chunks'], [])) == sorted(os.path.basename(glob.glob(sys.argv[1] + '/runs/*-s%d-*' % s)[0]) for s in (1, 2, 3))" "$D" |
+  grep -qx True || fail "attempt 2 resubmitted other runs: $(cat "$D/slurm/attempt-2/tasks.json")"
+[[ ! -e $D/slurm/attempt-3 ]] || fail "a third attempt"
+grep -q '3 runs at attempt 2' <<<"$("$SWEEP" status "$D")" || fail "status: $("$SWEEP" status "$D")"
+
+# A run left 'running' by a task that vanished without a word is marked killed by the driver.
+"$PY" - "$D" <<'PY' || fail "a vanished task's run was not marked killed"
+import json, os, sys, time
+sys.path.insert(0, 'scripts')
+from shoal_sweep import layout, slurm
+d = sys.argv[1]
+run = {'run_id': 'vanished'}
+os.makedirs(layout.run_dir(d, 'vanished'))
+layout.write_status(d, 'vanished', state=layout.State.RUNNING, attempt=1, slurm_job='999_0',
+                    started_unix=time.time())
+slurm.reconcile(d, [run], '999', 60)
+assert layout.read_status(d, 'vanished')['state'] == 'killed'
+PY
+
+# --retries 0: the failing run is named, the command exits 1.
+export SHOAL_SWEEP_TEST_FAULTS='*-s3-*:fail-once'
+rc=0
+"$SWEEP" run "$f" --out "$WORK/r0" --backend slurm --retries 0 --quiet 2>"$WORK/r0.err" || rc=$?
+[[ $rc == 1 ]] || fail "--retries 0 exited $rc: $(cat "$WORK/r0.err")"
+id=$(basename "$WORK"/r0/runs/*-s3-*)
+grep -q "$id: failed, exit status 3, attempt 1, output $WORK/r0/runs/$id" "$WORK/r0.err" ||
+  fail "failed run not named: $(cat "$WORK/r0.err")"
+echo PASS
