@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # `make bench`: the Google Benchmark suites (repetitions, aggregates only, JSON into
-# bench-results/) then the end-to-end runs (scripts/bench_e2e.py), which regenerate
+# bench-results/), shoal-sweep's studies (scripts/bench_sweep.py), then the end-to-end runs
+# (scripts/bench_e2e.py), which regenerate
 # docs/BENCHMARKS.md. Builds nothing: `make bench` has built BUILD already.
 # Usage: scripts/bench.sh [BUILD] [--quick] [more bench_e2e.py flags]
 set -euo pipefail
@@ -9,7 +10,14 @@ build=${1:-build}
 shift || true
 [[ $build = /* ]] || build=$root/$build
 quick=0
-for a in "$@"; do [[ $a == --quick ]] && quick=1; done
+sweep_reps=3
+prev=
+for a in "$@"; do
+  [[ $a == --quick ]] && quick=1
+  [[ $prev == --reps ]] && sweep_reps=$a
+  [[ $a == --reps=* ]] && sweep_reps=${a#--reps=}
+  prev=$a
+done
 reps=${BENCH_REPETITIONS:-$([[ $quick == 1 ]] && echo 3 || echo 5)}
 out=$root/bench-results
 mkdir -p "$out"
@@ -29,6 +37,10 @@ for b in "${benches[@]}"; do
     --benchmark_report_aggregates_only=true \
     --benchmark_out="$out/gbench_$name.json" --benchmark_out_format=json
 done
+
+# shoal-sweep's figures (bench-results/sweep.json), which bench_e2e.py puts in the document.
+/usr/bin/python3 "$root/scripts/bench_sweep.py" --build "$build" --reps "$sweep_reps" \
+  --out "$out/sweep.json"
 
 cmd="scripts/bench.sh${*:+ $*} (Google Benchmark: --benchmark_repetitions=$reps)"
 exec python3 "$root/scripts/bench_e2e.py" --build "$build" --gbench "$out" --command "$cmd" "$@"

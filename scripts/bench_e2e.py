@@ -274,6 +274,8 @@ def main():
     ap.add_argument("--results", default=os.path.join(ROOT, "bench-results"))
     ap.add_argument("--doc", default=os.path.join(ROOT, "docs", "BENCHMARKS.md"))
     ap.add_argument("--command", default=None, help="command line to quote in the document")
+    ap.add_argument("--sweep", default=os.path.join(ROOT, "bench-results", "sweep.json"),
+                    help="shoal-sweep figures from scripts/bench_sweep.py (a section if present)")
     a = ap.parse_args()
     if a.quick:
         a.reps, a.duration = 1, min(a.duration, 30.0)
@@ -736,6 +738,8 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
       "the sim is descheduled for the processes its messages wake.")
     P("")
 
+    L += sweep_section(a.sweep)
+
     if gbench:
         P("## Google Benchmark (micro)")
         P("")
@@ -753,6 +757,67 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
               f"{'' if cv is None else f'{100 * cv:.0f} %'} |")
         P("")
     return "\n".join(L)
+
+
+def sweep_section(path):
+    """## Studies: the figures of scripts/bench_sweep.py (bench-results/sweep.json)."""
+    try:
+        with open(path) as f:
+            r = json.load(f)
+    except (OSError, ValueError):
+        return []
+    L = []
+    P = L.append
+    P("## Studies (shoal-sweep)")
+    P("")
+    P(f"Measured by `scripts/bench_sweep.py --reps {r['reps']}` (run by `scripts/bench.sh` "
+      f"before the runs above; {r['elapsed_s']:.0f} s in all), medians over {r['reps']} "
+      "repetitions. Efficiency = a study's wall time / (the sum of its runs' wall times / "
+      f"{r['cores']} cores): 1.00 means both cores ran simulations all the time; the goal is "
+      "at most 1.15. A run's wall time is what its status.json records: shoal-sim, then "
+      "`shoal-log metrics`, the status and metrics files written.")
+    P("")
+    P("| study (local backend, `-j` = cores) | runs | study wall | sum of run walls | "
+      "efficiency (median) | every repetition | goal |")
+    P("|---|---:|---:|---:|---:|---|---|")
+    for perc, e in r["local"].items():
+        ok = "met" if e["efficiency"] <= 1.15 else "**missed**"
+        P(f"| `config/sweeps/paper_5_1.yaml`, `perception: {perc}` (4 conditions x 30 trials "
+          f"x 500 s, `log: truth`) | {e['runs']} | {e['wall_s']:.1f} s | {e['sum_run_s']:.1f} s | "
+          f"{e['efficiency']:.3f} | {', '.join(f'{x:.3f}' for x in e['all_efficiency'])} | "
+          f"<= 1.15: {ok} |")
+    P("")
+    sl = r.get("slurm", {})
+    if "error" in sl:
+        P(f"Slurm: not measured: {sl['error']}.")
+    else:
+        P(f"Slurm backend, on the single-node Slurm of the tests (`test/sweep/slurm_cluster.sh`: "
+          f"{sl['cpus']} CPUs, `sched/backfill` with its defaults): {sl['tasks']} analytic runs "
+          f"of 20 s, one per array task (`--chunk 1`), took {sl['wall_s']:.1f} s for "
+          f"{sl['sum_run_s']:.2f} s of runs: **{sl['per_task_s']:.2f} s per task** "
+          "((study wall x CPUs - sum of run walls) / tasks: submission, scheduling, the task's "
+          "start-up and the polling of `squeue`). The same runs as one task "
+          f"(`--chunk {sl['tasks']}`) took {sl['one_task_wall_s']:.1f} s: hence the default "
+          "chunking, about a minute of work per task.")
+    P("")
+    P("Log size per run, `config/scenarios/5_1_inside_tanh.yaml`, 500 s (the run directory holds "
+      "the log, metrics.json, status.json, stdout and stderr):")
+    P("")
+    P("| `log:` | analytic: log | analytic: run directory | rendered: log | rendered: run directory |")
+    P("|---|---:|---:|---:|---:|")
+
+    def mb(b):
+        return f"{b / 1e6:.2f} MB" if b >= 1e5 else f"{b / 1e3:.1f} kB"
+    for log in ("none", "truth", "all"):
+        a_, r_ = r["logs"][f"analytic/{log}"], r["logs"][f"rendered/{log}"]
+        P(f"| {log} | {mb(a_['log_bytes']) if a_['log_bytes'] else '-'} | {mb(a_['dir_bytes'])} | "
+          f"{mb(r_['log_bytes']) if r_['log_bytes'] else '-'} | {mb(r_['dir_bytes'])} |")
+    P("")
+    P("`none` reduces the log to metrics.json and deletes it; `truth` is every channel but the "
+      "camera images (`shoal-sim --no-log-images`); analytic runs have no images, so their "
+      "`truth` and `all` logs are the same.")
+    P("")
+    return L
 
 
 if __name__ == "__main__":

@@ -223,6 +223,7 @@ def cmd_status(a):
     runs = read_manifest(out)
     counts = collections.Counter()
     attempts = collections.Counter()
+    running = []
     for r in runs:
         st = read_status(out, r['run_id'])
         state = state_of(st)
@@ -230,6 +231,10 @@ def cmd_status(a):
             state = State.FAILED
         if st and stale(st):
             state = State.KILLED
+        if state == State.RUNNING:
+            running.append('%s (%s%s)' % (r['run_id'], st.get('slurm_job') and 'Slurm task %s'
+                                          % st['slurm_job'] or 'pid %s' % st.get('pid'),
+                                          ', attempt %s' % st.get('attempt')))
         counts[state] += 1
         if st:
             attempts[st.get('attempt', 1)] += 1
@@ -237,6 +242,10 @@ def cmd_status(a):
     for s in State:
         if counts[s]:
             print('  %-8s %d' % (s.value, counts[s]))
+    for line in running[:20]:
+        print('  running: ' + line)
+    if len(running) > 20:
+        print('  running: ... and %d more' % (len(running) - 20))
     if attempts:
         print('  attempts: ' + ', '.join('%d run%s at attempt %d' % (n, '' if n == 1 else 's', k)
                                          for k, n in sorted(attempts.items())))

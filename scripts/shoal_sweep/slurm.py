@@ -165,6 +165,7 @@ def submit(out, name, todo, chunk, jobs, time_limit_s, sbatch_args):
     if minutes is not None:
         cmd.append('--time=%d' % minutes)
     cmd += list(sbatch_args) + [task]
+    write_atomic(os.path.join(adir, 'sbatch.txt'), ' '.join(shlex.quote(c) for c in cmd) + '\n')
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         raise SlurmError('sbatch failed (exit %d): %s\n  command: %s' % (

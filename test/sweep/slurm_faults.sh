@@ -56,6 +56,14 @@ slurm.reconcile(d, [run], '999', 60)
 assert layout.read_status(d, 'vanished')['state'] == 'killed'
 PY
 
+# --sbatch-arg goes to sbatch as it is: a partition that does not exist is sbatch's error.
+rc=0
+"$SWEEP" run "$f" --out "$WORK/nopart" --backend slurm --sbatch-arg=--partition=nosuch \
+  --quiet 2>"$WORK/nopart.err" || rc=$?
+[[ $rc == 2 ]] && grep -q 'sbatch failed' "$WORK/nopart.err" && grep -q 'partition' "$WORK/nopart.err" ||
+  fail "--sbatch-arg=--partition=nosuch: exit $rc: $(cat "$WORK/nopart.err")"
+grep -q -- '--partition=nosuch' "$WORK/nopart/slurm/attempt-1/sbatch.txt" || fail "sbatch.txt"
+
 # --retries 0: the failing run is named, the command exits 1.
 export SHOAL_SWEEP_TEST_FAULTS='*-s3-*:fail-once'
 rc=0
