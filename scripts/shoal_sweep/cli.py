@@ -144,10 +144,32 @@ def stale(st):
             and st.get('host') == socket.gethostname() and not pid_alive(st.get('pid', 0)))
 
 
+def kill_leftovers(pgid):
+    """A lockstep run's processes (shoal-run's children, which the parent-death signal does not
+    reach) left in its process group when its shoal-sweep died: only shoal's own executables."""
+    if not pgid:
+        return
+    for d in os.listdir('/proc'):
+        if not d.isdigit():
+            continue
+        try:
+            with open('/proc/%s/stat' % d) as f:
+                fields = f.read().rsplit(')', 1)[1].split()
+            exe = os.path.basename(os.readlink('/proc/%s/exe' % d))
+        except OSError:
+            continue
+        if int(fields[2]) == pgid and exe.startswith('shoal-'):
+            try:
+                os.kill(int(d), signal.SIGKILL)
+            except OSError:
+                pass
+
+
 def mark_stale(out, runs):
     for r in runs:
         st = read_status(out, r['run_id'])
         if st and stale(st):
+            kill_leftovers(st.get('child_pid'))
             fields = {k: v for k, v in st.items() if k not in ('state', 'updated_utc', 'run_id')}
             fields['message'] = 'its shoal-sweep (pid %s) died while it ran' % st.get('pid')
             layout.write_status(out, r['run_id'], state=State.KILLED, **fields)
@@ -318,6 +340,8 @@ def main(argv=None):
     except OSError as e:
         print('shoal-sweep: %s' % e, file=sys.stderr)
         return 2
-    except Exception as e:  # noqa: BLE001 -- SlurmError and the like: a message, no traceback
-        print('shoal-sweep: %s' % e, file=sys.stderr)
+    except Exception as e:  # noqa: BLE001 -- a message, never a traceback
+        from .slurm import SlurmError
+        what = '' if isinstance(e, SlurmError) else 'internal error: %s: ' % type(e).__name__
+        print('shoal-sweep: %s%s' % (what, e), file=sys.stderr)
         return 2

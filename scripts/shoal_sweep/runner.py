@@ -50,11 +50,20 @@ def fault_for(run_id, attempt):
 
 
 _libc = ctypes.CDLL(None, use_errno=True)
+_SETPRIV = shutil.which('setpriv', path=os.environ.get('PATH', '') + ':/usr/bin:/bin')
 
 
 def _child_setup():
-    # The run dies with whoever started it (a Slurm task killed with SIGKILL leaves no orphan).
     _libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+
+
+def _dies_with_us(argv):
+    """A run dies with whoever started it (a Slurm task or a shoal-sweep killed with SIGKILL
+    leaves no orphan): util-linux's setpriv sets the parent-death signal before it execs the
+    command; without it a preexec hook does (less safe beside threads). (argv, preexec_fn)"""
+    if _SETPRIV:
+        return [_SETPRIV, '--pdeathsig', 'KILL', '--'] + argv, None
+    return argv, _child_setup
 
 
 class Stopper:
@@ -174,8 +183,9 @@ def execute(run, out, time_limit_s=None, slurm_job=None):
 
     def run_step(argv, stdout, stderr, announce=False):
         """(exit status or None, State or None when it ended by itself)."""
+        argv, preexec = _dies_with_us(argv)
         p = subprocess.Popen(argv, stdout=stdout, stderr=stderr, stdin=subprocess.DEVNULL,
-                             start_new_session=True, preexec_fn=_child_setup, cwd=rd)
+                             start_new_session=True, preexec_fn=preexec, cwd=rd)
         if not STOPPER.add(p):
             kill_group(p)
         elif announce:

@@ -188,7 +188,13 @@ def run_slurm(runs, out, name, jobs, retries, time_limit_s, sbatch_args, chunk=N
         print('shoal-sweep: job %s of an earlier run is still queued; waiting for it' % job_id,
               file=sys.stderr)
         wait_for(job_id, out, [r['run_id'] for r in runs], progress)
-        reconcile(out, runs, job_id, time_limit_s)
+    # Runs left 'running' by the jobs of earlier attempts, now gone from the queue.
+    for d in attempt_dirs(out):
+        try:
+            with open(os.path.join(d, 'job_id')) as f:
+                reconcile(out, runs, f.read().strip(), time_limit_s)
+        except OSError:
+            pass
     submitted = 0
     for _ in range(retries + 1):
         todo = [r for r in runs if not finished(out, r['run_id'])]

@@ -58,6 +58,12 @@ class _Reader:
         if not isinstance(node, yaml.ScalarNode):
             self.fail(node, key, 'expected %s' % type_name)
         v = self.value(node)
+        if float in types and isinstance(v, str) and node.style is None:
+            # YAML 1.1 reads 1e3 as a string; the scenario loader (YAML 1.2) as a number.
+            try:
+                v = float(v)
+            except ValueError:
+                pass
         if isinstance(v, bool) and bool not in types:
             self.fail(node, key, "expected %s, got '%s'" % (type_name, node.value))
         if not isinstance(v, types):
@@ -228,6 +234,11 @@ def load_sweep(file):
                 if not isinstance(n, yaml.ScalarNode) or n.value == '' or n.tag.endswith(':null'):
                     r.fail(n, '%s[%d]' % (key, i), 'expected a number, a boolean or a string')
                 v = r.value(n)
+                if isinstance(v, str) and n.style is None:
+                    try:
+                        v = float(v)  # 1e-3: a number, as the scenario loader reads it
+                    except ValueError:
+                        pass
                 if v in values:
                     r.fail(n, '%s[%d]' % (key, i), 'value listed twice')
                 values.append(v)

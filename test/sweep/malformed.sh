@@ -90,4 +90,11 @@ rc=0
 rc=0
 "$SWEEP" status "$WORK/nowhere" 2>"$WORK/e" || rc=$?
 [[ $rc == 2 ]] && grep -q "no study here" "$WORK/e" || fail "status of no study: $(cat "$WORK/e")"
+# --backend slurm where Slurm's commands are not: named, no traceback.
+mkdir "$WORK/path"
+for t in sh dirname readlink; do ln -s "$(command -v $t)" "$WORK/path/$t"; done
+printf 'name: ok\nscenarios: [%s]\nseeds: [0]\nduration_s: 2\n' "$S" > "$WORK/ok.yaml"
+rc=0
+PATH=$WORK/path "$SWEEP" run "$WORK/ok.yaml" --out "$WORK/o2" --backend slurm 2>"$WORK/e" || rc=$?
+[[ $rc == 2 ]] && grep -q "sbatch not found on PATH" "$WORK/e" || fail "no sbatch: $(cat "$WORK/e")"
 echo PASS

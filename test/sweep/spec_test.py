@@ -99,6 +99,13 @@ class SweepFiles(unittest.TestCase):
                          "FILE:1: scenarios: missing required key 'scenarios'")
         self.assertIn('FILE:2: YAML syntax error', self.error('name: t\n  x: [\n'))
 
+    def test_exponents_are_numbers(self):
+        p = self.write('name: t\nscenarios: [%s/5_1_inside_tanh.yaml]\nseeds: [1]\n'
+                       'duration_s: 1e2\nset:\n  a.b: [1e-3, "1e-3"]\n' % SCEN)
+        sw = spec.load_sweep(p)
+        self.assertEqual(sw.duration_s, 100.0)
+        self.assertEqual(sw.sets, [('a.b', [0.001, '1e-3'])])
+
 
 class Pieces(unittest.TestCase):
     def test_flatten(self):
