@@ -9,6 +9,7 @@ exists for the fault tests; nothing else sets it.
 import ctypes
 import enum
 import fnmatch
+import json
 import os
 import shutil
 import signal
@@ -19,6 +20,7 @@ import time
 
 from . import paths
 from .layout import LOG_NAME, State, read_status, run_dir, write_json, write_status
+from .spec import format_value
 
 FAULTS_ENV = 'SHOAL_SWEEP_TEST_FAULTS'
 
@@ -116,7 +118,6 @@ def sim_command(run, log_path, proc_dir):
     if run['profile'] != 'default':
         common += ['--profile', run['profile']]
     for k, v in run['set'].items():
-        from .spec import format_value
         common += ['--set', '%s=%s' % (k, format_value(v))]
     if run['duration_s'] is not None:
         common += ['--duration', repr(run['duration_s'])]
@@ -176,6 +177,13 @@ def execute(run, out, time_limit_s=None, slurm_job=None):
     elif fault == Fault.HANG_ONCE:
         cmd = ['sh', '-c', 'echo "shoal-sweep: test fault hang-once" >&2; exec sleep 100000']
 
+    def stopped(state):
+        if state == State.TIMEOUT:
+            return 'past its time limit (%g s)' % time_limit_s if time_limit_s else \
+                'past its Slurm task\'s time limit'
+        return 'stopped by a signal to shoal-sweep (%s)' % ('its Slurm task cancelled'
+                                                            if slurm_job else 'Ctrl-C or kill')
+
     def finish(state, exit_status, message=''):
         write_status(out, rid, state=state, exit_status=exit_status, message=message,
                      wall_s=round(time.time() - started, 4), command=cmd, **base)
@@ -209,7 +217,7 @@ def execute(run, out, time_limit_s=None, slurm_job=None):
                 open(os.path.join(rd, 'stderr.txt'), 'w') as se:
             rc, stop = run_step(cmd, so, se, announce=True)
         if stop is not None:
-            return finish(stop, rc, 'stopped: %s' % stop.value)
+            return finish(stop, rc, stopped(stop))
         if rc != 0:
             if rc < 0:
                 return finish(State.KILLED, rc, 'killed by signal %d' % -rc)
@@ -218,10 +226,9 @@ def execute(run, out, time_limit_s=None, slurm_job=None):
         with open(mpath, 'w') as mo, open(os.path.join(rd, 'stderr.txt'), 'a') as se:
             rc, stop = run_step(metrics_command(run, part), mo, se)
         if stop is not None:
-            return finish(stop, rc, 'stopped during shoal-log metrics: %s' % stop.value)
+            return finish(stop, rc, stopped(stop) + ', during shoal-log metrics')
         if rc != 0:
             return finish(State.FAILED, rc, 'shoal-log metrics: exit status %d' % rc)
-        import json
         try:
             with open(mpath) as f:
                 metrics = json.load(f)
