@@ -203,7 +203,12 @@ def run_slurm(runs, out, name, jobs, retries, time_limit_s, sbatch_args, chunk=N
         c = chunk or auto_chunk(todo, jobs)
         job_id = submit(out, name, todo, c, jobs, time_limit_s, sbatch_args)
         submitted += len(todo)
-        wait_for(job_id, out, [r['run_id'] for r in todo], progress)
+        try:
+            wait_for(job_id, out, [r['run_id'] for r in todo], progress)
+        except KeyboardInterrupt:
+            print('\nshoal-sweep: job %s stays in Slurm\'s queue: `scancel %s` to stop it; the '
+                  'same `shoal-sweep run` waits for it' % (job_id, job_id), file=sys.stderr)
+            raise
         reconcile(out, todo, job_id, time_limit_s)
     return submitted
 

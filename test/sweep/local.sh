@@ -24,6 +24,13 @@ for log in truth all; do
     fi
   done
 done
+# The same in lockstep (the images go to the vision process over the bus, not to the log).
+f=$(sweep_file lock_truth truth lockstep rendered 1 3)
+"$SWEEP" run "$f" --out "$WORK/lock_truth" --quiet || fail "lockstep rendered run: $(cat "$WORK"/lock_truth/runs/*/stderr.txt)"
+l=$(echo "$WORK"/lock_truth/runs/*/log.lcmlog)
+"$PY" test/sweep/lcm_channels.py "$l" > "$l.channels" || fail "unreadable log $l"
+grep -q '_LEADER ' "$l.channels" || fail "lockstep log: no leader estimates: $(cat "$l.channels")"
+! grep -q '_CAM_' "$l.channels" || fail "lockstep log: truth recorded camera images"
 # The log choice changes what is kept, not the results.
 py "[json.load(open(f))['followers'] for f in sorted(glob.glob(sys.argv[1] + '/runs/*/metrics.json'))] == [json.load(open(f))['followers'] for f in sorted(glob.glob(sys.argv[2] + '/runs/*/metrics.json'))]" \
   "$WORK/none" "$WORK/all" | grep -qx True || fail "metrics differ between log: none and log: all"
