@@ -76,7 +76,8 @@ def positive_float(s):
 def parser():
     p = argparse.ArgumentParser(prog='shoal-sweep', usage=USAGE, description=DESCRIPTION)
     sub = p.add_subparsers(dest='command', metavar='COMMAND')
-    r = sub.add_parser('run', help='expand a sweep into DIR and run what is not finished')
+    r = sub.add_parser(
+        'run', prog='shoal-sweep run', help='expand a sweep into DIR and run what is not finished')
     r.add_argument('sweep', metavar='SWEEP.yaml')
     r.add_argument('--out', required=True, metavar='DIR')
     r.add_argument('--backend', default=Backend.LOCAL.value, choices=[b.value for b in Backend])
@@ -94,11 +95,15 @@ def parser():
     r.add_argument('--chunk', type=positive_int, default=None, metavar='N',
                    help='slurm: runs per array task (default: about a minute of work per task)')
     r.add_argument('--quiet', action='store_true', help='no progress lines')
-    s = sub.add_parser('status', help='counts by state, and what is still running on Slurm')
+    s = sub.add_parser(
+        'status', prog='shoal-sweep status',
+        help='counts by state, and what is still running on Slurm')
     s.add_argument('out', metavar='DIR')
-    c = sub.add_parser('collect', help='write DIR/results.csv and DIR/results.json')
+    c = sub.add_parser(
+        'collect', prog='shoal-sweep collect', help='write DIR/results.csv and DIR/results.json')
     c.add_argument('out', metavar='DIR')
-    pl = sub.add_parser('plot', help='metrics against a swept axis, trials as points with '
+    pl = sub.add_parser(
+        'plot', prog='shoal-sweep plot', help='metrics against a swept axis, trials as points with '
                                      'their median')
     pl.add_argument('out', metavar='DIR')
     pl.add_argument('-o', '--output', required=True, metavar='FILE.png')
@@ -108,7 +113,8 @@ def parser():
     pl.add_argument('--x', default=None, metavar='COLUMN',
                     help='the axis: a swept key, seed, profile or scenario (default: the first '
                          'swept key, else the scenario)')
-    t = sub.add_parser('task', help='(internal) one Slurm array task of an attempt')
+    t = sub.add_parser(
+        'task', prog='shoal-sweep task', help='(internal) one Slurm array task of an attempt')
     t.add_argument('out', metavar='DIR')
     t.add_argument('--attempt', type=positive_int, required=True)
     t.add_argument('--index', type=nonneg_int, required=True)

@@ -41,7 +41,8 @@ def plot(table, runs, path, metrics, x):
             if not rows:
                 continue
             off = (gi - (len(groups) - 1) / 2) * 0.02 * span
-            label = ', '.join('%s=%s' % (k.split('.')[-1], v) for k, v in zip(group_keys, g)) or None
+            label = ', '.join('%s=%s' % (k.split('.')[-1], v)
+                              for k, v in zip(group_keys, g)) or None
             px = np.array([pos[row[x]] + off for row in rows])
             py = np.array([row[m] for row in rows], dtype=float)
             pts = ax.plot(px, py, 'o', ms=3, alpha=0.45, label=label)[0]

@@ -129,8 +129,8 @@ def sim_command(run, log_path, proc_dir):
         netns = ['unshare', '--net'] if os.geteuid() == 0 else \
             ['unshare', '--user', '--map-root-user', '--net']
         ip = _ip()
-        return netns + ['sh', '-c', '%s link set lo up && %s route add 224.0.0.0/4 dev lo && exec "$@"'
-                        % (ip, ip), 'shoal-netns', paths.exe('shoal-run')] + common + \
+        up = '%s link set lo up && %s route add 224.0.0.0/4 dev lo && exec "$@"' % (ip, ip)
+        return netns + ['sh', '-c', up, 'shoal-netns', paths.exe('shoal-run')] + common + \
             ['--out', proc_dir]
     return [paths.exe('shoal-sim'), '--in-process'] + common
 
@@ -199,7 +199,8 @@ def execute(run, out, time_limit_s=None, slurm_job=None):
         elif announce:
             write_status(out, rid, state=State.RUNNING, child_pid=p.pid, **base)
         try:
-            left = None if time_limit_s is None else max(0.1, time_limit_s - (time.time() - started))
+            left = None if time_limit_s is None else \
+                max(0.1, time_limit_s - (time.time() - started))
             try:
                 rc = p.wait(timeout=left)
             except subprocess.TimeoutExpired:

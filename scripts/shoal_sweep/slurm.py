@@ -111,8 +111,8 @@ def wait_for(job_id, out, todo_ids, progress=True):
         if progress:
             n_done = sum(1 for i in todo_ids if finished(out, i))
             running = sum(1 for _, s in live if s == 'RUNNING')
-            line = 'shoal-sweep: job %s: %d tasks queued or running (%d running), %d/%d runs done' % (
-                job_id, len(live), running, n_done, len(todo_ids))
+            line = ('shoal-sweep: job %s: %d tasks queued or running (%d running), '
+                    '%d/%d runs done' % (job_id, len(live), running, n_done, len(todo_ids)))
             if line != last:
                 print(line, file=sys.stderr, flush=True)
                 last = line
@@ -123,7 +123,8 @@ def reconcile(out, todo, job_id, time_limit_s):
     """After job_id left the queue: its runs still 'running' have no task any more."""
     for r in todo:
         st = read_status(out, r['run_id'])
-        if state_of(st) != State.RUNNING or not str(st.get('slurm_job', '')).startswith(job_id + '_'):
+        if state_of(st) != State.RUNNING or \
+                not str(st.get('slurm_job', '')).startswith(job_id + '_'):
             continue
         elapsed = time.time() - st.get('started_unix', time.time())
         over = time_limit_s is not None and elapsed >= time_limit_s

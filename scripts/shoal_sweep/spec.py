@@ -141,7 +141,8 @@ class Sweep:
         self.threshold_m = None   # shoal-log metrics --threshold; None: its default
 
 
-_SET_PATH = re.compile(r'^[A-Za-z_][A-Za-z0-9_]*(\[[0-9]+\])?(\.([A-Za-z_*][A-Za-z0-9_]*|\*)(\[[0-9]+\])?)*$')
+# Keys, list indices and `*` joined by dots, as --set takes them (shoal-sim checks the rest).
+_SET_PATH = re.compile(r'^[A-Za-z_][A-Za-z0-9_]*(\.([A-Za-z0-9_]+|\*))*$')
 
 
 def load_sweep(file):
@@ -181,7 +182,8 @@ def load_sweep(file):
         p = r.string(n, key)
         full = p if os.path.isabs(p) else os.path.normpath(os.path.join(here, p))
         if not os.path.isfile(full):
-            r.fail(n, key, "no such scenario file '%s' (relative paths are to the sweep file)" % full)
+            r.fail(n, key, "no such scenario file '%s' (relative paths are to the sweep file)"
+                   % full)
         if full in sw.scenarios:
             r.fail(n, key, 'listed twice')
         sw.scenarios.append(full)
@@ -206,6 +208,7 @@ def load_sweep(file):
         r.fail(sn, 'seeds', 'expected {count: N, first: S} or a list of seeds')
 
     if 'profiles' in top:
+        profiles_dir = os.path.join(paths.SOURCE_DIR, 'config', 'profiles')
         sw.profiles = []
         for i, n in enumerate(r.sequence(top['profiles'][1], 'profiles', allow_scalar=True)):
             key = 'profiles[%d]' % i
@@ -215,9 +218,8 @@ def load_sweep(file):
                 if not os.path.isfile(full):
                     r.fail(n, key, "no such profile file '%s'" % full)
                 p = full
-            elif not os.path.isfile(os.path.join(paths.SOURCE_DIR, 'config', 'profiles', p + '.yaml')):
-                known = sorted(f[:-5] for f in os.listdir(os.path.join(paths.SOURCE_DIR, 'config', 'profiles'))
-                               if f.endswith('.yaml'))
+            elif not os.path.isfile(os.path.join(profiles_dir, p + '.yaml')):
+                known = sorted(f[:-5] for f in os.listdir(profiles_dir) if f.endswith('.yaml'))
                 r.fail(n, key, "unknown profile '%s' (config/profiles/ has %s)" % (p, ', '.join(known)))
             if p in sw.profiles:
                 r.fail(n, key, 'listed twice')

@@ -99,6 +99,14 @@ class SweepFiles(unittest.TestCase):
                          "FILE:1: scenarios: missing required key 'scenarios'")
         self.assertIn('FILE:2: YAML syntax error', self.error('name: t\n  x: [\n'))
 
+    def test_set_paths_as_set_takes_them(self):
+        p = self.write('name: t\nscenarios: [%s/5_1_inside_tanh.yaml]\nseeds: [1]\nset:\n'
+                       '  followers.0.controller.slot.lateral_m: [0.2]\n'
+                       '  leaders.0.start.position_m.2: [0]\n  robot.drag.heave_cd: [10]\n' % SCEN)
+        self.assertEqual([k for k, _ in spec.load_sweep(p).sets],
+                         ['followers.0.controller.slot.lateral_m', 'leaders.0.start.position_m.2',
+                          'robot.drag.heave_cd'])
+
     def test_exponents_are_numbers(self):
         p = self.write('name: t\nscenarios: [%s/5_1_inside_tanh.yaml]\nseeds: [1]\n'
                        'duration_s: 1e2\nset:\n  a.b: [1e-3, "1e-3"]\n' % SCEN)
