@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # Under test/sweep/slurm_cluster.sh: faults in a Slurm study, one array task per run. Run s1's
-# task is killed (scancel --signal=KILL), run s2 hangs past its time limit, run s3 fails once.
+# task is killed (scancel --signal=KILL), run s2 hangs past its time limit, run s3 fails once,
+# and run s4's task process dies at once (kill -9: a node lost), leaving its status 'running'.
 # Each is detected from the run files and squeue (no sacct here: no accounting storage), only
-# those three are resubmitted (attempt 2's array), the study completes, and their status files
+# those four are resubmitted (attempt 2's array), the study completes, and their status files
 # say attempt 2. With --retries 0 the command exits non-zero naming the failed run.
 source "$(dirname "$0")/lib.sh"
 command -v sbatch >/dev/null || fail "no sbatch: run me under test/sweep/slurm_cluster.sh"
 ! command -v sacct >/dev/null || ! sacct -n >/dev/null 2>&1 || fail "sacct works here; the test means to do without"
 f=$(sweep_file faults none in-process analytic 6 10)
-export SHOAL_SWEEP_TEST_FAULTS='*-s1-*:hang-once,*-s2-*:hang-once,*-s3-*:fail-once'
+export SHOAL_SWEEP_TEST_FAULTS='*-s1-*:hang-once,*-s2-*:hang-once,*-s3-*:fail-once,*-s4-*:hang-once'
 D=$WORK/faults
 "$SWEEP" run "$f" --out "$D" --backend slurm --chunk 1 --time-limit 6 2>"$WORK/run.err" &
 sp=$!
@@ -23,24 +24,34 @@ job=$(cat "$D/slurm/attempt-1/job_id")
 task=$(status_of "$D" '*-s1-*' slurm_job)
 child=$(status_of "$D" '*-s1-*' child_pid)
 scancel --signal=KILL "$task" || fail "scancel $task"
+# s4: its task's process (shoal-sweep task) killed outright; nothing of it writes a word.
+for _ in $(seq 300); do
+  [[ $(status_of "$D" '*-s4-*' state 2>/dev/null) == running ]] && break
+  sleep 0.1
+done
+[[ $(status_of "$D" '*-s4-*' state) == running ]] || fail "s4 never ran"
+kill -KILL "$(status_of "$D" '*-s4-*' pid)"
 wait $sp || fail "study did not complete: $(cat "$WORK/run.err")"
 kill -0 "$child" 2>/dev/null && fail "the killed task's run (pid $child) lives on"
-for s in 1 2 3; do
+for s in 1 2 3 4; do
   [[ $(status_of "$D" "*-s$s-*" attempt) == 2 && $(status_of "$D" "*-s$s-*" state) == done ]] ||
     fail "s$s: not done at attempt 2"
 done
-for s in 0 4 5; do
+for s in 0 5; do
   [[ $(status_of "$D" "*-s$s-*" attempt) == 1 ]] || fail "s$s was rerun"
 done
 first() { py "json.load(open(glob.glob(sys.argv[1] + '/runs/' + sys.argv[2] + '/status.attempt1.json')[0])).get('state')" "$D" "$1"; }
 [[ $(first '*-s1-*') == killed ]] || fail "s1's first attempt: $(first '*-s1-*'), want killed"
 [[ $(first '*-s2-*') == timeout ]] || fail "s2's first attempt: $(first '*-s2-*'), want timeout"
 [[ $(first '*-s3-*') == failed ]] || fail "s3's first attempt: $(first '*-s3-*'), want failed"
-# Attempt 2's array held those three runs and no other.
-py "sorted(sum(json.load(open(sys.argv[1] + '/slurm/attempt-2/tasks.json'))['chunks'], [])) == sorted(os.path.basename(glob.glob(sys.argv[1] + '/runs/*-s%d-*' % s)[0]) for s in (1, 2, 3))" "$D" |
+[[ $(first '*-s4-*') == killed ]] || fail "s4's first attempt: $(first '*-s4-*'), want killed"
+grep -q 'left the queue while the run was running' "$D"/runs/*-s4-*/status.attempt1.json ||
+  fail "s4 not found by its task leaving the queue: $(cat "$D"/runs/*-s4-*/status.attempt1.json)"
+# Attempt 2's array held those four runs and no other.
+py "sorted(sum(json.load(open(sys.argv[1] + '/slurm/attempt-2/tasks.json'))['chunks'], [])) == sorted(os.path.basename(glob.glob(sys.argv[1] + '/runs/*-s%d-*' % s)[0]) for s in (1, 2, 3, 4))" "$D" |
   grep -qx True || fail "attempt 2 resubmitted other runs: $(cat "$D/slurm/attempt-2/tasks.json")"
 [[ ! -e $D/slurm/attempt-3 ]] || fail "a third attempt"
-grep -q '3 runs at attempt 2' <<<"$("$SWEEP" status "$D")" || fail "status: $("$SWEEP" status "$D")"
+grep -q '4 runs at attempt 2' <<<"$("$SWEEP" status "$D")" || fail "status: $("$SWEEP" status "$D")"
 
 # A run left 'running' by a task that vanished without a word is marked killed by the driver.
 "$PY" - "$D" <<'PY' || fail "a vanished task's run was not marked killed"
