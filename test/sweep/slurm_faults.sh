@@ -23,6 +23,10 @@ done
 job=$(cat "$D/slurm/attempt-1/job_id")
 task=$(status_of "$D" '*-s1-*' slurm_job)
 child=$(status_of "$D" '*-s1-*' child_pid)
+# status while it runs: the run in its Slurm task, and the job in the queue.
+st=$("$SWEEP" status "$D")
+grep -q "running: $(basename "$D"/runs/*-s1-*) (Slurm task $task, attempt 1)" <<<"$st" &&
+  grep -q "slurm: job $job: .*running" <<<"$st" || fail "status during the study: $st"
 scancel --signal=KILL "$task" || fail "scancel $task"
 # s4: its task's process (shoal-sweep task) killed outright; nothing of it writes a word.
 for _ in $(seq 300); do
