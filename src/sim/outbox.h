@@ -1,0 +1,91 @@
+// The drivers' outbox: encodes a message once and sends it to the bus and/or the run's log. A
+// robot's own channels go to its robot bus or camera bus where it has them (see RobotBus in
+// bus.h). Internal to shoal_sim.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "log_writer.h"
+#include "shoal/bus.h"
+#include "shoal/image_t.hpp"
+#include "shoal/sim/run.h"
+
+namespace shoal::sim {
+
+class Outbox {
+ public:
+  Outbox(Bus* bus, LogWriter* rec, RunStats* st) : bus_(bus), rec_(rec), st_(st) {}
+  // False when nothing would be sent anywhere (an in-process run without a log).
+  bool active() const { return bus_ || rec_; }
+  // Camera images stay out of the log when false (they still go to the bus).
+  void set_log_images(bool on) { log_images_ = on; }
+  // False when a camera image would go nowhere.
+  bool wants_images() const { return bus_ || (rec_ && log_images_); }
+  // Robot `id`'s own buses (nullptr: the main bus). Owned by the caller.
+  void set_robot_buses(int id, Bus* robot_bus, Bus* camera_bus) {
+    const size_t i = static_cast<size_t>(id);
+    if (robot_.size() <= i) robot_.resize(i + 1, nullptr);
+    if (camera_.size() <= i) camera_.resize(i + 1, nullptr);
+    robot_[i] = robot_bus;
+    camera_[i] = camera_bus;
+  }
+  // To the main bus.
+  template <class M>
+  void send(const std::string& channel, const M& m, int64_t utime) {
+    send_on(bus_, channel, m, utime);
+  }
+  // To robot `id`'s bus, and to the main bus too when it has a bus of its own.
+  template <class M>
+  void send_robot(int id, const std::string& channel, const M& m, int64_t utime) {
+    Bus* rb = at(robot_, id);
+    send_on(rb ? rb : bus_, channel, m, utime);
+    if (rb && bus_) bus_->publish_raw(channel, buf_.data(), static_cast<int>(buf_.size()));
+  }
+  // To robot `id`'s camera bus only.
+  template <class M>
+  void send_camera(int id, const std::string& channel, const M& m, int64_t utime) {
+    Bus* cb = at(camera_, id);
+    send_on(cb ? cb : bus_, channel, m, utime);
+  }
+  // A camera image: like send_camera, logged only when images are (set_log_images).
+  void send_image(int id, const std::string& channel, const image_t& m, int64_t utime) {
+    Bus* cb = at(camera_, id);
+    send_on(cb ? cb : bus_, channel, m, utime, log_images_);
+  }
+  // Publishes the last message sent once more on robot `id`'s camera bus and, with
+  // `robot_bus_too`, its robot bus, where it has them (not logged again).
+  void repeat_on_robot_buses(int id, bool robot_bus_too) {
+    for (Bus* b : {robot_bus_too ? at(robot_, id) : nullptr, at(camera_, id)}) {
+      if (b) b->publish_raw(last_channel_, buf_.data(), static_cast<int>(buf_.size()));
+    }
+  }
+
+ private:
+  static Bus* at(const std::vector<Bus*>& v, int id) {
+    return static_cast<size_t>(id) < v.size() ? v[static_cast<size_t>(id)] : nullptr;
+  }
+  template <class M>
+  void send_on(Bus* bus, const std::string& channel, const M& m, int64_t utime,
+               bool to_log = true) {
+    if (!bus && !(rec_ && to_log)) return;
+    const int size = m.getEncodedSize();
+    buf_.resize(static_cast<size_t>(size));
+    m.encode(buf_.data(), 0, size);
+    last_channel_ = channel;
+    if (bus) bus->publish_raw(channel, buf_.data(), size);
+    if (rec_ && to_log) rec_->write(channel, buf_.data(), size, utime);
+    ++st_->sent;
+  }
+
+  Bus* bus_;
+  LogWriter* rec_;
+  RunStats* st_;
+  std::vector<Bus*> robot_, camera_;
+  std::vector<uint8_t> buf_;
+  std::string last_channel_;
+  bool log_images_ = true;
+};
+
+}  // namespace shoal::sim
