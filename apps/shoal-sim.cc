@@ -47,15 +47,20 @@ int run(int argc, char** argv) {
       shoal::load_scenario_file(f.require("scenario"), seed, shoal::app::overrides_from(f));
 
   shoal::sim::RunOptions opt;
-  opt.mode = f.has("realtime") ? "realtime" : f.has("in-process") ? "in-process" : "lockstep";
+  opt.mode = f.has("realtime")     ? shoal::sim::RunMode::kRealtime
+             : f.has("in-process") ? shoal::sim::RunMode::kInProcess
+                                   : shoal::sim::RunMode::kLockstep;
   opt.rate = f.get_double("rate", 1.0);
   opt.duration_s = f.get_double("duration", -1.0);
-  opt.perception = f.get("perception");
-  if (!opt.perception.empty() && opt.perception != "analytic" && opt.perception != "rendered") {
-    throw shoal::app::UsageError("--perception takes analytic or rendered");
+  if (f.has("perception")) {
+    const std::string p = f.get("perception");
+    if (p != "analytic" && p != "rendered") {
+      throw shoal::app::UsageError("--perception takes analytic or rendered");
+    }
+    opt.perception = shoal::parse_perception(p);
   }
   opt.lcm_url = shoal::Bus::resolve_url(f.get("lcm-url"));
-  opt.robot_bus = shoal::robot_bus_name(shoal::parse_robot_bus(f.get("robot-bus", "per-robot")));
+  opt.robot_bus = shoal::parse_robot_bus(f.get("robot-bus", "per-robot"));
   opt.log_path = f.get("log");
   if (f.has("no-log-images") && opt.log_path.empty()) {
     throw shoal::app::UsageError("--no-log-images goes with --log");

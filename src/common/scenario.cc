@@ -1,5 +1,7 @@
 #include "shoal/scenario.h"
 
+#include <stdexcept>
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -7,6 +9,16 @@
 #include "shoal/frames.h"
 
 namespace shoal {
+
+const char* perception_name(PerceptionMode m) {
+  return m == PerceptionMode::kAnalytic ? "analytic" : "rendered";
+}
+
+PerceptionMode parse_perception(const std::string& name) {
+  if (name == "rendered") return PerceptionMode::kRendered;
+  if (name == "analytic") return PerceptionMode::kAnalytic;
+  throw std::invalid_argument("unknown perception '" + name + "': use rendered or analytic");
+}
 
 uint64_t Rng::next_u64() {
   uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
@@ -151,7 +163,9 @@ Scenario load_scenario_text(const std::string& text, const std::string& name,
   if (seed_override >= 0) s.seed = seed_override;
   {
     ConfigNode p = root.child("perception");
-    p.get_enum("mode", &s.perception.mode, {"rendered", "analytic"});
+    std::string mode = perception_name(s.perception.mode);
+    p.get_enum("mode", &mode, {"rendered", "analytic"});
+    s.perception.mode = parse_perception(mode);
     s.perception.period_s = s.robot.perception_period_s;
     p.get("period_s", &s.perception.period_s, Range{0.01, 10.0});
     p.get("jitter_frac", &s.perception.jitter_frac, Range::closed(0.0, 0.5));

@@ -51,13 +51,13 @@ namespace {
 // Over LCM: the robot-side processes run separately.
 class BusRun {
  public:
-  BusRun(const Scenario& s, const RunOptions& opt, const std::string& perception)
+  BusRun(const Scenario& s, const RunOptions& opt, PerceptionMode perception)
       : s_(s), opt_(opt), perception_(perception), bus_(opt.lcm_url), e_(s, perception) {
     if (!opt.log_path.empty()) rec_ = std::make_unique<LogWriter>(opt.log_path);
     out_ = std::make_unique<Outbox>(&bus_, rec_.get(), &st_);
     out_->set_log_images(opt.log_images);
     const size_t n = s.robots.size();
-    const RobotBus rb = parse_robot_bus(opt.robot_bus);
+    const RobotBus rb = opt.robot_bus;
     robot_bus_url_.resize(n);
     camera_bus_url_.resize(n);
     for (const RobotSpec& r : s.robots) {
@@ -119,7 +119,7 @@ class BusRun {
 
   RunStats run() {
     out_->send(channels::kRunInfo, make_run_info(s_, opt_, perception_), 0);
-    if (opt_.mode == "lockstep") handshake();
+    if (opt_.mode == RunMode::kLockstep) handshake();
     const auto t_start = SteadyClock::now();
     Progress progress(opt_.progress, s_.duration_s);
     Scratch sc;
@@ -127,7 +127,7 @@ class BusRun {
       {
         // Real time: the physics keeps pace with the wall clock step by step, and a fin command
         // applies from the step after it arrives, as on the robot.
-        const bool paced = opt_.mode == "realtime";
+        const bool paced = opt_.mode == RunMode::kRealtime;
         StageTimer t(&st_, paced ? "physics paced to the wall clock" : "physics");
         if (!e_.next_stop(paced ? pace_ : nullptr)) break;
       }
@@ -135,7 +135,7 @@ class BusRun {
         st_.interrupted = true;
         break;
       }
-      if (opt_.mode == "realtime") wait_for_wall_time(e_.time_us());
+      if (opt_.mode == RunMode::kRealtime) wait_for_wall_time(e_.time_us());
       for (int id : e_.due()) send_sensors(e_, id, *out_, sc, &st_);
       {
         StageTimer t(&st_, "publish");
@@ -143,7 +143,7 @@ class BusRun {
         out_->send(channels::kTruth, sc.truth, e_.time_us());
         send_tick(sc, false);
       }
-      if (opt_.mode == "lockstep") {
+      if (opt_.mode == RunMode::kLockstep) {
         StageTimer t(&st_, "waiting for fin commands");
         collect_lockstep();
       } else {
@@ -213,7 +213,7 @@ class BusRun {
     ++st_.cycles[proc_name("controller", m.robot_id)];
     if (m.tick < e_.tick()) {
       ++st_.late;  // answers an earlier tick: too late to apply
-      if (opt_.mode == "lockstep") return;
+      if (opt_.mode == RunMode::kLockstep) return;
     }
     latest_[i] = from_message(m);
     answered_tick_[i] = m.tick;
@@ -299,13 +299,13 @@ class BusRun {
       if (ctrl_rejoining_[i]) ctrl_alive_[i] = true;
       ctrl_rejoining_[i] = false;
     }
-    if (opt_.mode == "lockstep" && !final_tick) {
+    if (opt_.mode == RunMode::kLockstep && !final_tick) {
       for (int id : e_.due()) {
         if (ctrl_alive_[static_cast<size_t>(id)]) t.expected_ids.push_back(id);
       }
     }
     t.num_expected = static_cast<int32_t>(t.expected_ids.size());
-    t.lockstep = opt_.mode == "lockstep";
+    t.lockstep = opt_.mode == RunMode::kLockstep;
     t.final_tick = final_tick;
     out_->send(channels::kTick, t, e_.time_us());
     // A robot's processes listen on its own bus: the tick goes there too, after its inputs
@@ -406,7 +406,7 @@ class BusRun {
 
   const Scenario& s_;
   RunOptions opt_;
-  std::string perception_;
+  PerceptionMode perception_;
   Bus bus_;
   Engine e_;
   RunStats st_;
@@ -437,7 +437,7 @@ class BusRun {
 
 }  // namespace
 
-RunStats run_on_bus(const Scenario& s, const RunOptions& opt, const std::string& perception) {
+RunStats run_on_bus(const Scenario& s, const RunOptions& opt, PerceptionMode perception) {
   BusRun run(s, opt, perception);
   return run.run();
 }

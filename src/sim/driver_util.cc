@@ -7,7 +7,7 @@ namespace shoal::sim {
 
 std::string run_id_for(const Scenario& s) { return s.name + "-seed" + std::to_string(s.seed); }
 
-run_info_t make_run_info(const Scenario& s, const RunOptions& opt, const std::string& perception) {
+run_info_t make_run_info(const Scenario& s, const RunOptions& opt, PerceptionMode perception) {
   run_info_t m;
   m.utime = 0;
   m.run_id = run_id_for(s);
@@ -17,8 +17,8 @@ run_info_t make_run_info(const Scenario& s, const RunOptions& opt, const std::st
   m.scenario_yaml = s.text;
   m.robot_model_yaml = s.robot_model_text;
   m.seed = s.seed;
-  m.mode = opt.mode;
-  m.perception = perception;
+  m.mode = run_mode_name(opt.mode);
+  m.perception = perception_name(perception);
   return m;
 }
 

@@ -56,7 +56,7 @@ struct Scratch {
 };
 
 std::string run_id_for(const Scenario& s);
-run_info_t make_run_info(const Scenario& s, const RunOptions& opt, const std::string& perception);
+run_info_t make_run_info(const Scenario& s, const RunOptions& opt, PerceptionMode perception);
 run_summary_t make_summary(const Scenario& s, const RunStats& st, int64_t utime);
 void fill_image(Engine& e, int id, int cam, image_t* m);
 void fill_rays(const std::vector<Eigen::Vector3d>& rays, Engine& e, int id, led_rays_t* m);

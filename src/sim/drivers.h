@@ -13,10 +13,10 @@
 namespace shoal::sim {
 
 // `at_end`, when given, sees the engine after the last stop (snapshots).
-RunStats run_in_process(const Scenario& s, const RunOptions& opt, const std::string& perception,
+RunStats run_in_process(const Scenario& s, const RunOptions& opt, PerceptionMode perception,
                         const std::function<void(Engine&)>& at_end = nullptr);
 
 // opt.mode lockstep or realtime.
-RunStats run_on_bus(const Scenario& s, const RunOptions& opt, const std::string& perception);
+RunStats run_on_bus(const Scenario& s, const RunOptions& opt, PerceptionMode perception);
 
 }  // namespace shoal::sim

@@ -144,8 +144,8 @@ void analytic_led_rays(const Scenario& s, const std::vector<RobotState>& states,
   }
 }
 
-Engine::Engine(const Scenario& s, const std::string& perception)
-    : s_(s), rendered_(perception == "rendered") {
+Engine::Engine(const Scenario& s, PerceptionMode perception)
+    : s_(s), rendered_(perception == PerceptionMode::kRendered) {
   world_ = std::make_unique<World>(World::from_scenario(s));
   const size_t n = s.robots.size();
   if (rendered_) {

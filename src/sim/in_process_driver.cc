@@ -46,7 +46,7 @@
 
 namespace shoal::sim {
 
-RunStats run_in_process(const Scenario& s, const RunOptions& opt, const std::string& perception,
+RunStats run_in_process(const Scenario& s, const RunOptions& opt, PerceptionMode perception,
                         const std::function<void(Engine&)>& at_end) {
   RunStats st;
   Engine e(s, perception);

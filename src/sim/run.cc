@@ -12,17 +12,20 @@
 
 namespace shoal::sim {
 
+const char* run_mode_name(RunMode m) {
+  switch (m) {
+    case RunMode::kLockstep: return "lockstep";
+    case RunMode::kRealtime: return "realtime";
+    case RunMode::kInProcess: return "in-process";
+  }
+  return "unknown";
+}
+
 RunStats run_scenario(const Scenario& s_in, const RunOptions& opt) {
   Scenario s = s_in;
   if (opt.duration_s > 0) s.duration_s = opt.duration_s;
-  const std::string perception = opt.perception.empty() ? s.perception.mode : opt.perception;
-  if (perception != "rendered" && perception != "analytic") {
-    throw std::runtime_error("unknown perception '" + perception + "': use rendered or analytic");
-  }
-  if (opt.mode == "in-process") return run_in_process(s, opt, perception);
-  if (opt.mode != "lockstep" && opt.mode != "realtime") {
-    throw std::runtime_error("unknown mode '" + opt.mode + "'");
-  }
+  const PerceptionMode perception = opt.perception.value_or(s.perception.mode);
+  if (opt.mode == RunMode::kInProcess) return run_in_process(s, opt, perception);
   if (!(opt.rate > 0.0)) throw std::runtime_error("--rate must be > 0");
   return run_on_bus(s, opt, perception);
 }
@@ -31,7 +34,7 @@ void write_scenario_snapshots(const Scenario& s_in, const RunOptions& opt, doubl
                               const std::string& dir) {
   Scenario s = s_in;
   s.duration_s = at_s;
-  const std::string perception = opt.perception.empty() ? s.perception.mode : opt.perception;
+  const PerceptionMode perception = opt.perception.value_or(s.perception.mode);
   RunOptions o = opt;
   o.log_path.clear();
   run_in_process(s, o, perception, [&](Engine& e) {
@@ -53,8 +56,8 @@ std::string format_summary(const Scenario& s, const RunOptions& opt, const RunSt
   std::ostringstream o;
   char b[256];
   std::snprintf(b, sizeof b, "shoal-sim summary: %s (seed %lld), %s, %s perception\n",
-                s.name.c_str(), static_cast<long long>(s.seed), opt.mode.c_str(),
-                (opt.perception.empty() ? s.perception.mode : opt.perception).c_str());
+                s.name.c_str(), static_cast<long long>(s.seed), run_mode_name(opt.mode),
+                perception_name(opt.perception.value_or(s.perception.mode)));
   o << b;
   std::snprintf(b, sizeof b,
                 "  simulated %.1f s in %.2f s wall: %.1fx real time, %lld ticks\n", st.sim_time_s,

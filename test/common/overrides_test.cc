@@ -105,8 +105,8 @@ TEST(OverrideSet, IndexAddressesAnElementOfAFlowSequence) {
 TEST(OverrideSet, AbsentMappingKeysAreCreated) {
   const Scenario s = load(sets({"followers.1.controller.steering.damping_s=0"}));
   EXPECT_EQ(s.robot_by_id(2).controller.yaml()["steering"]["damping_s"].as<double>(), 0.0);
-  EXPECT_EQ(s.perception.mode, "rendered");
-  EXPECT_EQ(load(sets({"perception.mode=analytic"})).perception.mode, "analytic");
+  EXPECT_EQ(s.perception.mode, PerceptionMode::kRendered);
+  EXPECT_EQ(load(sets({"perception.mode=analytic"})).perception.mode, PerceptionMode::kAnalytic);
 }
 
 TEST(OverrideSet, RobotPathsOverlayTheRobotModel) {

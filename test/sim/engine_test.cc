@@ -158,7 +158,7 @@ TEST(Engine, NormalJitterHasTheConfiguredSpread) {
   const Scenario s = two_robots("perception: {mode: analytic, period_s: 0.5, jitter_frac: 0.1, jitter: normal}\n");
   Scenario s2 = s;
   s2.duration_s = 2000.0;
-  Engine e(s2, "analytic");
+  Engine e(s2, PerceptionMode::kAnalytic);
   std::vector<double> gaps;
   int64_t last = -1;
   while (e.next_stop()) {
@@ -178,8 +178,8 @@ TEST(Engine, NormalJitterHasTheConfiguredSpread) {
 
 RunOptions in_process_logged_to(const std::string& log_path) {
   RunOptions opt;
-  opt.mode = "in-process";
-  opt.perception = "analytic";
+  opt.mode = RunMode::kInProcess;
+  opt.perception = PerceptionMode::kAnalytic;
   opt.progress = false;
   opt.log_path = log_path;
   return opt;
@@ -222,7 +222,7 @@ TEST(Recorder, AFailedWriteStopsTheRunNamingTheFile) {
 
 TEST(Engine, LedsSwitchAtScriptedTimeAndTruthFollows) {
   const Scenario s = two_robots();
-  Engine e(s, "analytic");
+  Engine e(s, PerceptionMode::kAnalytic);
   ASSERT_TRUE(e.next_stop());
   EXPECT_EQ(e.time_us(), 0);
   EXPECT_TRUE(e.leds_on(0));
@@ -239,7 +239,7 @@ TEST(Engine, LedsSwitchAtScriptedTimeAndTruthFollows) {
 
 TEST(Engine, StopsEveryPeriodWithoutJitter) {
   const Scenario s = two_robots();
-  Engine e(s, "analytic");
+  Engine e(s, PerceptionMode::kAnalytic);
   int stops = 0;
   while (e.next_stop()) {
     EXPECT_EQ(e.time_us(), stops * 200000);
@@ -253,7 +253,7 @@ TEST(Engine, JitteredClocksAreSeededFromTheScenario) {
   const Scenario s = two_robots("perception: {period_s: 0.5, jitter_frac: 0.1, random_phase: true}\n");
   std::vector<int64_t> a, b;
   for (auto* out : {&a, &b}) {
-    Engine e(s, "analytic");
+    Engine e(s, PerceptionMode::kAnalytic);
     while (e.next_stop()) out->push_back(e.time_us() * 10 + e.due().front());
   }
   EXPECT_EQ(a, b);

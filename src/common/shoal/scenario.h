@@ -68,8 +68,15 @@ struct ReferenceVisibility {
   double occluder_radius_m = 0.05;  // each nearer seen robot hides a cone of this radius
 };
 
+// How the followers perceive: camera images rendered and read by the vision, or the LEDs'
+// exact directions (YAML and --perception: rendered | analytic).
+enum class PerceptionMode { kRendered, kAnalytic };
+const char* perception_name(PerceptionMode m);
+// "rendered" or "analytic"; throws std::invalid_argument naming both.
+PerceptionMode parse_perception(const std::string& name);
+
 struct PerceptionSpec {
-  std::string mode = "rendered";  // "rendered" or "analytic"
+  PerceptionMode mode = PerceptionMode::kRendered;
   double period_s = 0.2;          // per robot
   double jitter_frac = 0.0;       // spread of each cycle's length, per robot clock (see jitter)
   ClockJitter jitter = ClockJitter::kUniform;

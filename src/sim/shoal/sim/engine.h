@@ -23,7 +23,7 @@ class Renderer;
 class Engine {
  public:
   // perception: "rendered" or "analytic" (the scenario's choice unless overridden).
-  Engine(const Scenario& s, const std::string& perception);
+  Engine(const Scenario& s, PerceptionMode perception);
   ~Engine();
 
   const Scenario& scenario() const { return s_; }

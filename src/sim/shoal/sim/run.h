@@ -5,20 +5,27 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "shoal/bus.h"
 #include "shoal/scenario.h"
 
 namespace shoal::sim {
 
+// How a run drives the robot-side code: over LCM in lockstep or paced to the wall clock, or in
+// process (shoal-sim --lockstep | --realtime | --in-process).
+enum class RunMode { kLockstep, kRealtime, kInProcess };
+const char* run_mode_name(RunMode m);  // "lockstep", "realtime", "in-process"
+
 struct RunOptions {
-  std::string mode = "lockstep";   // "lockstep", "realtime" or "in-process"
-  std::string perception;          // "rendered" or "analytic"; empty: the scenario's
+  RunMode mode = RunMode::kLockstep;
+  std::optional<PerceptionMode> perception;  // empty: the scenario's
   double rate = 1.0;               // real time only: simulated seconds per wall second
   double duration_s = -1.0;        // < 0: the scenario's
   std::string lcm_url;             // resolved URL (not used in process)
-  std::string robot_bus = "per-robot";  // "per-robot" or "shared": see RobotBus in bus.h
+  RobotBus robot_bus = RobotBus::kPerRobot;  // see RobotBus in bus.h
   std::string log_path;            // LCM log to write; empty: none
   bool log_images = true;          // false: camera images are not logged (they still go out)
   double handshake_timeout_s = 30.0;  // lockstep: wait this long for every process to announce
