@@ -272,10 +272,11 @@ bool Controller::follow_law(const LeaderObservation& o, int64_t utime) {
                                 : f.approach_caudal_hz;
       steer_to(around, std::min(caudal, f.avoid_caudal_hz));
       // Inside the circle a turn on the spot leaves us in the leader's way (it swims on, open
-      // loop): swim on while turning, unless the leader is ahead of us.
+      // loop): swim on at the law's speed while turning away, unless the leader is ahead of us.
+      // (At avoid.caudal_hz the hexagon's front follower ran beside the leader for up to 3.9 s.)
       const double r = std::max(f.avoid_radius_m, f.avoid_slot_frac * f.lateral_m);
       if (centre.norm() < r && std::fabs(std::atan2(centre.y(), centre.x())) > f.avoid_front_rad) {
-        cmd_.hz[kCaudal] = f.avoid_caudal_hz;
+        cmd_.hz[kCaudal] = caudal;
       }
       return true;
     }

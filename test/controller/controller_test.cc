@@ -314,7 +314,7 @@ TEST_F(Follower, BesideTheLeaderSteersAwayFromItEvenToATargetAhead) {
   // Leader's LED1 at (-0.1, 0.1), heading +x: its hull centre is 0.141 m from ours, inside
   // escape_frac 0.6 of the 0.35 m circle. The slot 0.5 m ahead of it lies away from it; the way
   // there is pushed away: u - 2 (1 - 0.141 / 0.35) centre / |centre|, 17.6 deg to the left,
-  // swimming (the leader is not ahead).
+  // swimming at the law's speed (the leader is not ahead).
   f().law = FollowLaw::kTanh;
   f().alpha_rad = 0.0;
   f().lateral_m = 0.5;
@@ -330,7 +330,8 @@ TEST_F(Follower, BesideTheLeaderSteersAwayFromItEvenToATargetAhead) {
   const FinCommand cmd = c.command();
   EXPECT_NEAR(cmd.hz[kPectoralRight], 5.0 + 5.0 * std::fabs(b) / 180.0, kTol);
   EXPECT_EQ(cmd.hz[kPectoralLeft], 0.0);
-  EXPECT_NEAR(cmd.hz[kCaudal], 1.2, kTol);
+  // Swimming at the law's speed (not avoid.caudal_hz): 3 tanh(|slot| / 0.6), slot (0.4, 0.1).
+  EXPECT_NEAR(cmd.hz[kCaudal], 3.0 * std::tanh(std::hypot(0.4, 0.1) / 0.6), kTol);
   // escape_frac 0: the way ahead is clear, the plain tanh law.
   f().avoid_escape_frac = 0.0;
   Controller d(params_, robot_);
