@@ -169,12 +169,7 @@ bool Controller::follow_observation(const LeaderObservation& seen, int64_t utime
       std::fabs(o.position_m.z()) < f.avoid_vertical_m) {
     const double h = std::hypot(o.position_m.x(), o.position_m.y());
     const double scale = o.distance_m / std::max(o.position_m.norm(), 1e-9);
-    Eigen::Vector2d centre = scale * o.position_m.head<2>() - f.leader_center_m;
-    if (o.heading_valid) {
-      const double ch = std::cos(o.heading_rad), sh = std::sin(o.heading_rad);
-      centre += Eigen::Vector2d(ch * f.leader_center_m.x() - sh * f.leader_center_m.y(),
-                                sh * f.leader_center_m.x() + ch * f.leader_center_m.y());
-    }
+    const Eigen::Vector2d centre = leader_centre(scale * o.position_m.head<2>(), o);
     if (h > 0.0 && centre.norm() < f.avoid_front_m &&
         std::fabs(std::atan2(centre.y(), centre.x())) < f.avoid_front_rad) {
       cmd_.hz[kCaudal] = 0.0;
@@ -258,12 +253,7 @@ bool Controller::follow_law(const LeaderObservation& o, int64_t utime) {
 
   if (f.avoid_radius_m > 0.0 && !at_leader_standoff &&
       std::fabs(o.position_m.z()) < f.avoid_vertical_m) {
-    Eigen::Vector2d centre = leader - f.leader_center_m;  // from our own hull centre
-    if (o.heading_valid) {
-      const double ch = std::cos(o.heading_rad), sh = std::sin(o.heading_rad);
-      centre += Eigen::Vector2d(ch * f.leader_center_m.x() - sh * f.leader_center_m.y(),
-                                sh * f.leader_center_m.x() + ch * f.leader_center_m.y());
-    }
+    const Eigen::Vector2d centre = leader_centre(leader, o);
     double around = 0.0;
     if (avoid_bearing(centre, target - f.leader_center_m, &around)) {
       mode_ = Mode::kAvoid;
@@ -274,8 +264,7 @@ bool Controller::follow_law(const LeaderObservation& o, int64_t utime) {
       // Inside the circle a turn on the spot leaves us in the leader's way (it swims on, open
       // loop): swim on at the law's speed while turning away, unless the leader is ahead of us.
       // (At avoid.caudal_hz the hexagon's front follower ran beside the leader for up to 3.9 s.)
-      const double r = std::max(f.avoid_radius_m, f.avoid_slot_frac * f.lateral_m);
-      if (centre.norm() < r && std::fabs(std::atan2(centre.y(), centre.x())) > f.avoid_front_rad) {
+      if (centre.norm() < avoid_radius() && std::fabs(std::atan2(centre.y(), centre.x())) > f.avoid_front_rad) {
         cmd_.hz[kCaudal] = caudal;
       }
       return true;
@@ -308,10 +297,26 @@ bool Controller::follow_law(const LeaderObservation& o, int64_t utime) {
   return true;
 }
 
+Eigen::Vector2d Controller::leader_centre(const Eigen::Vector2d& led1,
+                                          const LeaderObservation& o) const {
+  const Eigen::Vector2d& c = p_.follower.leader_center_m;
+  Eigen::Vector2d centre = led1 - c;  // from our own hull centre
+  if (o.heading_valid) {  // else taken at its LED1
+    const double ch = std::cos(o.heading_rad), sh = std::sin(o.heading_rad);
+    centre += Eigen::Vector2d(ch * c.x() - sh * c.y(), sh * c.x() + ch * c.y());
+  }
+  return centre;
+}
+
+double Controller::avoid_radius() const {
+  const FollowerParams& f = p_.follower;
+  return std::max(f.avoid_radius_m, f.avoid_slot_frac * f.lateral_m);
+}
+
 bool Controller::avoid_bearing(const Eigen::Vector2d& centre, const Eigen::Vector2d& target,
                                double* bearing) const {
   const FollowerParams& f = p_.follower;
-  const double r = std::max(f.avoid_radius_m, f.avoid_slot_frac * f.lateral_m);
+  const double r = avoid_radius();
   const double dc = centre.norm();
   const double dt = target.norm();
   if (dc == 0.0 || dt == 0.0) return false;
@@ -327,8 +332,7 @@ bool Controller::avoid_bearing(const Eigen::Vector2d& centre, const Eigen::Vecto
     // the more, the closer it is.
     // Only where the circle has grown with the slot: a slot right beside the leader (0.2 m, the
     // paper's 4.x and 5.1) keeps a follower close to it by design.
-    const FollowerParams& fp = p_.follower;
-    if (!(fp.avoid_slot_frac * fp.lateral_m > fp.avoid_radius_m && dc < fp.avoid_escape_frac * r)) {
+    if (!(f.avoid_slot_frac * f.lateral_m > f.avoid_radius_m && dc < f.avoid_escape_frac * r)) {
       return false;
     }
     const Eigen::Vector2d away = u - kAvoidPush * (1.0 - dc / r) * centre / dc;

@@ -637,9 +637,9 @@ void Vision::parse(int64_t utime, int64_t tick) {
   if (m == 0 && p_.lone_blob == LoneBlob::kBearing) {
     // No pair: the lowest blob below Snell's window is a leader too far for its LEDs to resolve.
     // order_ runs lowest first; pitch is positive below, so elevation = -pitch.
-    for (int oi = 0; oi < n; ++oi) {
-      const Ray& r = rays_[static_cast<size_t>(order_[static_cast<size_t>(oi)])];
-      if (-r.pitch > p_.lone_max_elevation_rad) break;
+    const Ray* lowest = n > 0 ? &rays_[static_cast<size_t>(order_[0])] : nullptr;
+    if (lowest && -lowest->pitch <= p_.lone_max_elevation_rad) {
+      const Ray& r = *lowest;
       LeaderObservation o;
       o.bearing_rad = r.azimuth;
       o.pitch_rad = r.pitch;
@@ -648,7 +648,6 @@ void Vision::parse(int64_t utime, int64_t tick) {
       o.num_blobs = 1;
       e.leaders.push_back(o);
       ++stats_.lone_blobs;
-      break;
     }
   }
   e.seen = !e.leaders.empty();

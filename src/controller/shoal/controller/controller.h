@@ -98,10 +98,10 @@
 //                                  radius (a 0.2 m slot keeps its follower close by design:
 //                                  with it, 5.1 inside zones spread 113 mm against 70 mm); 0 = off
 //     slot_frac: 0.7               the radius is at least this fraction of the slot's lateral_m:
-//                                  0.35 m for the hexagon's 0.5 m slots, where 0.15 m let the
-//                                  follower ahead graze the leader and its neighbours (rendered
-//                                  hexagon, 10 trials: 7/10 formations held against 0/10 with
-//                                  0.15 m; docs/VALIDATION.md)
+//                                  0.35 m for the hexagon's 0.5 m slots, where with 0.15 m the
+//                                  follower ahead ran beside the leader (rendered hexagon, 10
+//                                  trials: longest contact 0.2 s against 3.4 s; docs/VALIDATION.md
+//                                  columns d and j)
 //     vertical_m: 0.10             only while the leader's LED1 is within this of ours in depth
 //                                  (hulls are 0.08 m tall; section 4.2's follower is deeper)
 //     front_m: 0.25                and whatever the law: no caudal while the leader's hull
@@ -338,6 +338,10 @@ class Controller {
   void steer_to(double bearing_rad, double caudal_hz);
   // The bearing round the leader's hull centre `centre` (robot frame) when the straight way to
   // `target` passes within avoid.radius_m of it; false when the way is clear.
+  // The leader's hull centre from ours, given its LED1 (horizontal, our frame).
+  Eigen::Vector2d leader_centre(const Eigen::Vector2d& led1, const LeaderObservation& o) const;
+  // avoid.radius_m, or slot_frac of the slot's distance if more.
+  double avoid_radius() const;
   bool avoid_bearing(const Eigen::Vector2d& centre, const Eigen::Vector2d& target,
                      double* bearing) const;
   void depth_by_pitch(double pitch_rad);
