@@ -59,6 +59,7 @@ endif()
 set(SHOAL_VERSION_STRING "${PROJECT_VERSION}+${SHOAL_GIT_VERSION}")
 
 add_subdirectory(lcmtypes)
+add_subdirectory(src/python)
 add_subdirectory(src/common)
 add_subdirectory(src/vision)
 add_subdirectory(src/controller)

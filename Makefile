@@ -9,7 +9,7 @@ SCENARIO ?= config/scenarios/4_1_side_by_side.yaml
 PYTHON3 ?= $(shell test -x /usr/bin/python3 && echo /usr/bin/python3 || echo python3)
 VALIDATE_ARGS ?=
 
-.PHONY: all deps configure build demo test bench figures validate robot clean
+.PHONY: all deps venv configure build demo test bench figures validate robot clean
 
 all: build
 
@@ -21,7 +21,11 @@ $(BUILD)/build.ninja:
 
 configure: deps $(BUILD)/build.ninja
 
-build: configure
+# build/venv: Debian's python3 plus the pinned wheels Debian lacks (scripts/venv-requirements.txt).
+venv: deps
+	@bash scripts/install-venv.sh $(BUILD)
+
+build: configure venv
 	cmake --build $(BUILD) -j $(JOBS)
 
 demo: build

@@ -12,12 +12,17 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <string>
+#include <utility>
 #include <thread>
 #include <vector>
 
 #include "app_util.h"
+#include <yaml-cpp/yaml.h>
+
 #include "shoal/bus.h"
+#include "shoal/overrides.h"
 #include "shoal/scenario.h"
 
 namespace {
@@ -27,11 +32,17 @@ const char* kUsage =
     "                 [--realtime [--rate X]] [--log FILE] [--out DIR] [--lcm-url URL]\n"
     "                 [--robot-bus per-robot|shared] [--metrics] [--quiet] [--no-log-images]\n"
     "                 [--profile NAME|FILE] [--set PATH=VALUE ...]\n"
+    "                 [--controller ID=CMD ...] [--vision ID=CMD ...]\n"
+    "                 [--handshake-timeout S] [--response-timeout S]\n"
     "Starts shoal-sim, one shoal-vision per follower and one shoal-controller per robot, records\n"
     "the bus to an LCM log (default DIR/<scenario>-seed<N>.lcmlog, DIR = out), stops them all on\n"
     "exit or Ctrl-C and exits non-zero naming any process that failed. Without --lcm-url the bus\n"
     "is isolated in a private network namespace when the rights allow it. --profile and --set\n"
-    "(repeatable, the last word wins) overlay the scenario; every process gets the same ones.\n";
+    "(repeatable, the last word wins) overlay the scenario; every process gets the same ones.\n"
+    "--controller ID=CMD and --vision ID=CMD (repeatable; ID a robot id, or * for every robot\n"
+    "that has one; an id beats *) start `sh -c CMD` in that robot's place, with SHOAL_ROBOT_ID,\n"
+    "SHOAL_LCM_URL, SHOAL_ROBOT_BUS_URL, SHOAL_CAMERA_BUS_URL, SHOAL_SCENARIO (with --profile\n"
+    "and --set applied), SHOAL_ROBOT_BUS and SHOAL_SEED in its environment.\n";
 
 struct Child {
   std::string name;
@@ -41,10 +52,13 @@ struct Child {
   int status = 0;
 };
 
-pid_t spawn(const std::vector<std::string>& args, const std::string& log_path) {
+using Env = std::vector<std::pair<std::string, std::string>>;
+
+pid_t spawn(const std::vector<std::string>& args, const std::string& log_path, const Env& env = {}) {
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
   if (pid == 0) {
+    for (const auto& [k, v] : env) setenv(k.c_str(), v.c_str(), 1);
     if (!log_path.empty()) {
       const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       if (fd >= 0) {
@@ -151,13 +165,88 @@ void stop_all(std::vector<Child>& kids, double grace_s) {
   }
 }
 
+// --controller ID=CMD / --vision ID=CMD: robot id (or -1 for *) -> command.
+std::map<int, std::string> parse_replacements(const shoal::app::Flags& f, const char* flag,
+                                              const shoal::Scenario& s, bool followers_only) {
+  std::map<int, std::string> out;
+  std::string every;
+  for (const std::string& v : f.get_all(flag)) {
+    const size_t eq = v.find('=');
+    const std::string id = eq == std::string::npos ? "" : v.substr(0, eq);
+    const std::string cmd = eq == std::string::npos ? "" : v.substr(eq + 1);
+    if (id.empty() || cmd.find_first_not_of(" \t") == std::string::npos) {
+      throw shoal::app::UsageError(std::string("--") + flag + " takes ID=CMD (a robot id or *, " +
+                                   "then the command), not '" + v + "'");
+    }
+    if (id == "*") {
+      every = cmd;
+      continue;
+    }
+    char* end = nullptr;
+    const long n = std::strtol(id.c_str(), &end, 10);
+    if (*end != '\0' || n < 0 || n >= static_cast<long>(s.robots.size())) {
+      throw shoal::app::UsageError(std::string("--") + flag + " " + v + ": " + s.file + " has robots 0 to " +
+                                   std::to_string(s.robots.size() - 1));
+    }
+    if (followers_only && s.robots[static_cast<size_t>(n)].role != shoal::Role::kFollower) {
+      throw shoal::app::UsageError(std::string("--") + flag + " " + v + ": robot " + id +
+                                   " is a leader, which has no vision");
+    }
+    out[static_cast<int>(n)] = cmd;
+  }
+  if (!every.empty()) {
+    for (const shoal::RobotSpec& r : s.robots) {
+      if (!followers_only || r.role == shoal::Role::kFollower) out.emplace(r.id, every);
+    }
+  }
+  return out;
+}
+
+// The scenario as the processes see it, --profile and --set applied, with its robot model beside
+// it: what SHOAL_SCENARIO names for a process of one's own, which takes no overrides.
+std::string write_resolved_scenario(const shoal::Scenario& s, const std::string& dir) {
+  const std::string model = dir + "/robot_model.yaml";
+  const std::string path = dir + "/scenario.yaml";
+  YAML::Node root = YAML::Load(s.text);
+  root["robot_model"] = "robot_model.yaml";
+  std::ofstream(model) << s.robot_model_text;
+  std::ofstream out(path);
+  out << "# " << s.file << " with the run's --profile and --set applied (written by shoal-run)\n"
+      << shoal::emit_yaml(root) << "\n";
+  if (!out) throw std::runtime_error("cannot write " + path);
+  return path;
+}
+
+// What shoal-sim --report wrote: its events, the processes that stopped answering, its error.
+struct SimReport {
+  std::vector<std::string> events, failed;
+  std::string error;
+};
+
+SimReport read_report(const std::string& path) {
+  SimReport r;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    const size_t sp = line.find(' ');
+    const std::string kind = line.substr(0, sp);
+    const std::string text = sp == std::string::npos ? "" : line.substr(sp + 1);
+    if (kind == "event") r.events.push_back(text);
+    if (kind == "failed") r.failed.push_back(text);
+    if (kind == "error") r.error = text;
+  }
+  return r;
+}
+
 int run(int argc, char** argv) {
   using shoal::app::Flags;
   const Flags f(argc, argv,
                 {{"scenario", true}, {"seed", true}, {"duration", true}, {"perception", true},
                  {"realtime", false}, {"rate", true}, {"log", true}, {"out", true},
                  {"lcm-url", true}, {"robot-bus", true}, {"metrics", false}, {"quiet", false},
-                 {"no-log-images", false},
+                 {"no-log-images", false}, {"handshake-timeout", true},
+                 {"response-timeout", true},
+                 {"controller", shoal::app::Arg::kRepeated},
+                 {"vision", shoal::app::Arg::kRepeated},
                  {shoal::app::kSetFlag, shoal::app::Arg::kRepeated},
                  {shoal::app::kProfileFlag, true}},
                 kUsage);
@@ -170,6 +259,8 @@ int run(int argc, char** argv) {
   const shoal::Overrides overrides = shoal::app::overrides_from(f);
   const shoal::Scenario s = shoal::load_scenario_file(scenario_path, f.get_int("seed", -1), overrides);
   const std::vector<std::string> override_args = shoal::app::override_args(overrides);
+  const std::map<int, std::string> own_controllers = parse_replacements(f, "controller", s, false);
+  const std::map<int, std::string> own_visions = parse_replacements(f, "vision", s, true);
   auto with_overrides = [&](std::vector<std::string> args) {
     args.insert(args.end(), override_args.begin(), override_args.end());
     return args;
@@ -196,8 +287,25 @@ int run(int argc, char** argv) {
     std::printf("shoal-run: using the bus %s as it is\n", url.c_str());
   }
   setenv("LCM_DEFAULT_URL", url.c_str(), 1);
-  const std::string robot_bus =
-      shoal::robot_bus_name(shoal::parse_robot_bus(f.get("robot-bus", "per-robot")));
+  const shoal::RobotBus robot_bus_mode = shoal::parse_robot_bus(f.get("robot-bus", "per-robot"));
+  const std::string robot_bus = shoal::robot_bus_name(robot_bus_mode);
+  const std::string scenario_for_env =
+      overrides.empty() ? scenario_path : write_resolved_scenario(s, proc_dir);
+  const std::string report = proc_dir + "/sim.report";
+  std::remove(report.c_str());
+  auto robot_env = [&](int id) {
+    return Env{{"SHOAL_ROBOT_ID", std::to_string(id)},
+               {"SHOAL_LCM_URL", url},
+               {"SHOAL_ROBOT_BUS_URL", shoal::robot_bus_url(url, id, robot_bus_mode)},
+               {"SHOAL_CAMERA_BUS_URL", shoal::camera_bus_url(url, id, robot_bus_mode)},
+               {"SHOAL_SCENARIO", scenario_for_env},
+               {"SHOAL_ROBOT_BUS", robot_bus},
+               {"SHOAL_SEED", std::to_string(s.seed)}};
+  };
+  // A process of one's own is named by its robot, its role and its command.
+  auto own_name = [](const char* role, int id, const std::string& cmd) {
+    return std::string(role) + " R" + std::to_string(id) + " (" + cmd + ")";
+  };
 
   std::vector<std::string> sim = {bin + "/shoal-sim", "--scenario", scenario_path, "--lcm-url", url,
                                   "--robot-bus", robot_bus, "--log", log,
@@ -212,36 +320,56 @@ int run(int argc, char** argv) {
   if (f.has("perception")) sim.insert(sim.end(), {"--perception", f.get("perception")});
   if (f.has("quiet")) sim.push_back("--quiet");
   if (f.has("no-log-images")) sim.push_back("--no-log-images");
+  for (const char* flag : {"handshake-timeout", "response-timeout"}) {
+    if (f.has(flag)) sim.insert(sim.end(), {std::string("--") + flag, f.get(flag)});
+  }
+  sim.insert(sim.end(), {"--report", report});
+  for (const auto& [id, cmd] : own_controllers) {
+    sim.insert(sim.end(), {"--controller-name", std::to_string(id) + "=" + own_name("controller", id, cmd)});
+  }
+  for (const auto& [id, cmd] : own_visions) {
+    sim.insert(sim.end(), {"--vision-name", std::to_string(id) + "=" + own_name("vision", id, cmd)});
+  }
   sim = with_overrides(sim);
 
   shoal::app::install_stop_handlers();
   std::vector<Child> kids;
-  auto start = [&](const std::string& name, const std::vector<std::string>& args, bool own_log) {
+  auto start = [&](const std::string& name, const std::string& log_name,
+                   const std::vector<std::string>& args, const Env& env) {
     Child c;
     c.name = name;
-    c.log = own_log ? proc_dir + "/" + name + ".log" : "";
-    for (char& ch : c.log) {
-      if (ch == ' ') ch = '_';
-    }
-    c.pid = spawn(args, c.log);
+    c.log = log_name.empty() ? "" : proc_dir + "/" + log_name + ".log";
+    c.pid = spawn(args, c.log, env);
     kids.push_back(c);
   };
   // Robot-side processes first, so that they are listening when the sim announces itself.
   for (const shoal::RobotSpec& r : s.robots) {
     const std::string id = std::to_string(r.id);
     if (r.role == shoal::Role::kFollower) {
-      start("shoal-vision R" + id,
-            with_overrides({bin + "/shoal-vision", "--robot", id, "--config", scenario_path,
-                            "--lcm-url", url, "--robot-bus", robot_bus}),
-            true);
+      const auto own = own_visions.find(r.id);
+      if (own != own_visions.end()) {
+        start(own_name("vision", r.id, own->second), "vision_R" + id, {"/bin/sh", "-c", own->second},
+              robot_env(r.id));
+      } else {
+        start("shoal-vision R" + id, "shoal-vision_R" + id,
+              with_overrides({bin + "/shoal-vision", "--robot", id, "--config", scenario_path,
+                              "--lcm-url", url, "--robot-bus", robot_bus}),
+              robot_env(r.id));
+      }
     }
-    start("shoal-controller R" + id,
-          with_overrides({bin + "/shoal-controller", "--robot", id, "--scenario", scenario_path,
-                          "--lcm-url", url, "--robot-bus", robot_bus, "--seed",
-                          std::to_string(s.seed)}),
-          true);
+    const auto own = own_controllers.find(r.id);
+    if (own != own_controllers.end()) {
+      start(own_name("controller", r.id, own->second), "controller_R" + id,
+            {"/bin/sh", "-c", own->second}, robot_env(r.id));
+    } else {
+      start("shoal-controller R" + id, "shoal-controller_R" + id,
+            with_overrides({bin + "/shoal-controller", "--robot", id, "--scenario", scenario_path,
+                            "--lcm-url", url, "--robot-bus", robot_bus, "--seed",
+                            std::to_string(s.seed)}),
+            robot_env(r.id));
+    }
   }
-  start("shoal-sim", sim, false);
+  start("shoal-sim", "", sim, {});
   const size_t sim_index = kids.size() - 1;
 
   bool interrupted = false;
@@ -293,6 +421,20 @@ int run(int argc, char** argv) {
     ++failures;
     std::printf("shoal-run: %s failed: it %s\n", c.name.c_str(), describe_status(c.status).c_str());
     if (!c.log.empty()) std::printf("  last lines of %s:\n%s", c.log.c_str(), tail_of(c.log, 5).c_str());
+  }
+  // What the sim saw: a process that never announced itself, stopped answering or answered the
+  // wrong tick is named here, whoever started it.
+  const SimReport rep = read_report(report);
+  if (!rep.error.empty() && !interrupted) {
+    std::printf("shoal-run: the simulator stopped: %s\n", rep.error.c_str());
+  }
+  for (const std::string& name : rep.failed) {
+    if (interrupted) break;
+    ++failures;
+    std::printf("shoal-run: %s stopped answering:\n", name.c_str());
+    for (const std::string& e : rep.events) {
+      if (e.compare(0, name.size(), name) == 0) std::printf("    %s\n", e.c_str());
+    }
   }
   std::printf("shoal-run: log %s (lcm-logplayer, lcm-spy, shoal-log); process output in %s/\n",
               log.c_str(), proc_dir.c_str());

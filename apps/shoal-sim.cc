@@ -1,7 +1,10 @@
 // shoal-sim: the tank world, the cameras and the clock. Runs a scenario in lockstep with the
 // robot-side processes (default), in real time (hardware in the loop), or in process.
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <string>
+#include <utility>
 
 #include "app_util.h"
 #include "shoal/bus.h"
@@ -16,13 +19,34 @@ const char* kUsage =
     "                 [--lcm-url URL] [--robot-bus per-robot|shared] [--log FILE]\n"
     "                 [--no-log-images]\n"
     "                 [--handshake-timeout S]\n"
-    "                 [--response-timeout S] [--quiet]\n"
+    "                 [--response-timeout S] [--quiet] [--report FILE]\n"
+    "                 [--controller-name ID=TEXT ...] [--vision-name ID=TEXT ...]\n"
     "                 [--profile NAME|FILE] [--set PATH=VALUE ...]\n"
     "       shoal-sim --scenario FILE --snapshot DIR [--at S] [--seed N]\n"
     "  --no-log-images      keep the camera images out of the log (every other channel stays)\n"
+    "  --report FILE        at the end (also after an error): a line per event (`event TEXT`),\n"
+    "                       per process that stopped answering (`failed NAME`), and `error TEXT`\n"
+    "  --controller-name ID=TEXT, --vision-name ID=TEXT\n"
+    "                       what the messages call robot ID's process when it is not ours\n"
+    "                       (shoal-run --controller and --vision set them)\n"
     "  --profile NAME|FILE  overlay config/profiles/NAME.yaml (or FILE) on the scenario\n"
     "  --set PATH=VALUE     set one scenario key, e.g. followers.*.controller.slot.lateral_m=0.3\n"
     "                       or robot.drag.heave_cd=10 (repeatable; the last word wins)\n";
+
+// The --report file: what went wrong with whom, for the program that started the run.
+void write_report(const std::string& path, const shoal::sim::RunStats& st, const std::string& error) {
+  std::ofstream out(path);
+  auto one_line = [](std::string s) {
+    for (char& c : s) {
+      if (c == '\n') c = ' ';
+    }
+    return s;
+  };
+  for (const std::string& e : st.events) out << "event " << one_line(e) << "\n";
+  for (const std::string& n : st.failed) out << "failed " << one_line(n) << "\n";
+  if (!error.empty()) out << "error " << one_line(error) << "\n";
+  if (!out) std::fprintf(stderr, "shoal-sim: cannot write the report %s\n", path.c_str());
+}
 
 int run(int argc, char** argv) {
   using shoal::app::Flags;
@@ -31,7 +55,9 @@ int run(int argc, char** argv) {
                  {"in-process", false}, {"duration", true}, {"seed", true}, {"perception", true},
                  {"lcm-url", true}, {"robot-bus", true}, {"log", true}, {"snapshot", true}, {"at", true},
                  {"handshake-timeout", true}, {"response-timeout", true}, {"quiet", false},
-                 {"no-log-images", false},
+                 {"no-log-images", false}, {"report", true},
+                 {"controller-name", shoal::app::Arg::kRepeated},
+                 {"vision-name", shoal::app::Arg::kRepeated},
                  {shoal::app::kSetFlag, shoal::app::Arg::kRepeated},
                  {shoal::app::kProfileFlag, true}},
                 kUsage);
@@ -69,6 +95,20 @@ int run(int argc, char** argv) {
   opt.handshake_timeout_s = f.get_double("handshake-timeout", 30.0);
   opt.response_timeout_s = f.get_double("response-timeout", 5.0);
   opt.progress = !f.has("quiet");
+  for (const auto& [flag, names] : {std::pair{"controller-name", &opt.controller_names},
+                                    std::pair{"vision-name", &opt.vision_names}}) {
+    for (const std::string& v : f.get_all(flag)) {
+      const size_t eq = v.find('=');
+      char* end = nullptr;
+      const long id = eq == std::string::npos ? -1 : std::strtol(v.c_str(), &end, 10);
+      if (eq == std::string::npos || end != v.c_str() + eq || id < 0 ||
+          id >= static_cast<long>(s.robots.size())) {
+        throw shoal::app::UsageError(std::string("--") + flag + " takes ID=TEXT with a robot id of " +
+                                     "the scenario, not '" + v + "'");
+      }
+      (*names)[static_cast<int>(id)] = v.substr(eq + 1);
+    }
+  }
 
   if (f.has("snapshot")) {
     const double at = f.get_double("at", 0.0);
@@ -79,7 +119,15 @@ int run(int argc, char** argv) {
   }
   shoal::app::install_stop_handlers();
   opt.should_stop = [] { return shoal::app::stop_requested(); };
-  const shoal::sim::RunStats st = shoal::sim::run_scenario(s, opt);
+  const std::string report = f.get("report");
+  shoal::sim::RunStats st;
+  try {
+    st = shoal::sim::run_scenario(s, opt);
+  } catch (const std::exception& e) {
+    if (!report.empty()) write_report(report, st, e.what());
+    throw;
+  }
+  if (!report.empty()) write_report(report, st, "");
   std::fputs(shoal::sim::format_summary(s, opt, st).c_str(), stdout);
   return st.interrupted ? 130 : 0;
 }

@@ -15,6 +15,8 @@ common=(
   iproute2 util-linux
   # shoal-log plot, shoal-sweep
   python3 python3-numpy python3-matplotlib python3-yaml
+  # build/venv (scripts/install-venv.sh): LCM's Python wheel for shoal.node and the examples
+  python3-venv
 )
 sim=(libbullet-dev libosmesa6-dev libgl-dev libpng-dev
   # shoal-sweep's Slurm backend and its test (a single-node Slurm started by test/sweep/slurm.sh)

@@ -15,6 +15,8 @@
 #include <cstring>
 #include <deque>
 #include <functional>
+#include <limits>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -75,11 +77,16 @@ class BusRun {
       }
       out_->set_robot_buses(r.id, robot_bus, camera_bus);
     }
+    for (const auto& [id, name] : opt.controller_names) controller_names_[static_cast<size_t>(id)] = name;
+    for (const auto& [id, name] : opt.vision_names) vision_names_[static_cast<size_t>(id)] = name;
     latest_.resize(n);
     answered_tick_.assign(n, -1);
     ctrl_alive_.assign(n, true);
     ctrl_rejoining_.assign(n, false);
     ctrl_last_hello_.assign(n, -1e9);
+    ctrl_pid_.assign(n, 0);
+    wrong_tick_.assign(n, kNoTick);
+    refused_pid_.assign(n, 0);
     vision_last_hello_.assign(n, -1e9);
     vision_silent_.assign(n, false);
     for (const char* ch : {channels::kTruth, channels::kTick, channels::kRunInfo,
@@ -171,6 +178,22 @@ class BusRun {
  private:
   double wall() const { return seconds_since(t0_); }
 
+  // How the messages name a robot's processes: ours by their command line, another by what
+  // started it (RunOptions::controller_names, shoal-run --controller ID=CMD).
+  std::string controller_name(int id) const {
+    const auto it = controller_names_.find(static_cast<size_t>(id));
+    return it != controller_names_.end() ? it->second
+                                         : "shoal-controller --robot " + std::to_string(id);
+  }
+  std::string vision_name(int id) const {
+    const auto it = vision_names_.find(static_cast<size_t>(id));
+    return it != vision_names_.end() ? it->second : "shoal-vision --robot " + std::to_string(id);
+  }
+  static std::string custom_suffix(const std::map<size_t, std::string>& names, size_t i) {
+    const auto it = names.find(i);
+    return it != names.end() ? " (" + it->second + ")" : "";
+  }
+
   void on_hello(const hello_t& m) {
     if (m.robot_id < 0 || m.robot_id >= static_cast<int>(s_.robots.size())) return;
     const size_t i = static_cast<size_t>(m.robot_id);
@@ -179,8 +202,7 @@ class BusRun {
     if ((m.role == hello_t::ROLE_CONTROLLER || vision) && m.robot_bus_url != expected) {
       // It would wait for inputs that never come: say so instead of timing out.
       const std::string what =
-          std::string(vision ? "shoal-vision" : "shoal-controller") + " --robot " +
-          std::to_string(m.robot_id) + " listens on " +
+          (vision ? vision_name(m.robot_id) : controller_name(m.robot_id)) + " listens on " +
           (m.robot_bus_url.empty() ? "an unnamed bus" : m.robot_bus_url) +
           ", but this sim sends its inputs on " + expected +
           ": start both with the same --robot-bus (per-robot or shared)";
@@ -188,18 +210,24 @@ class BusRun {
       return;
     }
     if (m.role == hello_t::ROLE_CONTROLLER) {
+      // One that answered with the wrong tick is taken back only as a new process (another pid):
+      // the same one would only fail again.
+      if (!ctrl_alive_[i] && refused_pid_[i] != 0 && m.pid == refused_pid_[i]) return;
       ctrl_last_hello_[i] = wall();
+      ctrl_pid_[i] = m.pid;
       // A returning controller is expected again from the next tick on: it missed this one's
       // inputs.
       if (!ctrl_alive_[i] && !ctrl_rejoining_[i]) {
         ctrl_rejoining_[i] = true;
-        event("controller R" + std::to_string(m.robot_id) + " rejoined at t = " + sim_time_str());
+        event("controller R" + std::to_string(m.robot_id) + custom_suffix(controller_names_, i) +
+              " rejoined at t = " + sim_time_str());
       }
     } else if (m.role == hello_t::ROLE_VISION) {
       vision_last_hello_[i] = wall();
       if (vision_silent_[i]) {
         vision_silent_[i] = false;
-        event("vision R" + std::to_string(m.robot_id) + " rejoined at t = " + sim_time_str());
+        event("vision R" + std::to_string(m.robot_id) + custom_suffix(vision_names_, i) +
+              " rejoined at t = " + sim_time_str());
       }
     }
   }
@@ -211,10 +239,12 @@ class BusRun {
     }
     const size_t i = static_cast<size_t>(m.robot_id);
     ++st_.cycles[proc_name("controller", m.robot_id)];
+    if (opt_.mode == RunMode::kLockstep && m.tick != e_.tick()) wrong_tick_[i] = m.tick;
     if (m.tick < e_.tick()) {
       ++st_.late;  // answers an earlier tick: too late to apply
       if (opt_.mode == RunMode::kLockstep) return;
     }
+    if (opt_.mode == RunMode::kLockstep && m.tick > e_.tick()) return;  // a tick not sent yet
     latest_[i] = from_message(m);
     answered_tick_[i] = m.tick;
   }
@@ -281,9 +311,9 @@ class BusRun {
     std::vector<std::string> missing;
     for (const RobotSpec& r : s_.robots) {
       const size_t i = static_cast<size_t>(r.id);
-      if (ctrl_last_hello_[i] < 0) missing.push_back("shoal-controller --robot " + std::to_string(r.id));
+      if (ctrl_last_hello_[i] < 0) missing.push_back(controller_name(r.id));
       if (r.role == Role::kFollower && vision_last_hello_[i] < 0) {
-        missing.push_back("shoal-vision --robot " + std::to_string(r.id));
+        missing.push_back(vision_name(r.id));
       }
     }
     return missing;
@@ -331,6 +361,8 @@ class BusRun {
     while (pending() && wall() < deadline) bus_.handle(static_cast<int>(std::max(1.0, (deadline - wall()) * 1000.0)));
     for (int id : e_.due()) {
       const size_t i = static_cast<size_t>(id);
+      const int64_t wrong = wrong_tick_[i];
+      wrong_tick_[i] = kNoTick;
       if (!ctrl_alive_[i]) {
         e_.set_command(id, FinCommand{});
         continue;
@@ -340,13 +372,28 @@ class BusRun {
       } else {
         ctrl_alive_[i] = false;
         ++st_.missing;
-        const std::string name = "shoal-controller --robot " + std::to_string(id);
+        const std::string name = controller_name(id);
         if (std::find(st_.failed.begin(), st_.failed.end(), name) == st_.failed.end()) {
           st_.failed.push_back(name);
         }
-        event(name + " did not answer tick " + std::to_string(k) + " (t = " + sim_time_str() +
-              ") within " + std::to_string(opt_.response_timeout_s).substr(0, 4) +
-              " s: its fins are off and the run goes on without it until it announces itself again");
+        const std::string within = " within " +
+                                   std::to_string(opt_.response_timeout_s).substr(0, 4) + " s";
+        if (wrong != kNoTick) {
+          // It answers, but not this tick: a command must carry the tick of the inputs it
+          // answers. Not taken back until another process announces itself.
+          refused_pid_[i] = ctrl_pid_[i];
+          event(name + " answered tick " + std::to_string(k) + " (t = " + sim_time_str() +
+                ") with a command stamped tick " + std::to_string(wrong) +
+                " (a fin command carries the tick of the inputs it answers) and not with tick " +
+                std::to_string(k) + within +
+                ": its fins are off and the run goes on without it until a new process announces "
+                "itself");
+        } else {
+          event(name + " did not answer tick " + std::to_string(k) + " (t = " + sim_time_str() +
+                ")" + within +
+                ": its fins are off and the run goes on without it until it announces itself "
+                "again");
+        }
         e_.set_command(id, FinCommand{});
       }
     }
@@ -361,7 +408,7 @@ class BusRun {
       // Never heard yet (real time has no handshake): the run's start counts as the last word.
       if (now - std::max(vision_last_hello_[i], 0.0) > 3.0) {
         vision_silent_[i] = true;
-        const std::string name = "shoal-vision --robot " + std::to_string(r.id);
+        const std::string name = vision_name(r.id);
         if (std::find(st_.failed.begin(), st_.failed.end(), name) == st_.failed.end()) {
           st_.failed.push_back(name);
         }
@@ -429,6 +476,11 @@ class BusRun {
   std::vector<bool> ctrl_alive_;
   std::vector<bool> ctrl_rejoining_;
   std::vector<double> ctrl_last_hello_;
+  static constexpr int64_t kNoTick = std::numeric_limits<int64_t>::min();
+  std::vector<int32_t> ctrl_pid_;      // from its last announcement
+  std::vector<int64_t> wrong_tick_;    // this tick: the last command stamped with another tick
+  std::vector<int32_t> refused_pid_;   // answered the wrong tick: not taken back as this pid
+  std::map<size_t, std::string> controller_names_, vision_names_;
   std::vector<double> vision_last_hello_;
   std::vector<bool> vision_silent_;
   SteadyClock::time_point t0_;

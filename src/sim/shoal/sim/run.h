@@ -32,6 +32,9 @@ struct RunOptions {
   double response_timeout_s = 5.0;    // lockstep: wait this long for a tick's fin commands
   bool progress = true;               // a progress line on stderr
   std::function<bool()> should_stop;  // polled each tick (e.g. Ctrl-C); the run ends cleanly
+  // What the messages call robot id's controller or vision when it is not ours (shoal-run
+  // --controller ID=CMD); absent: "shoal-controller --robot ID", "shoal-vision --robot ID".
+  std::map<int, std::string> controller_names, vision_names;
 };
 
 struct RunStats {
