@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -293,6 +294,18 @@ int run(int argc, char** argv) {
       overrides.empty() ? scenario_path : write_resolved_scenario(s, proc_dir);
   const std::string report = proc_dir + "/sim.report";
   std::remove(report.c_str());
+  // A process of one's own finds the project's Python first: build/venv's python3 (LCM's wheel)
+  // and the package shoal (message types, shoal.node) in build/python.
+  Env python_env;
+  const std::string venv_bin = bin + "/../venv/bin", py_path = bin + "/../python";
+  if (access((venv_bin + "/python3").c_str(), X_OK) == 0) {
+    const char* path = std::getenv("PATH");
+    python_env.emplace_back("PATH", venv_bin + (path ? std::string(":") + path : ""));
+  }
+  if (access(py_path.c_str(), R_OK) == 0) {
+    const char* pp = std::getenv("PYTHONPATH");
+    python_env.emplace_back("PYTHONPATH", py_path + (pp && *pp ? std::string(":") + pp : ""));
+  }
   auto robot_env = [&](int id) {
     return Env{{"SHOAL_ROBOT_ID", std::to_string(id)},
                {"SHOAL_LCM_URL", url},
@@ -301,6 +314,10 @@ int run(int argc, char** argv) {
                {"SHOAL_SCENARIO", scenario_for_env},
                {"SHOAL_ROBOT_BUS", robot_bus},
                {"SHOAL_SEED", std::to_string(s.seed)}};
+  };
+  auto with_python = [&](Env env) {
+    env.insert(env.end(), python_env.begin(), python_env.end());
+    return env;
   };
   // A process of one's own is named by its robot, its role and its command.
   auto own_name = [](const char* role, int id, const std::string& cmd) {
@@ -349,7 +366,7 @@ int run(int argc, char** argv) {
       const auto own = own_visions.find(r.id);
       if (own != own_visions.end()) {
         start(own_name("vision", r.id, own->second), "vision_R" + id, {"/bin/sh", "-c", own->second},
-              robot_env(r.id));
+              with_python(robot_env(r.id)));
       } else {
         start("shoal-vision R" + id, "shoal-vision_R" + id,
               with_overrides({bin + "/shoal-vision", "--robot", id, "--config", scenario_path,
@@ -360,7 +377,7 @@ int run(int argc, char** argv) {
     const auto own = own_controllers.find(r.id);
     if (own != own_controllers.end()) {
       start(own_name("controller", r.id, own->second), "controller_R" + id,
-            {"/bin/sh", "-c", own->second}, robot_env(r.id));
+            {"/bin/sh", "-c", own->second}, with_python(robot_env(r.id)));
     } else {
       start("shoal-controller R" + id, "shoal-controller_R" + id,
             with_overrides({bin + "/shoal-controller", "--robot", id, "--scenario", scenario_path,
@@ -417,6 +434,10 @@ int run(int argc, char** argv) {
     const bool stopped_by_us = WIFSIGNALED(c.status) && WTERMSIG(c.status) == SIGTERM;
     if (ok || (stopped_by_us && !interrupted && &c != &kids[sim_index])) continue;
     if (aborted && stopped_by_us) continue;
+    // Stopped by us, the sim finishes its log and says it was interrupted.
+    if (aborted && &c == &kids[sim_index] && WIFEXITED(c.status) && WEXITSTATUS(c.status) == 130) {
+      continue;
+    }
     if (interrupted) continue;
     ++failures;
     std::printf("shoal-run: %s failed: it %s\n", c.name.c_str(), describe_status(c.status).c_str());

@@ -14,4 +14,8 @@ echo "install-venv: making $venv ($(grep -v '^#' "$req" | tr '\n' ' '))"
 mkdir -p "$build"
 /usr/bin/python3 -m venv --system-site-packages --clear "$venv"
 "$venv/bin/python3" -m pip install --quiet --disable-pip-version-check --no-input -r "$req"
+
+# The package shoal of this build tree (message types, shoal.node) on the venv's path.
+site=$("$venv/bin/python3" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
+echo "$(cd "$build" && pwd)/python" > "$site/shoal-build.pth"
 cp "$req" "$stamp"

@@ -177,6 +177,7 @@ class BusRun {
 
  private:
   double wall() const { return seconds_since(t0_); }
+  bool stop_requested() const { return opt_.should_stop && opt_.should_stop(); }
 
   // How the messages name a robot's processes: ours by their command line, another by what
   // started it (RunOptions::controller_names, shoal-run --controller ID=CMD).
@@ -293,6 +294,7 @@ class BusRun {
         next_hello = wall() + 0.2;
       }
       bus_.handle(50);
+      if (stop_requested()) throw std::runtime_error("stopped during the lockstep handshake");
       if (!bus_mismatch_.empty()) throw std::runtime_error(*bus_mismatch_.begin());
       const std::vector<std::string> missing = missing_processes();
       if (missing.empty()) break;
@@ -358,7 +360,12 @@ class BusRun {
       }
       return false;
     };
-    while (pending() && wall() < deadline) bus_.handle(static_cast<int>(std::max(1.0, (deadline - wall()) * 1000.0)));
+    // Waiting in slices of at most 0.1 s, so that a stop request (Ctrl-C, shoal-run stopping
+    // the run) ends the run cleanly, its log finished, without naming anyone.
+    while (pending() && wall() < deadline) {
+      if (stop_requested()) return;
+      bus_.handle(static_cast<int>(std::clamp((deadline - wall()) * 1000.0, 1.0, 100.0)));
+    }
     for (int id : e_.due()) {
       const size_t i = static_cast<size_t>(id);
       const int64_t wrong = wrong_tick_[i];
