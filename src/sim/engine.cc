@@ -157,6 +157,7 @@ Engine::Engine(const Scenario& s, PerceptionMode perception)
     }
   }
   rays_.resize(n);
+  rays_tick_.assign(n, std::numeric_limits<int64_t>::min());
   leds_.resize(n);
   next_due_us_.assign(n, 0);
   step_us_ = std::max<int64_t>(1, std::llround(world_->params().step_s * 1e6));
@@ -259,6 +260,11 @@ const uint8_t* Engine::image(int id, int camera) {
 }
 
 const std::vector<Eigen::Vector3d>& Engine::led_rays(int id) {
+  // Once per tick, as the images: the reference visibility draws random numbers, and every
+  // reader of this tick's rays (the log, the bus, the in-process vision) must see the same ones.
+  const size_t k = static_cast<size_t>(id);
+  if (rays_tick_[k] == tick_) return rays_[k];
+  rays_tick_[k] = tick_;
   std::vector<RobotState> states;
   states.reserve(s_.robots.size());
   for (int i = 0; i < world_->num_robots(); ++i) states.push_back(world_->state(i));

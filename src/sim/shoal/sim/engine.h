@@ -75,6 +75,7 @@ class Engine {
   std::vector<std::vector<uint8_t>> images_;       // [robot * 2 + camera]
   std::vector<int64_t> image_tick_;                // tick each image was rendered for
   std::vector<std::vector<Eigen::Vector3d>> rays_;  // [robot]
+  std::vector<int64_t> rays_tick_;                  // [robot]: tick rays_ was computed for
 };
 
 // Exact LED directions robot `observer` sees, unit vectors in its robot frame. With
