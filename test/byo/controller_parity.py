@@ -10,7 +10,7 @@ robots, the commands compared, the largest difference and the histogram of the c
 modes and steering branches. Then checks that the comparison can fail (a perturbed parameter
 must be caught) and that a bad controller key is rejected by name.
 
-    build/venv/bin/python3 test/python/controller_parity.py --bin build/bin \
+    build/venv/bin/python3 test/byo/controller_parity.py --bin build/bin \
         --python-path build/python [--keep DIR] [--only SUBSTRING] [--e2e]
 
 Exit status 0 on success; otherwise the first difference is printed and the status is 1.
