@@ -338,6 +338,21 @@ def main():
                             "face_px": 96, "scenario": os.path.join(
                                 ROOT, "config", "scenarios", "5_2_hexagon.yaml")})
 
+        # The paper's hexagon in lockstep with the six followers' controllers in Python
+        # (examples/python/follower.py through shoal-run --controller), beside shoal-controller.
+        hexagon = os.path.join(ROOT, "config", "scenarios", "5_2_hexagon.yaml")
+        follower_py = os.path.join(ROOT, "examples", "python", "follower.py")
+        for perc in ("rendered", "analytic"):
+            for lang in ("C++", "Python"):
+                extra = []
+                if lang == "Python":
+                    for i in range(1, 7):
+                        extra += ["--controller", f"{i}=python3 {follower_py}"]
+                configs.append({"kind": "byo", "lang": lang, "followers": 6, "robots": 7,
+                                "perception": perc, "mode": "multi-process",
+                                "duration": a.duration, "image": "256x192", "face_px": 96,
+                                "scenario": hexagon, "extra": extra})
+
         runs = []
         t_start = time.monotonic()
         for rep in range(a.reps):
@@ -346,6 +361,8 @@ def main():
                 if r is None:  # one retry: a transient failure on a shared machine
                     r = run_once(c, build, os.path.join(tmp, "out"))
                 label = f"{c['followers']:>2} followers {c['perception']:<8} {c['mode']:<13} {c['image']}"
+                if c["kind"] == "byo":
+                    label += f" paper hexagon, {c['lang']} controllers"
                 if c["face_px"] != 96:
                     label += f" face {c['face_px']}"
                 if r is None:
@@ -530,6 +547,28 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
       "roughly fixed; the paper's clocks (0.5 s with jitter and random phases) give each robot "
       "its own stops, about 13 per simulated second, where the generated scenario's common "
       "5 Hz clock has 5, each with all six followers.")
+    P("")
+
+    # Controllers of one's own
+    P("## Controllers of one's own: six Python followers")
+    P("")
+    P("The paper's `5_2_hexagon.yaml` (0.5 s clocks with jitter and random phases) in lockstep, "
+      "multi-process, with the six followers' controllers either `shoal-controller` (C++) or "
+      "`examples/python/follower.py` (`shoal-run --controller N='python3 "
+      "examples/python/follower.py'` for N = 1..6, on shoal.node), in the same repetitions. "
+      "`Python / C++` is the median of the loop wall time ratios taken within one repetition.")
+    P("")
+    P("| perception | C++ controllers, RTF | Python controllers, RTF | Python / C++ wall |")
+    P("|---|---:|---:|---:|")
+    for perc in ("rendered", "analytic"):
+        i = next(k for k, c in enumerate(configs) if c["kind"] == "byo" and
+                 c["perception"] == perc and c["lang"] == "C++")
+        j = next(k for k, c in enumerate(configs) if c["kind"] == "byo" and
+                 c["perception"] == perc and c["lang"] == "Python")
+        rat = median([d[j]["loop_wall_s"] / d[i]["loop_wall_s"]
+                      for d in by_rep.values() if i in d and j in d])
+        P(f"| {perc} | {med[i]['rtf']:.1f}x | {med[j]['rtf']:.1f}x | "
+          + (f"{rat:.2f}x |" if rat is not None else "- |"))
     P("")
 
     # RTF table
