@@ -15,3 +15,5 @@ add_test(NAME byo_controller_parity
 set_tests_properties(byo_controller_parity PROPERTIES LABELS "byo" TIMEOUT 300)
 shoal_netns_test(byo_python_follower TIMEOUT 600 COMMAND bash ${byo}/python_follower.sh)
 set_tests_properties(byo_python_follower PROPERTIES LABELS "multiprocess;byo")
+shoal_netns_test(byo_python_rejoin TIMEOUT 300 COMMAND bash ${byo}/python_rejoin.sh)
+set_tests_properties(byo_python_rejoin PROPERTIES LABELS "multiprocess;byo")
