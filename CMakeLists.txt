@@ -48,6 +48,7 @@ if(SHOAL_BUILD_SIM)
   find_package(PNG REQUIRED)
 endif()
 
+include(GNUInstallDirs)
 include(ShoalHelpers)
 string(TIMESTAMP SHOAL_BUILD_DATE "%Y-%m-%d" UTC)
 execute_process(COMMAND git describe --always --dirty --tags
@@ -67,6 +68,7 @@ if(SHOAL_BUILD_SIM)
   add_subdirectory(src/sim)
 endif()
 add_subdirectory(apps)
+include(ShoalInstall)
 
 if(SHOAL_BUILD_TESTS)
   enable_testing()

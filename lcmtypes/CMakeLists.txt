@@ -32,7 +32,9 @@ add_custom_target(shoal_lcmtypes_gen ALL DEPENDS ${cpp_headers} ${py_files})
 add_library(shoal_lcmtypes INTERFACE)
 add_library(shoal::lcmtypes ALIAS shoal_lcmtypes)
 add_dependencies(shoal_lcmtypes shoal_lcmtypes_gen)
-target_include_directories(shoal_lcmtypes SYSTEM INTERFACE ${cpp_dir})
+target_include_directories(shoal_lcmtypes SYSTEM INTERFACE $<BUILD_INTERFACE:${cpp_dir}>)
+# Installed, beside shoal's headers (an imported target's headers are system headers anyway).
+target_include_directories(shoal_lcmtypes INTERFACE $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(shoal_lcmtypes INTERFACE PkgConfig::LCM)
 
 # A types jar for lcm-spy, where a JDK and Debian's lcm.jar are present.

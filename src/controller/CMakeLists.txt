@@ -3,5 +3,6 @@
 # it builds and runs on the robot.
 add_library(shoal_controller controller.cc params.cc lockstep.cc)
 add_library(shoal::controller ALIAS shoal_controller)
-target_include_directories(shoal_controller PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(shoal_controller PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                                                   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(shoal_controller PUBLIC shoal::common)

@@ -3,5 +3,6 @@
 # the reference blob pass (blobs_opencv.cc), which tests and the benchmark compare against.
 add_library(shoal_vision blobs.cc blobs_opencv.cc vision.cc pitch_order.cc params.cc cycle.cc)
 add_library(shoal::vision ALIAS shoal_vision)
-target_include_directories(shoal_vision PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(shoal_vision PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(shoal_vision PUBLIC shoal::common PRIVATE ShoalOpenCV::opencv)
