@@ -39,7 +39,7 @@ namespace {
 
 constexpr double kEstimateTimeoutS = 1.0;  // a follower steps without an estimate after this
 constexpr double kHelloPeriodS = 0.5;
-constexpr double kMaxCaudalHz = 2.0;       // my_law's cap
+constexpr double kMaxCaudalHz = 2.0;  // my_law's cap
 
 // ---- One's own law ----------------------------------------------------------------------------
 // Called once per control cycle with shoal's command for this cycle; returns the command sent.
@@ -130,10 +130,10 @@ class MyController {
         break;
       }
     }
-    std::fprintf(stderr, "my_controller: robot %d (%s): %llu cycles, %llu capped\n", id_,
+    std::fprintf(stderr, "my_controller: robot %d (%s): %llu cycles, %llu changed by my_law\n", id_,
                  follower_ ? "follower" : "leader",
                  static_cast<unsigned long long>(controller_.stats().cycles),
-                 static_cast<unsigned long long>(capped_));
+                 static_cast<unsigned long long>(changed_));
     return 0;
   }
 
@@ -150,7 +150,7 @@ class MyController {
     in.depth_m = c.depth_m;
     const shoal::FinCommand& theirs = controller_.step(in);
     const shoal::FinCommand mine = my_law(theirs, in.estimate);
-    if (!(mine == theirs)) ++capped_;
+    if (!(mine == theirs)) ++changed_;
     bus_.publish(shoal::channels::fins(id_), shoal::to_message(mine, c.utime, c.tick, id_));
   }
 
@@ -175,7 +175,7 @@ class MyController {
   int64_t final_tick_ = -1;
   double final_wall_s_ = 0.0;
   bool started_ = false;
-  uint64_t capped_ = 0;
+  uint64_t changed_ = 0;  // cycles where my_law changed shoal's command
 };
 
 }  // namespace
