@@ -7,7 +7,7 @@ src/controller/shoal/controller/controller.h).
 Standard library and PyYAML only. The floating-point operations are those of the C++, in the same
 order (Python floats are IEEE doubles; math.atan2, tanh, asin, sin, cos and fmod call the C
 library's functions, as the C++ does), so a Python robot gives the C++ robot's fin commands bit for
-bit: test/python/controller_parity.py replays simulator logs through it. Eigen's norm() is
+bit: test/byo/controller_parity.py replays simulator logs through it. Eigen's norm() is
 sqrt(x*x + y*y (+ z*z)), written out here; std::hypot is the C library's hypot, called through
 ctypes (Python's own math.hypot rounds differently in about 0.3 % of cases), with math.hypot as
 the fallback where no C library can be loaded.
