@@ -18,4 +18,8 @@ mkdir -p "$build"
 # The package shoal of this build tree (message types, shoal.node) on the venv's path.
 site=$("$venv/bin/python3" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
 echo "$(cd "$build" && pwd)/python" > "$site/shoal-build.pth"
+# Rerun's analytics off, in a configuration of the venv's own (shoal-view points Rerun there).
+venv_abs=$(cd "$venv" && pwd)
+XDG_CONFIG_HOME=$venv_abs/rerun-config XDG_DATA_HOME=$venv_abs/rerun-data \
+  "$venv/bin/rerun" analytics disable > /dev/null 2>&1
 cp "$req" "$stamp"
