@@ -19,6 +19,7 @@ inline std::string cam_right(int id) { return robot(id, "CAM_RIGHT"); }
 inline std::string camera(int id, int cam) { return cam == 0 ? cam_left(id) : cam_right(id); }
 inline std::string depth(int id) { return robot(id, "DEPTH"); }
 inline std::string leader(int id) { return robot(id, "LEADER"); }
+inline std::string blobs(int id) { return robot(id, "BLOBS"); }  // the vision's blob record
 inline std::string fins(int id) { return robot(id, "FINS"); }
 inline std::string led_rays(int id) { return robot(id, "LED_RAYS"); }
 
