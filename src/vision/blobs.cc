@@ -44,11 +44,13 @@ BlobDetector::BlobDetector(int width_px, int height_px, int max_blobs)
   row_sum_.assign(static_cast<size_t>(width_px + height_px), 0);
   row_seg_.assign(static_cast<size_t>(width_px + height_px), 0);
   blobs_.assign(static_cast<size_t>(max_blobs), Blob{});
+  dropped_.assign(static_cast<size_t>(max_blobs), DroppedBlob{});
 }
 
 int BlobDetector::detect(const uint8_t* image, int threshold, int min_px, int max_px) {
   count_ = 0;
   overflow_ = 0;
+  num_dropped_ = 0;
   const int w = width_, h = height_;
   const bool word_scan = threshold >= 0 && threshold <= 127;
   const uint64_t add = kOnes * static_cast<uint64_t>(127 - (word_scan ? threshold : 0));
@@ -91,7 +93,21 @@ int BlobDetector::detect(const uint8_t* image, int threshold, int min_px, int ma
           }
         }
         const int pixels = tail - start;
-        if (pixels < min_px || pixels > max_px) continue;
+        if (pixels < min_px || pixels > max_px) {
+          if (num_dropped_ < max_blobs_) {
+            int64_t su = 0, sv = 0;
+            for (int k = start; k < tail; ++k) {
+              su += queue[k] % w;
+              sv += queue[k] / w;
+            }
+            DroppedBlob& d = dropped_[static_cast<size_t>(num_dropped_++)];
+            d.u_px = static_cast<double>(su) / pixels;
+            d.v_px = static_cast<double>(sv) / pixels;
+            d.pixels = pixels;
+            d.why = pixels < min_px ? BlobDrop::kTooSmall : BlobDrop::kTooBig;
+          }
+          continue;
+        }
         // The blob's light binned by row, and failing a cut there along its major axis (1 px
         // bins): two LEDs in one blob (their halos touching) show as two maxima with a valley
         // between. The blob is cut at each valley below half the lower of its two maxima; the
@@ -227,11 +243,18 @@ int BlobDetector::detect(const uint8_t* image, int threshold, int min_px, int ma
         for (int k = 0; k < nring; ++k) visited[ring_[static_cast<size_t>(k)]] = 0;
         for (int k = start; k < tail; ++k) visited[queue[k]] = 1;
         for (int part = 0; part < nseg; ++part) {
+          const int64_t* m = mom[part];
           if (count_ >= max_blobs_) {
             ++overflow_;
+            if (num_dropped_ < max_blobs_ && m[0] > 0) {
+              DroppedBlob& d = dropped_[static_cast<size_t>(num_dropped_++)];
+              d.u_px = su0 + static_cast<double>(m[1]) / static_cast<double>(m[0]);
+              d.v_px = sv0 + static_cast<double>(m[2]) / static_cast<double>(m[0]);
+              d.pixels = std::max(1, count[part]);
+              d.why = BlobDrop::kOverflow;
+            }
             continue;
           }
-          const int64_t* m = mom[part];
           if (m[0] <= 0) continue;
           Blob& b = blobs_[static_cast<size_t>(count_++)];
           const double iw = 1.0 / static_cast<double>(m[0]);

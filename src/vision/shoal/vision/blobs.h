@@ -19,6 +19,14 @@ struct Blob {
                       // halos touching): each part holds some of the other's halo
 };
 
+// A bright group the pass did not keep, for debugging views (the vision's blob record).
+enum class BlobDrop : uint8_t { kTooSmall, kTooBig, kOverflow };
+struct DroppedBlob {
+  double u_px = 0.0, v_px = 0.0;  // centroid (unweighted for kTooSmall and kTooBig)
+  int pixels = 0;
+  BlobDrop why = BlobDrop::kTooSmall;
+};
+
 // Hand-written pass: a word-at-a-time scan that skips dark runs, then a breadth-first fill of each
 // 8-connected group. A group whose light per row has two maxima with a valley below half the
 // lower one between them (LEDs stacked, their halos touching) is cut at the valley row into parts
@@ -36,6 +44,10 @@ class BlobDetector {
   const Blob* blobs() const { return blobs_.data(); }
   int count() const { return count_; }
   int overflow() const { return overflow_; }  // blobs of the right size that did not fit
+  // The groups of the last detect() outside [min_px, max_px] or beyond max_blobs, in raster
+  // order, at most max_blobs of them (the rest are not recorded).
+  const DroppedBlob* dropped() const { return dropped_.data(); }
+  int num_dropped() const { return num_dropped_; }
 
  private:
   int width_, height_, max_blobs_;
@@ -45,7 +57,9 @@ class BlobDetector {
   std::vector<int64_t> row_sum_;  // the current blob's light per row
   std::vector<int> row_seg_;      // per row: 2k = part k, 2k + 1 = shared by parts k and k + 1
   std::vector<Blob> blobs_;
+  std::vector<DroppedBlob> dropped_;
   int count_ = 0;
+  int num_dropped_ = 0;
   int overflow_ = 0;
 };
 
