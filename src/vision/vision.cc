@@ -28,6 +28,15 @@ double mean_azimuth(double a, double b) {
   return std::atan2(std::sin(a) + std::sin(b), std::cos(a) + std::cos(b));
 }
 
+BlobReject reject_of(BlobDrop why) {
+  switch (why) {
+    case BlobDrop::kTooSmall: return BlobReject::kTooSmall;
+    case BlobDrop::kTooBig: return BlobReject::kTooBig;
+    case BlobDrop::kOverflow: return BlobReject::kOverflow;
+  }
+  return BlobReject::kNone;
+}
+
 
 }  // namespace
 
@@ -68,6 +77,15 @@ Vision::Vision(const BluebotModel& robot, const VisionParams& p)
   pairs_.resize(2 * per_cam * kPairsPerRay);
   hyps_.resize(pairs_.size() * kHypsPerPair);
   smoothed_.assign(static_cast<size_t>(p_.max_leaders), -1.0);
+  // Per camera at most max_blobs_per_camera kept and as many dropped (see BlobDetector).
+  const size_t per_detector = static_cast<size_t>(std::max(1, p_.max_blobs_per_camera));
+  blob_debug_.reserve(4 * per_detector);
+  dropped_debug_.reserve(2 * per_detector);
+  cam_ray_blob_[0].resize(per_cam);
+  cam_ray_blob_[1].resize(per_cam);
+  ray_blob_.resize(2 * per_cam);
+  ray_use_.resize(2 * per_cam);
+  candidate_rank_.resize(2 * per_cam);
   estimate_.leaders.reserve(static_cast<size_t>(p_.max_leaders));
 }
 
@@ -77,11 +95,28 @@ int Vision::rays_from_camera(int cam, const uint8_t* image, Ray* out) {
   const int n = detector_.detect(image, p_.threshold, p_.min_blob_px, p_.max_blob_px);
   stats_.overflow += detector_.overflow();
   int k = 0;
+  for (int i = 0; i < detector_.num_dropped(); ++i) {
+    const DroppedBlob& d = detector_.dropped()[i];
+    dropped_debug_.push_back(
+        BlobDebug{cam, d.u_px, d.v_px, d.pixels, BlobRole::kRejected, reject_of(d.why), -1, -1});
+  }
   for (int i = 0; i < n; ++i) {
     const Blob& b = detector_.blobs()[i];
+    const int di = static_cast<int>(blob_debug_.size());
+    blob_debug_.push_back(
+        BlobDebug{cam, b.u_px, b.v_px, b.pixels, BlobRole::kUnused, BlobReject::kNone, -1, -1});
     Eigen::Vector3d r;
-    if (!lens_.pixel_to_ray(b.u_px, b.v_px, &r)) continue;  // outside the field of view
-    if (p_.rim_margin_px > 0.0 && near_rim(cam, r, b.u_px, b.v_px)) continue;
+    if (!lens_.pixel_to_ray(b.u_px, b.v_px, &r)) {  // outside the field of view
+      blob_debug_.back().role = BlobRole::kRejected;
+      blob_debug_.back().reason = BlobReject::kOutsideView;
+      continue;
+    }
+    if (p_.rim_margin_px > 0.0 && near_rim(cam, r, b.u_px, b.v_px)) {
+      blob_debug_.back().role = BlobRole::kRejected;
+      blob_debug_.back().reason = BlobReject::kRim;
+      continue;
+    }
+    cam_ray_blob_[cam][static_cast<size_t>(k)] = di;
     Ray& ray = out[k++];
     ray.dir = (cam_to_robot_[cam] * r).normalized();
     ray.azimuth = bearing_of(ray.dir);
@@ -123,6 +158,8 @@ const LeaderEstimate& Vision::process(const uint8_t* left, const uint8_t* right,
                                       int64_t tick) {
   const auto t0 = std::chrono::steady_clock::now();
   stats_ = VisionStats{};
+  blob_debug_.clear();
+  dropped_debug_.clear();
   const int nl = left ? rays_from_camera(0, left, cam_rays_[0].data()) : 0;
   const int nr = right ? rays_from_camera(1, right, cam_rays_[1].data()) : 0;
   stats_.blobs_left = nl;
@@ -153,6 +190,15 @@ const LeaderEstimate& Vision::process(const uint8_t* left, const uint8_t* right,
   };
   mark_merged(cam_rays_[0], nl, cam_rays_[1], nr, left_flag);
   mark_merged(cam_rays_[1], nr, cam_rays_[0], nl, right_flag);
+  for (int cam = 0; cam < 2; ++cam) {
+    const uint8_t* flag = cam == 0 ? left_flag : right_flag;
+    for (int i = 0; i < (cam == 0 ? nl : nr); ++i) {
+      if (flag[i] != kDropped) continue;
+      BlobDebug& d = blob_debug_[static_cast<size_t>(cam_ray_blob_[cam][static_cast<size_t>(i)])];
+      d.role = BlobRole::kRejected;
+      d.reason = BlobReject::kTwoLeds;
+    }
+  }
   int n = 0;
   for (int i = 0; i < nl; ++i) {
     if (left_flag[i] == kDropped) continue;
@@ -166,11 +212,17 @@ const LeaderEstimate& Vision::process(const uint8_t* left, const uint8_t* right,
         best = j;
       }
     }
+    const int left_blob = cam_ray_blob_[0][static_cast<size_t>(i)];
+    ray_blob_[static_cast<size_t>(n)] = left_blob;
     Ray& out = rays_[static_cast<size_t>(n++)];
     out = a;
     if (best >= 0) {
       const Ray& b = cam_rays_[1][static_cast<size_t>(best)];
       right_flag[best] = kMatched;
+      const int right_blob = cam_ray_blob_[1][static_cast<size_t>(best)];
+      blob_debug_[static_cast<size_t>(right_blob)].role = BlobRole::kDuplicate;
+      blob_debug_[static_cast<size_t>(right_blob)].twin = left_blob;
+      blob_debug_[static_cast<size_t>(left_blob)].twin = right_blob;
       out.dir = (a.dir + b.dir).normalized();
       out.azimuth = bearing_of(out.dir);
       out.pitch = pitch_of(out.dir);
@@ -182,11 +234,21 @@ const LeaderEstimate& Vision::process(const uint8_t* left, const uint8_t* right,
     }
   }
   for (int j = 0; j < nr; ++j) {
-    if (right_flag[j] == 0) rays_[static_cast<size_t>(n++)] = cam_rays_[1][static_cast<size_t>(j)];
+    if (right_flag[j] != 0) continue;
+    ray_blob_[static_cast<size_t>(n)] = cam_ray_blob_[1][static_cast<size_t>(j)];
+    rays_[static_cast<size_t>(n++)] = cam_rays_[1][static_cast<size_t>(j)];
   }
   num_rays_ = n;
   merge_radius_rad_ = p_.blob_merge_rad;
   parse(utime, tick);
+  for (int k = 0; k < n; ++k) {
+    const RayUse& u = ray_use_[static_cast<size_t>(k)];
+    BlobDebug& d = blob_debug_[static_cast<size_t>(ray_blob_[static_cast<size_t>(k)])];
+    d.role = u.role;
+    d.reason = u.reason;
+    d.leader = u.candidate;
+  }
+  blob_debug_.insert(blob_debug_.end(), dropped_debug_.begin(), dropped_debug_.end());
   estimate_.processing_ms = std::chrono::duration<float, std::milli>(
                                 std::chrono::steady_clock::now() - t0).count();
   return estimate_;
@@ -196,6 +258,7 @@ const LeaderEstimate& Vision::process_rays(const Eigen::Vector3d* rays_robot, in
                                            int64_t utime, int64_t tick) {
   const auto t0 = std::chrono::steady_clock::now();
   stats_ = VisionStats{};
+  blob_debug_.clear();
   if (p_.ray_parse == RayParse::kPitchOrder) {
     parse_groups(rays_robot, n, utime, tick);
     estimate_.processing_ms = std::chrono::duration<float, std::milli>(
@@ -499,6 +562,9 @@ void Vision::parse(int64_t utime, int64_t tick) {
     return x < y;
   });
   std::fill(used_.begin(), used_.begin() + n, 0);
+  for (int i = 0; i < n; ++i) {
+    ray_use_[static_cast<size_t>(i)] = RayUse{BlobRole::kUnused, BlobReject::kNone, -1, false};
+  }
 
   // Vertical pairs: each blob as LED2 under the nearest few blobs above it at its azimuth.
   num_pairs_ = 0;
@@ -524,7 +590,11 @@ void Vision::parse(int64_t utime, int64_t tick) {
       if (merge_radius_rad_ > 0.0 && p_.pair_min_area_frac > 0.0 && rad_per_px_ > 0.0) {
         const double r_px = std::asin(std::min(1.0, p_.led_radius_m / dist)) / rad_per_px_;
         const double need = p_.pair_min_area_frac * kPi * r_px * r_px;
-        if (std::min(upper.pixels, lower.pixels) < need) continue;
+        if (std::min(upper.pixels, lower.pixels) < need) {
+          ray_use_[static_cast<size_t>(up)].refused_small = true;
+          ray_use_[static_cast<size_t>(lo)].refused_small = true;
+          continue;
+        }
       }
       // Tighter than the image resolves (images only): the centroids bleed into each other, or in
       // the front overlap the two cameras' views pair up wrongly. Kept for its bearing only, and
@@ -564,6 +634,11 @@ void Vision::parse(int64_t utime, int64_t tick) {
       if (std::fabs(wrap_angle(pr.azimuth - acc.azimuth)) < p_.pair_azimuth_tol_rad &&
           rays_[static_cast<size_t>(pr.led2)].pitch < acc.led1_pitch) {
         above = true;
+        for (int led : {pr.led1, pr.led2}) {
+          RayUse& u = ray_use_[static_cast<size_t>(led)];
+          u.role = BlobRole::kReflection;
+          u.candidate = c;
+        }
         if (std::fabs(pr.range_h - acc.horizontal_m) <= p_.reflection_range_tol * acc.horizontal_m) {
           ++stats_.reflections;
         }
@@ -585,6 +660,15 @@ void Vision::parse(int64_t utime, int64_t tick) {
         }
       }
     }
+    cd.id = num_candidates;
+    const BlobRole roles[3] = {BlobRole::kLed1, BlobRole::kLed2, BlobRole::kLed3};
+    const int leds[3] = {pr.led1, pr.led2, h.led3};
+    for (int i = 0; i < 3; ++i) {
+      if (leds[i] < 0) continue;
+      RayUse& u = ray_use_[static_cast<size_t>(leds[i])];
+      u.role = roles[i];
+      u.candidate = cd.id;
+    }
     candidates_[static_cast<size_t>(num_candidates++)] = cd;
     // What lies straight above the accepted LEDs is their surface reflection (or a lamp): taken,
     // so it can neither form a second leader nor be mixed into another reading.
@@ -599,7 +683,11 @@ void Vision::parse(int64_t utime, int64_t tick) {
         mirror = mirror || (r.pitch < r3.pitch &&
                             std::fabs(wrap_angle(r.azimuth - r3.azimuth)) <= p_.duplicate_tol_rad);
       }
-      if (mirror) used_[static_cast<size_t>(k)] = 1;
+      if (mirror) {
+        used_[static_cast<size_t>(k)] = 1;
+        ray_use_[static_cast<size_t>(k)].role = BlobRole::kReflection;
+        ray_use_[static_cast<size_t>(k)].candidate = cd.id;
+      }
     }
   }
 
@@ -612,6 +700,19 @@ void Vision::parse(int64_t utime, int64_t tick) {
               return bearing_of(a.position) < bearing_of(b.position);
             });
   const int m = std::min(num_candidates, p_.max_leaders);
+  for (int s = 0; s < num_candidates; ++s) {
+    candidate_rank_[static_cast<size_t>(candidates_[static_cast<size_t>(s)].id)] = s;
+  }
+  for (int k = 0; k < n; ++k) {
+    RayUse& u = ray_use_[static_cast<size_t>(k)];
+    if (u.candidate < 0) continue;
+    const int rank = candidate_rank_[static_cast<size_t>(u.candidate)];
+    u.candidate = rank < m ? rank : -1;
+    if (rank >= m && u.role != BlobRole::kReflection) {
+      u.role = BlobRole::kRejected;
+      u.reason = BlobReject::kNotPublished;
+    }
+  }
   for (int s = 0; s < m; ++s) {
     const Candidate& c = candidates_[static_cast<size_t>(s)];
     LeaderObservation o;
@@ -648,6 +749,23 @@ void Vision::parse(int64_t utime, int64_t tick) {
       o.num_blobs = 1;
       e.leaders.push_back(o);
       ++stats_.lone_blobs;
+      RayUse& u = ray_use_[static_cast<size_t>(order_[0])];
+      u.role = BlobRole::kLone;
+      u.candidate = 0;
+    } else {
+      // The lowest is above the edge, so all are.
+      for (int k = 0; k < n; ++k) {
+        RayUse& u = ray_use_[static_cast<size_t>(k)];
+        u.role = BlobRole::kRejected;
+        u.reason = BlobReject::kAboveSnell;
+      }
+    }
+  }
+  for (int k = 0; k < n; ++k) {
+    RayUse& u = ray_use_[static_cast<size_t>(k)];
+    if (u.role == BlobRole::kUnused && u.refused_small) {
+      u.role = BlobRole::kRejected;
+      u.reason = BlobReject::kPairTooSmall;
     }
   }
   e.seen = !e.leaders.empty();

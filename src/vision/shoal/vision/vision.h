@@ -107,6 +107,41 @@ struct VisionStats {
   int lone_blobs = 0;                   // leaders reported from one blob (bearing only)
 };
 
+// What the vision made of one blob in a cycle (Vision::blob_debug()), for viewers. The values
+// are vision_blob_t's ROLE_* and REASON_* constants.
+enum class BlobRole : uint8_t {
+  kUnused = 0,      // found, but part of no accepted leader and no rejected pair
+  kLed1 = 1,        // LED1, LED2 or LED3 of the accepted leader `leader`
+  kLed2 = 2,
+  kLed3 = 3,
+  kReflection = 4,  // straight above accepted LEDs: their surface reflection, or a lamp
+  kDuplicate = 5,   // the LED `twin` shows in the other camera, merged into that blob's ray
+  kRejected = 6,    // left out for `reason`
+  kLone = 7,        // the one blob of a bearing-only leader (LoneBlob::kBearing)
+};
+enum class BlobReject : uint8_t {
+  kNone = 0,
+  kTooSmall = 1,      // fewer pixels than min_blob_px
+  kTooBig = 2,        // more pixels than max_blob_px
+  kOverflow = 3,      // beyond max_blobs_per_camera
+  kOutsideView = 4,   // its centroid lies outside the lens's field of view
+  kRim = 5,           // within rim_margin_px of the rim: left to the other camera
+  kTwoLeds = 6,       // holds two LEDs the other camera resolves: dropped
+  kAboveSnell = 7,    // no pair, and higher than lone_max_elevation_rad: not a lone leader
+  kPairTooSmall = 8,  // otherwise unused, and refused in a pair by pair_min_area_frac
+  kNotPublished = 9,  // an LED of an accepted reading beyond max_leaders
+};
+struct BlobDebug {
+  int camera = 0;                // 0 left, 1 right
+  double u_px = 0.0, v_px = 0.0; // centroid in that camera's image; pixel centres at integers
+  int pixels = 0;
+  BlobRole role = BlobRole::kUnused;
+  BlobReject reason = BlobReject::kNone;
+  int leader = -1;  // kLed1..3, kLone: index into estimate().leaders; kReflection: the leader it
+                    // lies above (-1 when that reading is not published); else -1
+  int twin = -1;    // index into blob_debug() of the same LED in the other camera (both ways)
+};
+
 class Vision {
  public:
   // Precomputes everything; throws std::invalid_argument on invalid params or a model the
@@ -126,6 +161,10 @@ class Vision {
   void set_robot_id(int id) { estimate_.robot_id = id; }
   const LeaderEstimate& estimate() const { return estimate_; }
   const VisionStats& stats() const { return stats_; }
+  // The last process() cycle's blobs: the kept ones of the left camera, then of the right, in
+  // the blob pass's order, then those the blob pass dropped (left, right). Empty after
+  // process_rays(), which has no images.
+  const std::vector<BlobDebug>& blob_debug() const { return blob_debug_; }
   const VisionParams& params() const { return p_; }
   const FisheyeLens& lens() const { return lens_; }
 
@@ -166,7 +205,18 @@ class Vision {
     bool distance_valid;
     int blobs;
     Eigen::Vector3d position;  // LED1, robot frame
+    int id;                    // order of acceptance, for the blob record (not sorted on)
   };
+  // What parse() made of a ray, for the blob record.
+  struct RayUse {
+    BlobRole role;
+    BlobReject reason;
+    int candidate;       // acceptance order of the reading it belongs to or lies above, or -1;
+                         // replaced by the published leader index at the end of parse()
+    bool refused_small;  // refused in a pair by pair_min_area_frac
+  };
+  // Also appends the camera's kept blobs to blob_debug_ (cam_ray_blob_ maps its rays to them)
+  // and its dropped ones to dropped_debug_.
   int rays_from_camera(int cam, const uint8_t* image, Ray* out);
   // A blob at pixel (u, v), camera-frame ray r, within rim_margin_px of the fisheye circle's rim
   // in a direction the other camera also sees.
@@ -200,6 +250,12 @@ class Vision {
   int num_pairs_ = 0, num_hyps_ = 0;
   std::vector<Candidate> candidates_;
   std::vector<double> smoothed_;  // per slot (nearest first); < 0 = no history
+  // The blob record: sized at construction, never reallocated.
+  std::vector<BlobDebug> blob_debug_, dropped_debug_;
+  std::vector<int> cam_ray_blob_[2];  // per camera ray: its blob in blob_debug_
+  std::vector<int> ray_blob_;         // per ray: its (left, if merged) blob in blob_debug_
+  std::vector<RayUse> ray_use_;
+  std::vector<int> candidate_rank_;   // acceptance order -> index after sorting
   LeaderEstimate estimate_;
   VisionStats stats_;
   int num_rays_ = 0;
