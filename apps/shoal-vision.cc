@@ -10,7 +10,8 @@
 // It listens only on the robot's camera bus (see RobotBus in shoal/bus.h): by default the robot's
 // own (--robot-bus per-robot, the simulator's default), or the main bus (--robot-bus shared: a
 // real robot, or lcm-logplayer). It publishes its estimates and announcements on the main bus,
-// and the estimates on the robot's bus too, for its controller.
+// and the estimates on the robot's bus too, for its controller. After each estimate of an image
+// cycle it publishes the cycle's blob record (SHOAL_R<id>_BLOBS) on the main bus, for viewers.
 #include <unistd.h>
 
 #include <chrono>
@@ -31,7 +32,9 @@
 #include "shoal/tick_t.hpp"
 #include "shoal/version.h"
 #include "shoal/vision/cycle.h"
+#include "shoal/vision/blobs_message.h"
 #include "shoal/vision/vision.h"
+#include "shoal/vision_blobs_t.hpp"
 
 namespace {
 
@@ -134,9 +137,12 @@ int run(int argc, char** argv) {
   if (robot_url != bus.url()) robot_bus = std::make_unique<Bus>(robot_url);
   Bus& in = own_in ? *own_in : bus;
   const std::string leader_channel = channels::leader(robot_id);
+  const std::string blobs_channel = channels::blobs(robot_id);
 
   leader_estimate_t out_msg;
   out_msg.leaders.reserve(static_cast<size_t>(params.max_leaders));
+  vision_blobs_t blobs_msg;
+  blobs_msg.blobs.reserve(static_cast<size_t>(vision_blobs_t::MAX_BLOBS));
   uint64_t cycles = 0, seen = 0;
   double total_ms = 0.0;
   // To the robot's bus first: its controller is waiting for it; the sim only records it.
@@ -148,6 +154,9 @@ int run(int argc, char** argv) {
     const LeaderEstimate& e = vision.process(c.left, c.right, c.utime, c.tick);
     to_message(e, &out_msg);
     publish_estimate();
+    // For viewers only (the controller does not read it): the main bus.
+    vision::to_message(vision, &blobs_msg);
+    bus.publish(blobs_channel, blobs_msg);
     ++cycles;
     seen += e.seen ? 1 : 0;
     total_ms += e.processing_ms;

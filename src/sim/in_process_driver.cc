@@ -38,7 +38,9 @@
 #include "shoal/tick_t.hpp"
 #include "shoal/truth_t.hpp"
 #include "shoal/version.h"
+#include "shoal/vision/blobs_message.h"
 #include "shoal/vision/vision.h"
+#include "shoal/vision_blobs_t.hpp"
 
 #include "driver_util.h"
 #include "log_writer.h"
@@ -64,6 +66,7 @@ RunStats run_in_process(const Scenario& s, const RunOptions& opt, PerceptionMode
     ctrls.push_back(controller::Controller::from_scenario(s, r.id));
   }
   Scratch sc;
+  vision_blobs_t blobs_msg;  // as shoal-vision publishes after each image cycle's estimate
   Progress progress(opt.progress, s.duration_s);
   const auto t0 = SteadyClock::now();
   while (true) {
@@ -92,6 +95,11 @@ RunStats run_in_process(const Scenario& s, const RunOptions& opt, PerceptionMode
         sc.estimate.robot_id = id;
         sc.estimate.processing_ms = 0.0f;
         out.send(channels::leader(id), sc.estimate, e.time_us());
+        if (e.rendered() && out.active()) {
+          vision::to_message(v, &blobs_msg);
+          blobs_msg.robot_id = id;
+          out.send(channels::blobs(id), blobs_msg, e.time_us());
+        }
         ++st.cycles[proc_name("vision", id)];
       }
       controller::ControllerInputs in;
