@@ -12,7 +12,7 @@ s=$SCEN/4_3_two_followers.yaml
 "$BIN/shoal-log" compare "$WORK/inproc.lcmlog" "$WORK/lockstep1.lcmlog" --channels SHOAL_TRUTH ||
   fail "in-process and lockstep truth differ"
 "$BIN/shoal-log" compare "$WORK/inproc.lcmlog" "$WORK/lockstep1.lcmlog" \
-  --channels 'SHOAL_R[0-9]+_(FINS|LEADER|DEPTH|CAM_LEFT|CAM_RIGHT|LED_RAYS)' ||
+  --channels 'SHOAL_R[0-9]+_(FINS|LEADER|BLOBS|DEPTH|CAM_LEFT|CAM_RIGHT|LED_RAYS)' ||
   fail "in-process and lockstep sensor or command streams differ"
 "$BIN/shoal-run" --scenario $s --duration 15 --perception $perception --quiet --out "$WORK" \
   --log "$WORK/lockstep2.lcmlog"
