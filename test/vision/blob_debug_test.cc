@@ -233,7 +233,6 @@ TEST(VisionBlobMessage, RoundTripsWithItsCounts) {
   to_message(vision, &msg);
   std::vector<uint8_t> buf(static_cast<size_t>(msg.getEncodedSize()));
   ASSERT_EQ(msg.encode(buf.data(), 0, static_cast<int>(buf.size())), static_cast<int>(buf.size()));
-  ASSERT_LE(buf.size(), 1400u);  // one Ethernet frame, even at MAX_BLOBS it stays one datagram
   vision_blobs_t back;
   ASSERT_EQ(back.decode(buf.data(), 0, static_cast<int>(buf.size())), static_cast<int>(buf.size()));
   EXPECT_EQ(back.utime, 1234567);
@@ -286,6 +285,8 @@ TEST(VisionBlobMessage, BlobsBeyondTheCapAreCounted) {
   EXPECT_EQ(msg.num_blobs, vision_blobs_t::MAX_BLOBS);
   EXPECT_EQ(msg.num_omitted, static_cast<int>(rec.size()) - vision_blobs_t::MAX_BLOBS);
   for (const vision_blob_t& b : msg.blobs) EXPECT_LT(b.twin, msg.num_blobs);
+  // Full, it still fits one Ethernet frame: one datagram, never fragmented by LCM or IP.
+  EXPECT_LE(msg.getEncodedSize(), 1400);
 }
 
 }  // namespace
