@@ -31,6 +31,7 @@ TEST(VisionAllocation, ProcessAllocatesNothingAfterWarmUp) {
   test::Synth a(model), b(model);
   a.draw_leader(test::RelPose{0.6, deg2rad(40.0), deg2rad(10.0), deg2rad(100.0)});
   a.draw_leader(test::RelPose{1.1, deg2rad(-70.0), deg2rad(-5.0), deg2rad(-20.0)});
+  b.draw_disc(1, 60.0, 60.0, 30.0, 255);  // glare: a blob the blob pass drops (blob record)
   Eigen::Vector3d rays[3];
   const auto pts = test::led_points(model, test::RelPose{0.9, 1.0, 0.1, 0.4});
   for (int i = 0; i < 3; ++i) rays[i] = pts[i].normalized();
