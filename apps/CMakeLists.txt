@@ -26,3 +26,8 @@ endif()
 configure_file(${PROJECT_SOURCE_DIR}/scripts/shoal-sweep.in ${PROJECT_BINARY_DIR}/bin/shoal-sweep
                @ONLY FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ
                GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+# shoal-view: the viewer (scripts/shoal_view/), run by the project's venv (build/venv: LCM's and
+# Rerun's wheels, scripts/install-venv.sh).
+configure_file(${PROJECT_SOURCE_DIR}/scripts/shoal-view.in ${PROJECT_BINARY_DIR}/bin/shoal-view
+               @ONLY FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ
+               GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)

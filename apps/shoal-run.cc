@@ -34,7 +34,7 @@ const char* kUsage =
     "                 [--robot-bus per-robot|shared] [--metrics] [--quiet] [--no-log-images]\n"
     "                 [--profile NAME|FILE] [--set PATH=VALUE ...]\n"
     "                 [--controller ID=CMD ...] [--vision ID=CMD ...]\n"
-    "                 [--handshake-timeout S] [--response-timeout S]\n"
+    "                 [--handshake-timeout S] [--response-timeout S] [--view [--view-port P]]\n"
     "Starts shoal-sim, one shoal-vision per follower and one shoal-controller per robot, records\n"
     "the bus to an LCM log (default DIR/<scenario>-seed<N>.lcmlog, DIR = out), stops them all on\n"
     "exit or Ctrl-C and exits non-zero naming any process that failed. Without --lcm-url the bus\n"
@@ -43,7 +43,9 @@ const char* kUsage =
     "--controller ID=CMD and --vision ID=CMD (repeatable; ID a robot id, or * for every robot\n"
     "that has one; an id beats *) start `sh -c CMD` in that robot's place, with SHOAL_ROBOT_ID,\n"
     "SHOAL_LCM_URL, SHOAL_ROBOT_BUS_URL, SHOAL_CAMERA_BUS_URL, SHOAL_SCENARIO (with --profile\n"
-    "and --set applied), SHOAL_ROBOT_BUS and SHOAL_SEED in its environment.\n";
+    "and --set applied), SHOAL_ROBOT_BUS and SHOAL_SEED in its environment.\n"
+    "--view starts the live viewer (shoal-view live) beside the run, at http://127.0.0.1:P\n"
+    "(default 9090); the bus then stays on this host's loopback rather than in a namespace.\n";
 
 struct Child {
   std::string name;
@@ -244,7 +246,8 @@ int run(int argc, char** argv) {
                 {{"scenario", true}, {"seed", true}, {"duration", true}, {"perception", true},
                  {"realtime", false}, {"rate", true}, {"log", true}, {"out", true},
                  {"lcm-url", true}, {"robot-bus", true}, {"metrics", false}, {"quiet", false},
-                 {"no-log-images", false}, {"handshake-timeout", true},
+                 {"no-log-images", false}, {"handshake-timeout", true}, {"view", false},
+                 {"view-port", true},
                  {"response-timeout", true},
                  {"controller", shoal::app::Arg::kRepeated},
                  {"vision", shoal::app::Arg::kRepeated},
@@ -275,7 +278,14 @@ int run(int argc, char** argv) {
   mkdir(proc_dir.c_str(), 0755);
 
   std::string url = f.get("lcm-url");
-  if (url.empty()) {
+  // The viewer serves a browser on this host's 127.0.0.1: a private network namespace would hide
+  // it, so a viewed run stays on the host's loopback (ttl=0 keeps the bus on the host).
+  const bool view = f.has("view");
+  if (url.empty() && view) {
+    url = shoal::kSimBusUrl;
+    std::printf("shoal-run: --view: bus %s on this host (ttl=0 keeps it here), not in a private "
+                "network namespace, so that the browser reaches the viewer\n", url.c_str());
+  } else if (url.empty()) {
     const std::string how = isolate_network();
     url = shoal::kSimBusUrl;
     if (!how.empty()) {
@@ -386,6 +396,19 @@ int run(int argc, char** argv) {
             robot_env(r.id));
     }
   }
+  // The viewer only listens: the run neither waits for it nor stops when it fails.
+  size_t viewer_index = static_cast<size_t>(-1);
+  if (view) {
+    viewer_index = kids.size();
+    const std::string port = f.get("view-port", "9090");
+    std::vector<std::string> args = {bin + "/shoal-view", "live", "--lcm-url", url, "--robot-bus",
+                                     robot_bus, "--port", port, "--stats", proc_dir + "/viewer.json"};
+    if (f.has("realtime") && f.has("rate")) args.insert(args.end(), {"--rate", f.get("rate")});
+    start("shoal-view", "shoal-view", args, {});
+    std::printf("shoal-run: viewer at http://127.0.0.1:%s (output in %s/shoal-view.log)\n",
+                port.c_str(), proc_dir.c_str());
+    std::fflush(stdout);
+  }
   start("shoal-sim", "", sim, {});
   const size_t sim_index = kids.size() - 1;
 
@@ -402,7 +425,8 @@ int run(int argc, char** argv) {
     // by hand; the sim carries on without it and reports it.
     for (size_t i = 0; i < kids.size() && !aborted; ++i) {
       const Child& c = kids[i];
-      if (i != sim_index && c.done && WIFEXITED(c.status) && WEXITSTATUS(c.status) != 0) {
+      if (i != sim_index && i != viewer_index && c.done && WIFEXITED(c.status) &&
+          WEXITSTATUS(c.status) != 0) {
         std::printf("shoal-run: %s exited with status %d; stopping the run\n", c.name.c_str(),
                     WEXITSTATUS(c.status));
         aborted = true;
@@ -421,11 +445,11 @@ int run(int argc, char** argv) {
     while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 3.0) {
       reap(kids);
       bool all = true;
-      for (const Child& c : kids) all = all && c.done;
+      for (size_t i = 0; i < kids.size(); ++i) all = all && (kids[i].done || i == viewer_index);
       if (all) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    stop_all(kids, 2.0);
+    stop_all(kids, 3.0);
   }
 
   int failures = 0;
@@ -439,6 +463,12 @@ int run(int argc, char** argv) {
       continue;
     }
     if (interrupted) continue;
+    if (static_cast<size_t>(&c - kids.data()) == viewer_index) {
+      std::printf("shoal-run: the viewer stopped: it %s (the run is not affected)\n",
+                  describe_status(c.status).c_str());
+      std::printf("  last lines of %s:\n%s", c.log.c_str(), tail_of(c.log, 5).c_str());
+      continue;
+    }
     ++failures;
     std::printf("shoal-run: %s failed: it %s\n", c.name.c_str(), describe_status(c.status).c_str());
     if (!c.log.empty()) std::printf("  last lines of %s:\n%s", c.log.c_str(), tail_of(c.log, 5).c_str());
