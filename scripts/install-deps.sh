@@ -20,7 +20,9 @@ common=(
 )
 sim=(libbullet-dev libosmesa6-dev libgl-dev libpng-dev
   # shoal-sweep's Slurm backend and its test (a single-node Slurm started by test/sweep/slurm.sh)
-  slurm-wlm munge)
+  slurm-wlm munge
+  # shoal-view's browser test (test/view/browser_test.py: headless Chromium over DevTools)
+  chromium python3-websocket)
 
 pkgs=("${common[@]}")
 if [[ "${1:-}" != "--robot-only" ]]; then pkgs+=("${sim[@]}"); fi

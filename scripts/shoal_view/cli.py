@@ -110,6 +110,9 @@ def cmd_live(a):
     from .live import Live
     from .server import Server, ServerError
     url = a.lcm_url or os.environ.get('LCM_DEFAULT_URL') or DEFAULT_URL
+    stop = threading.Event()  # Ctrl-C or SIGTERM, from the start on: leave cleanly
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
     try:
         server = Server(a.port, log_path=a.server_log)
     except ServerError as e:
@@ -122,9 +125,8 @@ def cmd_live(a):
     bridge = Bridge(rec)
     live = Live(url, a.robot_bus == 'shared', bridge, rate=a.rate,
                 on_scene=lambda scene: rec.send_blueprint(layout.blueprint(scene)))
+    live.stopping = stop
     print('shoal-view: joined %s; viewer at %s' % (url, server.url), flush=True)
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: live.stopping.set())
     try:
         live.run(exit_at_end=a.exit_at_end)
         if a.exit_at_end and not live.stopping.is_set():

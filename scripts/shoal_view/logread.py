@@ -22,6 +22,7 @@ class Reader:
         self.path = path
         self.error = None
         self.count = 0
+        self.good_end = 0  # byte offset just past the last whole event read
 
     def __iter__(self):
         while True:
@@ -31,7 +32,14 @@ class Reader:
                 self.error = 'the log %s breaks after %d events: %s' % (self.path, self.count, e)
                 return
             if ev is None:
+                # The reader stops quietly at a partial event: a log whose last whole event ends
+                # before its size is cut (or corrupt) there.
+                size = self.log.size()
+                if self.good_end < size:
+                    self.error = ('the log %s breaks after %d events, at byte %d of %d'
+                                  % (self.path, self.count, self.good_end, size))
                 return
+            self.good_end = self.log.tell()
             self.count += 1
             yield ev.channel, ev.data
 
@@ -39,9 +47,13 @@ class Reader:
         """The first message on `channel` (the log is read again from the start afterwards)."""
         for ch, data in self:
             if ch == channel:
-                self.log.seek(0)
-                self.count = 0
+                self.rewind()
                 return data
+        self.rewind()
+        return None
+
+    def rewind(self):
         self.log.seek(0)
         self.count = 0
-        return None
+        self.good_end = 0
+        self.error = None

@@ -125,7 +125,8 @@ class BusRun {
   }
 
   RunStats run() {
-    out_->send(channels::kRunInfo, make_run_info(s_, opt_, perception_), 0);
+    run_info_ = make_run_info(s_, opt_, perception_);
+    out_->send(channels::kRunInfo, run_info_, 0);
     if (opt_.mode == RunMode::kLockstep) handshake();
     const auto t_start = SteadyClock::now();
     Progress progress(opt_.progress, s_.duration_s);
@@ -149,6 +150,12 @@ class BusRun {
         e_.fill_truth(&sc.truth);
         out_->send(channels::kTruth, sc.truth, e_.time_us());
         send_tick(sc, false);
+      }
+      // Again every simulated second, on the bus only (the log has it at its start), so that a
+      // process joining late (a viewer, an lcm-logger) still learns what runs.
+      if (e_.time_us() >= next_run_info_us_) {
+        next_run_info_us_ = e_.time_us() + 1000000;
+        if (e_.time_us() > 0) bus_.publish(channels::kRunInfo, run_info_);
       }
       if (opt_.mode == RunMode::kLockstep) {
         StageTimer t(&st_, "waiting for fin commands");
@@ -467,6 +474,8 @@ class BusRun {
   std::unique_ptr<LogWriter> rec_;
   std::unique_ptr<Outbox> out_;
   std::vector<std::unique_ptr<Bus>> robot_buses_;
+  run_info_t run_info_;
+  int64_t next_run_info_us_ = 0;
   std::vector<std::string> robot_bus_url_;   // per robot id: where its controller listens
   std::vector<std::string> camera_bus_url_;  // per robot id: where its vision listens
   std::set<std::string> bus_mismatch_;

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# The live viewer: beside a real-time hexagon run (shoal-run --realtime --view) a pose reaches it
+# within 1 s of being published; joining a lockstep run late, leaving it (SIGTERM) and dying in it
+# (SIGKILL) changes nothing: the run's truth equals the in-process run's, bit for bit.
+source "$(dirname "$0")/../e2e/lib.sh"
+s=$SCEN/5_2_hexagon.yaml
+port=$((20000 + RANDOM % 20000))
+
+# 1. Real time, the viewer started by shoal-run before the first message.
+"$BIN/shoal-run" --scenario $s --realtime --duration 20 --quiet --view --view-port $port \
+  --out "$WORK/rt" > "$WORK/rt.out" 2>&1 || { cat "$WORK/rt.out"; fail "shoal-run --realtime --view failed"; }
+cat "$WORK/rt.out" "$WORK"/rt/*.procs/shoal-view.log
+stats=$(ls "$WORK"/rt/*.procs/viewer.json)
+cat "$stats"
+grep -q "viewer at http://127.0.0.1:$port" "$WORK/rt.out" || fail "shoal-run did not print the viewer's URL"
+[[ $(json "$stats" "m['truth_logged']") -ge 100 ]] || fail "the viewer showed too few poses"
+[[ $(json "$stats" "m['camera_buses']") == "[1, 2, 3, 4, 5, 6]" ]] || fail "the viewer did not join the six camera buses"
+python3 -c "import json,sys; m=json.load(open(sys.argv[1])); sys.exit(0 if m['lag_max_s'] < 1.0 else 1)" "$stats" \
+  || fail "a pose took $(json "$stats" "m['lag_max_s']") s to reach the viewer"
+echo "real time: poses shown $(json "$stats" "m['truth_logged']"), lag median $(json "$stats" "round(m['lag_median_s'], 4)") s, max $(json "$stats" "round(m['lag_max_s'], 4)") s"
+
+# 2. Lockstep: the viewer joins late, leaves, joins again and is killed.
+url='udpm://239.255.76.67:7668?ttl=0&recv_buf_size=8388608'
+"$BIN/shoal-run" --scenario $s --duration 500 --quiet --lcm-url "$url" --out "$WORK/ls" \
+  > "$WORK/ls.out" 2>&1 &
+run=$!
+log=$WORK/ls/5_2_hexagon-seed1.lcmlog
+for _ in $(seq 300); do [[ $(stat -c %s "$log" 2>/dev/null || echo 0) -gt 2000000 ]] && break; sleep 0.05; done
+kill -0 $run 2>/dev/null || fail "the run ended before the viewer joined"
+"$BIN/shoal-view" live --lcm-url "$url" --port $port --stats "$WORK/v1.json" > "$WORK/v1.out" 2>&1 &
+v=$!
+sleep 3
+kill -TERM $v; wait $v || fail "the viewer did not leave cleanly on SIGTERM"
+"$BIN/shoal-view" live --lcm-url "$url" --port $port > "$WORK/v2.out" 2>&1 &
+v=$!
+sleep 1
+kill -KILL $v; wait $v 2>/dev/null || true
+pkill -KILL -f "web-viewer-port $port" || true   # the killed viewer's Rerun server
+wait $run || { cat "$WORK/ls.out"; fail "the lockstep run failed with a viewer coming and going"; }
+cat "$WORK/v1.out"; cat "$WORK/v1.json"
+[[ $(json "$WORK/v1.json" "m['truth_logged']") -ge 1 ]] || fail "the late viewer showed nothing"
+"$BIN/shoal-sim" --scenario $s --duration 500 --in-process --quiet --log "$WORK/inproc.lcmlog" > /dev/null
+"$BIN/shoal-log" compare "$WORK/inproc.lcmlog" "$log" --channels 'SHOAL_TRUTH' \
+  || fail "the run's truth changed with the viewer attached"
+echo PASS
