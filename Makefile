@@ -9,7 +9,7 @@ SCENARIO ?= config/scenarios/4_1_side_by_side.yaml
 PYTHON3 ?= $(shell test -x /usr/bin/python3 && echo /usr/bin/python3 || echo python3)
 VALIDATE_ARGS ?=
 
-.PHONY: all deps venv configure build demo test bench figures validate robot clean
+.PHONY: all deps venv configure build demo test bench figures validate robot view viewer-screenshot spy clean
 
 all: build
 
@@ -44,6 +44,22 @@ figures: build
 # shoal against the authors' simulator: docs/VALIDATION.md and docs/validation/*.png.
 validate: build
 	$(PYTHON3) scripts/validate.py --bin $(BUILD)/bin -j $(JOBS) $(VALIDATE_ARGS)
+
+# The viewer: `make view LOG=out/run.lcmlog` opens a recorded run (or a .rrd), `make view` joins
+# the running bus (shoal-view live). Then open the URL it prints.
+view: build
+	@if [ -n "$(LOG)" ]; then $(BUILD)/bin/shoal-view serve $(LOG); else $(BUILD)/bin/shoal-view live; fi
+
+# docs/viewer.png, the README's screenshot: the rendered hexagon (seed 0, 300 s) in the viewer, in
+# headless Chromium (test/view/browser_test.py).
+viewer-screenshot: build
+	$(BUILD)/venv/bin/python3 test/view/browser_test.py --bin $(BUILD)/bin --duration 300 \
+	  --speed 30 --wait-s 300 --artifact docs/viewer.png
+
+# LCM's spy on shoal's channels (installs liblcm-java and a JDK the first time): `make spy`,
+# `make spy URL='udpm://239.255.76.67:7869?ttl=0'` for robot 1's camera bus.
+spy: build
+	@bash scripts/lcm-spy.sh $(BUILD) $(if $(URL),--lcm-url '$(URL)')
 
 # The robot-side processes alone, as on the robot: no Bullet, no OSMesa.
 robot: deps

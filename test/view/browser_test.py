@@ -68,6 +68,8 @@ def main():
     p.add_argument('--artifact', required=True)
     p.add_argument('--log', default=None, help='a recorded run to show (default: record one)')
     p.add_argument('--wait-s', type=float, default=150)
+    p.add_argument('--duration', type=float, default=60, help='simulated s of the recorded run')
+    p.add_argument('--speed', type=float, default=20, help='playback speed in the layout')
     a = p.parse_args()
     if not shutil.which('chromium'):
         sys.exit('FAIL: no chromium: scripts/install-deps.sh installs it (package chromium)')
@@ -79,12 +81,12 @@ def main():
             log = os.path.join(work, 'hexagon.lcmlog')
             subprocess.run([os.path.join(a.bin, 'shoal-sim'), '--scenario',
                             'config/scenarios/5_2_hexagon.yaml', '--in-process', '--quiet',
-                            '--duration', '60', '--seed', '0', '--log', log], check=True,
+                            '--duration', str(a.duration), '--seed', '0', '--log', log], check=True,
                            stdout=subprocess.DEVNULL)
         rrd = os.path.join(work, 'hexagon.rrd')
-        # Played at 20x: the page reaches the run's end soon after it has loaded.
+        # Played fast (20x): the page reaches the run's end soon after it has loaded.
         subprocess.run([os.path.join(a.bin, 'shoal-view'), 'record', log, '-o', rrd,
-                        '--speed', '20'], check=True)
+                        '--speed', str(a.speed)], check=True)
         port = free_port()
         server = subprocess.Popen([os.path.join(a.bin, 'shoal-view'), 'serve', rrd, '--port',
                                    str(port)], stdout=subprocess.PIPE, text=True,
@@ -104,7 +106,7 @@ def main():
             ok, what = check(png, 7, 12)
             print('%3.0f s: %s' % (time.monotonic() - t0, what), flush=True)
             if ok:
-                time.sleep(5)  # the run's end, for the picture kept
+                time.sleep(max(5.0, a.duration / a.speed - (time.monotonic() - t0) + 10))
                 png = browser.capture()
                 break
         os.makedirs(os.path.dirname(os.path.abspath(a.artifact)), exist_ok=True)
