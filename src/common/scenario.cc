@@ -96,6 +96,8 @@ void load_start(ConfigNode s, const TankSpec& tank, const std::string& who, Star
       s.fail("position_m", "robot " + who + " starts outside the tank");
     }
     s.get_deg("yaw_deg", &st->yaw_rad, Range::closed(-360.0, 360.0));
+    s.get("random_yaw", &st->random_yaw);
+    if (st->random_yaw && s.has("yaw_deg")) s.fail("random_yaw", "cannot be combined with yaw_deg");
   }
   s.finish();
 }
@@ -205,11 +207,16 @@ Scenario load_scenario_text(const std::string& text, const std::string& name,
   if (s.robots.empty()) root.fail("", "a scenario needs at least one robot under 'leaders' or 'followers'");
   root.finish();
 
-  // Random starts: one stream per robot, so adding a robot does not move the others.
+  // Random starts (or only the yaw: random_yaw): one stream per robot, so adding a robot does
+  // not move the others.
   for (RobotSpec& r : s.robots) {
     StartSpec& st = r.start;
-    if (!st.random) continue;
+    if (!st.random && !st.random_yaw) continue;
     Rng rng(derive_seed(s.seed, /*stream=*/1, static_cast<uint64_t>(r.id)));
+    if (!st.random) {
+      st.yaw_rad = rng.uniform(-kPi, kPi);
+      continue;
+    }
     const double radius = rng.uniform(st.ring_min_m, st.ring_max_m);
     const double angle = rng.uniform(-kPi, kPi);
     const double depth = rng.uniform(st.depth_min_m, st.depth_max_m);

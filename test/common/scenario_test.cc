@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "shoal/frames.h"
 #include "shoal/scenario.h"
 
 namespace shoal {
@@ -32,6 +33,36 @@ TEST(Scenario, LeadersComeFirstAndRandomStartsFollowTheSeed) {
   EXPECT_GE(r, 0.5);
   EXPECT_LE(r, 2.5);
   EXPECT_LE(a.robots[1].start.position_m.z(), 0.010);
+}
+
+TEST(Scenario, RandomYawKeepsThePositionAndFollowsTheSeed) {
+  // random_yaw: the fixed position stays, the yaw is drawn from the seed (off by default).
+  const std::string text = kModel +
+                           "name: t\n"
+                           "tank: {type: cylinder, diameter_m: 6.0, depth_m: 2.0}\n"
+                           "leaders:\n"
+                           "  - start: {position_m: [0.2, -0.7, 0.0], yaw_deg: 30}\n"
+                           "  - start: {position_m: [0.2, -0.7, 0.0], random_yaw: true}\n";
+  const Scenario a = load_scenario_text(text, "t.yaml", 3);
+  const Scenario b = load_scenario_text(text, "t.yaml", 3);
+  const Scenario c = load_scenario_text(text, "t.yaml", 4);
+  ASSERT_EQ(a.robots.size(), 2u);
+  EXPECT_DOUBLE_EQ(a.robots[0].start.yaw_rad, deg2rad(30.0));
+  EXPECT_DOUBLE_EQ(c.robots[0].start.yaw_rad, deg2rad(30.0));
+  EXPECT_EQ(a.robots[1].start.position_m, Eigen::Vector3d(0.2, -0.7, 0.0));
+  EXPECT_EQ(a.robots[1].start.yaw_rad, b.robots[1].start.yaw_rad);
+  EXPECT_NE(a.robots[1].start.yaw_rad, c.robots[1].start.yaw_rad);
+  EXPECT_GE(a.robots[1].start.yaw_rad, -kPi);
+  EXPECT_LT(a.robots[1].start.yaw_rad, kPi);
+  try {
+    load_scenario_text(kModel + "name: t\ntank: {type: cylinder, diameter_m: 6.0, depth_m: 2.0}\n"
+                                "leaders: [{start: {position_m: [0, 0, 0], yaw_deg: 10, random_yaw: true}}]\n",
+                       "t.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("random_yaw: cannot be combined with yaw_deg"),
+              std::string::npos);
+  }
 }
 
 TEST(Scenario, UnknownTankTypeIsNamed) {

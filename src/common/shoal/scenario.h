@@ -27,6 +27,9 @@ struct StartSpec {
   bool random = false;  // draw from the ring below with the scenario seed (BLUEBOT.md, 5.1)
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // world frame, LED1
   double yaw_rad = 0.0;
+  // A fixed position whose yaw is drawn uniformly from [-pi, pi) with the scenario seed (the
+  // authors' simulator leaves the second leader of its two-leader experiment so).
+  bool random_yaw = false;
   double ring_min_m = 0.5, ring_max_m = 2.5;   // horizontal distance from the tank centre
   double depth_min_m = 0.0, depth_max_m = 0.010;
 };
