@@ -74,9 +74,15 @@ ABLATIONS = {
 RENDERED_COLUMNS = ('d', 'h', 'i', 'j', 'k')
 # The reference's two-leader experiment turns right at once when it sees no leader (caudal 0.1,
 # left pectoral 0.1, the dorsal as it was) where its other experiments keep the last commands.
+# It fixes only the first leader's heading (+x): the second keeps the heading drawn at random
+# for every robot, so the two circles overlap differently in every trial (with +x for both, as
+# the scenario has it, they only touch, and the followers kept farther from their leader: 861
+# and 1145 mm from the left- and right-turning one against the reference's 780 and 954 mm; drawn
+# at random, 787 and 928 mm, 30 trials).
 REFERENCE_SETS = {
     '5_2_two_leaders': ['followers.*.controller.lost={hold_s: 0, search: turn, search_side: right, '
-                        'search_caudal_hz: 0.3, search_pectoral_hz: 1.0, search_dorsal: hold}'],
+                        'search_caudal_hz: 0.3, search_pectoral_hz: 1.0, search_dorsal: hold}',
+                        'leaders.1.start.random_yaw=true'],
 }
 TRAJ_TRIALS = 3
 DPI = 80
