@@ -35,6 +35,7 @@ RenderParams load_render_params(ConfigNode n) {
   n.get("refractive_index", &p.refractive_index, Range::closed(1.0, 3.0));
   n.get("noise_std", &p.noise_std, Range::closed(0.0, 30.0));
   n.get("exposure", &p.exposure, Range::closed(0.0, 100.0));
+  n.get("cull", &p.cull);
   n.get("threads", &p.threads, Range::closed(1, RenderPool::kMaxThreads));
   std::vector<ConfigNode> lamps = n.list("lamps");
   if (static_cast<int>(lamps.size()) > RenderParams::kMaxLamps) {
@@ -643,7 +644,7 @@ struct Renderer::Impl {
       const bool in_window = hc.z() > radius && range > radius &&
                              std::acos(std::clamp(-mirror.z() / range, -1.0, 1.0)) +
                                      std::asin(radius / range) < critical;
-      hull_wanted[2 * j + 1] = static_cast<int>(j) != slot && !in_window;
+      hull_wanted[2 * j + 1] = static_cast<int>(j) != slot && !(p.cull && in_window);
     }
     int draws = 0;
     for (const CubeFace& face : cube.faces) {
@@ -685,10 +686,14 @@ struct Renderer::Impl {
       };
       for (size_t h = 0; h < hull_cam.size(); ++h) {
         if (!hull_wanted[h]) continue;
-        const Eigen::Vector3d& c = hull_cam[h];
-        bool inside = c.dot(face.f) > -radius;
-        for (const Eigen::Vector3d& pl : planes) inside = inside && pl.dot(c) > -radius;
-        if (!inside) continue;
+        if (p.cull) {
+          // Outside the face's frustum (its four side planes, or behind the camera) by more
+          // than the radius of the hull's bounding sphere: no fragment in the face.
+          const Eigen::Vector3d& c = hull_cam[h];
+          bool inside = c.dot(face.f) > -radius;
+          for (const Eigen::Vector3d& pl : planes) inside = inside && pl.dot(c) > -radius;
+          if (!inside) continue;
+        }
         if (h != run_end) {
           flush();
           run = h;

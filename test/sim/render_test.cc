@@ -382,6 +382,70 @@ TEST(Render, ThreadCountDoesNotChangeABit) {
   EXPECT_EQ(load_render_params(ConfigNode::load_string("threads: 1\n", "r.yaml")).threads, 1);
 }
 
+// A swarm of 50: a leader and 49 followers on three rings round it (config/scenarios/
+// swarm_50.yaml's slots), jittered in position, depth and heading by `rng`, some of them just
+// under the surface (their mirror images next to them) and a few touching their neighbours.
+std::vector<RobotPose> swarm_scene(Rng& rng) {
+  std::vector<RobotPose> s{{0, Eigen::Vector3d(0.6, -0.3, 0.5), 0.0, true}};
+  const struct { double radius_m; int slots; } rings[] = {{0.4, 8}, {0.8, 16}, {1.2, 25}};
+  for (const auto& ring : rings) {
+    for (int k = 0; k < ring.slots; ++k) {
+      const double a = 2.0 * kPi * k / ring.slots + rng.uniform(-0.1, 0.1);
+      const double r = ring.radius_m + rng.uniform(-0.05, 0.05);
+      const int id = static_cast<int>(s.size());
+      const double depth = id % 7 == 0 ? rng.uniform(0.0, 0.05) : rng.uniform(0.1, 1.5);
+      s.push_back({id, Eigen::Vector3d(0.6 + r * std::cos(a), -0.3 + r * std::sin(a), depth),
+                   rng.uniform(-kPi, kPi), id % 10 == 0});
+    }
+  }
+  return s;
+}
+
+// The culling rule (RenderParams::cull) is exact: a hull is left out of a cube face only when
+// it cannot put a fragment into it (its bounding sphere is outside the face's frustum) or when
+// every texel it would cover shows Snell's window all the same (a mirror hull wholly inside the
+// critical cone). So every camera of every robot of a 50-robot swarm gives the same bytes with
+// the rule as when every hull is drawn into every face, in both tank shapes, over moving
+// frames, with noise and lamps: not one pixel differs.
+TEST(Render, CullingChangesNoPixel) {
+  const BluebotModel m = model();
+  RenderParams on;
+  on.noise_std = 2.0;
+  on.lamps.push_back({Eigen::Vector3d(0.5, -0.3, -1.0), 0.2, 400});
+  RenderParams off = on;
+  off.cull = false;
+  TankSpec box;
+  box.type = "box";
+  box.length_m = 4.0;
+  box.width_m = 3.5;
+  box.depth_m = 2.0;
+  Rng rng(17);
+  int images = 0;
+  for (const TankSpec& t : {TankSpec{}, box}) {
+    Renderer a(m, t, on, 3), b(m, t, off, 3);
+    std::vector<uint8_t> ia(a.width() * a.height()), ib(ia.size());
+    for (int frame = 0; frame < 2; ++frame) {
+      const std::vector<RobotPose> scene = swarm_scene(rng);
+      a.set_scene(scene);
+      b.set_scene(scene);
+      for (const RobotPose& rp : scene) {
+        for (int cam = 0; cam < 2; ++cam) {
+          a.render(rp.id, cam, ia.data());
+          b.render(rp.id, cam, ib.data());
+          int differ = 0;
+          for (size_t k = 0; k < ia.size(); ++k) differ += ia[k] != ib[k];
+          ASSERT_EQ(differ, 0) << t.type << " frame " << frame << " robot " << rp.id << " cam "
+                               << cam;
+          ++images;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(images, 2 * 2 * 50 * 2);  // tanks, frames, robots, cameras
+  EXPECT_FALSE(load_render_params(ConfigNode::load_string("cull: false\n", "r.yaml")).cull);
+  EXPECT_TRUE(load_render_params(ConfigNode::load_string("face_px: 64\n", "r.yaml")).cull);
+}
+
 TEST(Render, CamerasShareTheRobotsCubeOnlyWithinAScene) {
   Renderer r(model(), TankSpec{}, RenderParams{}, 1);
   std::vector<RobotPose> scene = hexagon_scene();

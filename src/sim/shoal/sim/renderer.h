@@ -53,6 +53,10 @@ struct RenderParams {
   std::vector<Lamp> lamps;       // at most kMaxLamps; none by default
   double noise_std = 0.0;        // sensor noise, gray levels (Gaussian, seeded), <= 30; 0 = off
   double exposure = 1.0;         // gain on every brightness before the 8-bit clamp
+  // Draw into each cube face only the hulls (and mirror hulls) that can change one of its
+  // texels; false draws every hull into every face (the same bytes, slower: for tests). The
+  // rule is exact: see Renderer::Impl::draw_cube.
+  bool cull = true;
   // Threads for the per-texel and per-pixel loops, the caller's included (1: no worker); the
   // images are the same bytes for any count.
   int threads = 2;
