@@ -1,5 +1,7 @@
 // Camera images per second for the scene: 1 leader and 6 followers in a hexagon 0.5 m
-// round it (the paper's section 5.2) in the large cylindrical tank, cycling over the robots. Run
+// round it (the paper's section 5.2) in the large cylindrical tank, cycling over the robots; and
+// for a swarm of n robots on rings round a leader (config/scenarios/swarm_50.yaml's slots), to
+// see how the cost per image grows with the robots in view. Run
 // with --benchmark_repetitions=9 and read the medians (image_ms: per image); LP_NUM_THREADS in
 // the environment overrides the renderer's choice.
 #include <benchmark/benchmark.h>
@@ -26,22 +28,43 @@ std::vector<RobotPose> hexagon_scene() {
   return s;
 }
 
+// A leader and n - 1 followers on the rings of swarm_50.yaml (8 at 0.4 m, 16 at 0.8 m, 25 at
+// 1.2 m, filled inner ring first), at depths 0.9 to 1.1 m, headings spread.
+std::vector<RobotPose> swarm_scene(int n) {
+  std::vector<RobotPose> s{{0, Eigen::Vector3d(0.6, -0.3, 1.0), 0.0, true}};
+  const struct { double radius_m; int slots; double offset_deg; } rings[] = {
+      {0.4, 8, 0.0}, {0.8, 16, 11.25}, {1.2, 25, 7.2}};
+  for (const auto& ring : rings) {
+    for (int k = 0; k < ring.slots && static_cast<int>(s.size()) < n; ++k) {
+      const double a = deg2rad(ring.offset_deg + 360.0 * k / ring.slots);
+      const int id = static_cast<int>(s.size());
+      s.push_back({id,
+                   Eigen::Vector3d(0.6 + ring.radius_m * std::cos(a),
+                                   -0.3 + ring.radius_m * std::sin(a), 0.9 + 0.2 * (id % 5) / 4.0),
+                   0.7 * id, false});
+    }
+  }
+  return s;
+}
+
 // Each iteration renders one robot's images: both cameras (right, then left, as the sim asks
 // for them), sharing the robot's cube, or one camera alone, which pays for the whole cube. The
 // swarm moves between perception cycles; alone, it moves before every image so that no image
 // reuses a cube. image_ms is wall time per image, gl_ms and compose_ms its two parts.
-void run(benchmark::State& state, const RenderParams& p, bool both_cameras) {
+void run(benchmark::State& state, const RenderParams& p, bool both_cameras,
+         std::vector<RobotPose> scene = hexagon_scene()) {
   const BluebotModel m = load_bluebot_file(SHOAL_SOURCE_DIR "/config/bluebot.yaml");
   Renderer r(m, TankSpec{}, p, 1);
-  std::vector<RobotPose> scene = hexagon_scene();
+  const int robots = static_cast<int>(scene.size());
   r.set_scene(scene);
   std::vector<uint8_t> img(static_cast<size_t>(r.width() * r.height()));
-  for (int k = 0; k < 14; ++k) r.render(k / 2, k % 2, img.data());  // warm up shader variants
+  // Warm up the shader variants.
+  for (int k = 0; k < 2 * robots; ++k) r.render(k / 2, k % 2, img.data());
   const RenderStats before = r.stats();
   const auto start = std::chrono::steady_clock::now();
   int k = 0;
   for (auto _ : state) {
-    const int robot = k % 7;
+    const int robot = k % robots;
     if (!both_cameras || robot == 0) {
       for (RobotPose& rp : scene) rp.position_m.x() += 1e-4;
       r.set_scene(scene);
@@ -51,7 +74,7 @@ void run(benchmark::State& state, const RenderParams& p, bool both_cameras) {
       benchmark::DoNotOptimize(img.data());
       r.render(robot, 0, img.data());
     } else {
-      r.render(robot, k / 7 % 2, img.data());
+      r.render(robot, k / robots % 2, img.data());
     }
     benchmark::DoNotOptimize(img.data());
     ++k;
@@ -97,6 +120,17 @@ void BM_RenderBothCamerasWithNoiseAndLamps(benchmark::State& state) {
   run(state, p, /*both_cameras=*/true);
 }
 BENCHMARK(BM_RenderBothCamerasWithNoiseAndLamps)->Unit(benchmark::kMicrosecond);
+
+// Both cameras of each robot of a swarm of range(0) robots in turn, range(1) = 0 with the
+// renderer's culling off (every hull drawn into every face).
+void BM_RenderSwarm(benchmark::State& state) {
+  RenderParams p;
+  p.cull = state.range(1) != 0;
+  run(state, p, /*both_cameras=*/true, swarm_scene(static_cast<int>(state.range(0))));
+}
+BENCHMARK(BM_RenderSwarm)
+    ->Args({7, 1})->Args({25, 1})->Args({50, 1})->Args({50, 0})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace shoal::sim
