@@ -160,6 +160,9 @@ struct World::Impl {
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btRigidBody>> bodies;  // walls first, then robots
   std::vector<Robot> robots;
+  // Robot indices in increasing x of their centres at the last free-flight test (scratch, kept
+  // from step to step: nearly sorted already, so re-sorting it by insertion is linear).
+  std::vector<int> by_x;
 
   ~Impl() {
     for (auto& b : bodies) world.removeRigidBody(b.get());
@@ -348,12 +351,32 @@ struct World::Impl {
   }
 
   // True when, at the start of the step (where Bullet's narrowphase looks), no hull's bounding
-  // prism comes within kFreeFlightClearance_m of a wall, the floor or another hull's.
-  bool in_free_flight() const {
+  // prism comes within kFreeFlightClearance_m of a wall, the floor or another hull's. The pairs
+  // are swept along x (robots sorted by x, each against those less than the gap further on),
+  // not all tested: a pair at least the gap apart in x is at least the gap apart, so the
+  // answer is that of all pairs, at a cost linear in the robots and in the pairs near each
+  // other.
+  bool in_free_flight() {
     const double c = kFreeFlightClearance_m, rxy = hull_radius_xy;
     const double hh = 0.5 * model.hull_height_m;
     const size_t n = robots.size();
-    for (size_t i = 0; i < n; ++i) {
+    auto x_of = [&](int i) {
+      return robots[static_cast<size_t>(i)].body->getWorldTransform().getOrigin().x();
+    };
+    if (by_x.size() != n) {
+      by_x.resize(n);
+      for (size_t i = 0; i < n; ++i) by_x[i] = static_cast<int>(i);
+    }
+    for (size_t k = 1; k < n; ++k) {  // insertion sort
+      const int i = by_x[k];
+      const double x = x_of(i);
+      size_t m = k;
+      for (; m > 0 && x_of(by_x[m - 1]) > x; --m) by_x[m] = by_x[m - 1];
+      by_x[m] = i;
+    }
+    const double gap = 2.0 * rxy + c;
+    for (size_t k = 0; k < n; ++k) {
+      const size_t i = static_cast<size_t>(by_x[k]);
       const btVector3& p = robots[i].body->getWorldTransform().getOrigin();
       if (!(p.z() + hh < tank.depth_m - c)) return false;
       if (tank_is_box) {
@@ -364,9 +387,11 @@ struct World::Impl {
         const double reach = 0.5 * tank.diameter_m - c - rxy;
         if (!(reach > 0.0 && p.x() * p.x() + p.y() * p.y() < reach * reach)) return false;
       }
-      for (size_t j = i + 1; j < n && params.robot_contacts; ++j) {
+      for (size_t l = k + 1; l < n && params.robot_contacts; ++l) {
+        const size_t j = static_cast<size_t>(by_x[l]);
         const btVector3& q = robots[j].body->getWorldTransform().getOrigin();
-        const double dx = p.x() - q.x(), dy = p.y() - q.y(), gap = 2.0 * rxy + c;
+        if (q.x() - p.x() >= gap) break;  // and every robot after it in x
+        const double dx = p.x() - q.x(), dy = p.y() - q.y();
         if (dx * dx + dy * dy >= gap * gap || std::fabs(p.z() - q.z()) >= 2.0 * hh + c) continue;
         if (!footprints_apart(robots[i].body, robots[j].body, dx, dy, c)) return false;
       }
