@@ -2,7 +2,8 @@
 """End-to-end benchmarks of shoal (issue 9): real-time factor and wall time by stage for 1, 2, 6
 and 12 followers round a circling leader, rendered and analytic perception, in-process and
 multi-process lockstep; peak resident memory of every process of the multi-process runs; a
-least-squares cost model per stage; the issue's goals. Writes bench-results/e2e.csv (medians),
+least-squares cost model per stage, its prediction at 50 robots beside the 50-robot swarm
+measured (config/scenarios/swarm_50.yaml, issue 17); the issues' goals. Writes bench-results/e2e.csv (medians),
 bench-results/e2e_runs.csv (every run) and regenerates docs/BENCHMARKS.md.
 
 Runs are interleaved: each repetition goes once through every configuration, so an in-process
@@ -29,6 +30,7 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FOLLOWERS = [1, 2, 6, 12]
+SWARM = os.path.join(ROOT, "config", "scenarios", "swarm_50.yaml")  # 1 leader + 49 followers
 PERIOD_S = 0.2
 GOAL_DURATION_S = 500.0
 STAGES = ["physics", "render", "analytic rays", "publish", "vision", "controller",
@@ -338,6 +340,14 @@ def main():
                             "face_px": 96, "scenario": os.path.join(
                                 ROOT, "config", "scenarios", "5_2_hexagon.yaml")})
 
+        # The 50-robot swarm (issue 17): a leader and 49 followers on three rings, 5 Hz common
+        # clock, to set beside the cost model's prediction at 50 robots.
+        for perc in ("rendered", "analytic"):
+            for mode in ("in-process", "multi-process"):
+                configs.append({"kind": "swarm", "followers": 49, "robots": 50,
+                                "perception": perc, "mode": mode, "duration": a.duration,
+                                "image": "256x192", "face_px": 96, "scenario": SWARM})
+
         # The paper's hexagon in lockstep with the six followers' controllers in Python
         # (examples/python/follower.py through shoal-run --controller), beside shoal-controller.
         hexagon = os.path.join(ROOT, "config", "scenarios", "5_2_hexagon.yaml")
@@ -524,6 +534,13 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
       f"{ovh:.2f}x | {ok(ovh < 1.5)} |")
     P(f"| the same, paper's `5_2_hexagon.yaml` | < 1.5x | {ovh_paper:.2f}x | "
       f"{ok(ovh_paper < 1.5)} |")
+    sw_ip = m_of(kind="swarm", perception="rendered", mode="in-process")
+    ovh_swarm = ratio(49, "rendered", "swarm")
+    P(f"| rendered, in-process, 50 robots (`swarm_50.yaml`, 5 Hz), real-time factor | >= 10x | "
+      f"{sw_ip['rtf']:.1f}x ({sw_ip['loop_wall_s']:.2f} s loop for {sw_ip['duration']:.0f} s) | "
+      f"{ok(sw_ip['rtf'] >= 10)} |")
+    P(f"| lockstep overhead, the same 50 robots, multi-process / in-process loop wall | <= 1.3x | "
+      f"{ovh_swarm:.2f}x | {ok(ovh_swarm <= 1.3)} |")
     P("")
     # What lockstep costs per stop: the sim publishes a due robot's sensors, then waits for its
     # fin command, which takes three processes in series (sim -> vision -> controller -> sim).
@@ -590,6 +607,13 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
                 row.append(f"{m['rtf']:.1f}x ({m['process_wall_s']:.1f})")
             row.append(f"{ratio(fol, perc):.2f}x")
         P("| " + " | ".join(row) + " |")
+    row = ["49 (`swarm_50.yaml`)", "50"]
+    for perc in ("rendered", "analytic"):
+        for mode in ("in-process", "multi-process"):
+            m = m_of(kind="swarm", perception=perc, mode=mode)
+            row.append(f"{m['rtf']:.1f}x ({m['process_wall_s']:.1f})")
+        row.append(f"{ratio(49, perc, 'swarm'):.2f}x")
+    P("| " + " | ".join(row) + " |")
     P("")
     lm = sum(m["late_missing"] for m in med)
     P(f"Late or missing fin commands over all runs: {lm}.")
@@ -624,7 +648,7 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     P("|---:|---|---|" + "---:|" * (len(shown) + 2))
     for m in med:
         vals = [1e3 * m[STAGE_COL[s]] / m["duration"] for s in shown]
-        extra = {"matrix": "", "paper": " (5_2_hexagon.yaml)",
+        extra = {"matrix": "", "paper": " (5_2_hexagon.yaml)", "swarm": " (swarm_50.yaml)",
                  "shared-bus": " (--robot-bus shared)"}.get(
             m["kind"], f" ({m['image']}, face {m['face_px']} px)")
         P(f"| {m['followers']} | {m['perception']}{extra} | {m['mode']} | "
@@ -668,7 +692,9 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
       "publish, vision, analytic rays: each follower sees the others). The table shows the form "
       "with the smaller largest relative residual (`max res`). The 50-robot prediction sums the "
       "stages; in-process everything runs on one core; in multi-process runs the sim's stages are "
-      "its critical path only while the robots' processes keep up (here they share 2 cores).")
+      "its critical path only while the robots' processes keep up (here they share 2 cores). "
+      "`measured` is `config/scenarios/swarm_50.yaml` (1 leader + 49 followers on three rings, "
+      "the same 5 Hz common clock) in the same repetitions.")
     P("")
     per_follower_ok = {"render", "publish", "vision", "analytic rays", "waiting for fin commands"}
     for perc in ("rendered", "analytic"):
@@ -677,8 +703,10 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
             xs = [m["robots"] for m in ms]
             P(f"**{perc}, {mode}**")
             P("")
-            P("| stage | form | a | b | max res | predicted at 50 robots (ms/s) |")
-            P("|---|---|---:|---:|---:|---:|")
+            sw = m_of(kind="swarm", perception=perc, mode=mode)
+            P("| stage | form | a | b | max res | predicted at 50 robots (ms/s) | "
+              "measured, `swarm_50.yaml` (ms/s) |")
+            P("|---|---|---:|---:|---:|---:|---:|")
             total50 = 0.0
             for s in STAGES + ["not in a stage"]:
                 if s == "not in a stage":
@@ -697,14 +725,23 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
                 form, aa, bb, res = min(fits, key=lambda f: f[3])
                 p50 = max(0.0, (aa + bb * 50) * (49 if form == "per follower" else 1))
                 total50 += p50
-                P(f"| {s} | {form} | {aa:.3g} | {bb:.3g} | {100 * res:.0f} % | {p50:.0f} |")
+                if s == "not in a stage":
+                    meas = 1e3 * (sw["loop_wall_s"] - sum(sw[STAGE_COL[t]] for t in STAGES))
+                else:
+                    meas = 1e3 * sw[STAGE_COL[s]]
+                P(f"| {s} | {form} | {aa:.3g} | {bb:.3g} | {100 * res:.0f} % | {p50:.0f} | "
+                  f"{meas / sw['duration']:.0f} |")
             ys = [1e3 * m["loop_wall_s"] / m["duration"] for m in ms]
             aa, bb, res = linfit(xs, ys)
+            sw_ms = 1e3 * sw["loop_wall_s"] / sw["duration"]
             P(f"| (loop wall, for comparison) | linear | {aa:.3g} | {bb:.3g} | {100 * res:.0f} % | "
-              f"{aa + bb * 50:.0f} |")
+              f"{aa + bb * 50:.0f} | {sw_ms:.0f} |")
             P("")
             P(f"Predicted for 50 robots ({perc}, {mode}): {total50:.0f} ms per simulated s, "
-              f"{1e3 / total50 if total50 > 0 else float('inf'):.1f}x real time.")
+              f"{1e3 / total50 if total50 > 0 else float('inf'):.1f}x real time; measured "
+              f"(`swarm_50.yaml`): {sw_ms:.0f} ms per simulated s, {sw['rtf']:.1f}x "
+              f"({sw_ms / total50 if total50 > 0 else float('nan'):.2f}x the prediction's wall "
+              "time).")
             P("")
 
     # Image size
