@@ -53,9 +53,15 @@ struct RenderParams {
   std::vector<Lamp> lamps;       // at most kMaxLamps; none by default
   double noise_std = 0.0;        // sensor noise, gray levels (Gaussian, seeded), <= 30; 0 = off
   double exposure = 1.0;         // gain on every brightness before the 8-bit clamp
-  // Draw into each cube face only the hulls (and mirror hulls) that can change one of its
-  // texels; false draws every hull into every face (the same bytes, slower: for tests). The
-  // rule is exact: see Renderer::Impl::draw_cube.
+  // Culling, exact: a hull (or its mirror image) is left out of a cube face when its bounding
+  // sphere lies wholly outside the face's frustum (then no fragment of it falls in the face),
+  // and a mirror hull wholly above the surface and wholly inside the critical cone is drawn
+  // nowhere (every texel it would cover shows Snell's window all the same; a texel's margin
+  // covers the rasteriser's snapping). false draws every hull and mirror hull into every face:
+  // the same bytes, slower (for tests and checks). Nothing is culled by size or brightness:
+  // with the default levels a hull in front of a wall or the floor at range D differs from it
+  // by at least 15 exp(-D / visibility_m) gray levels (3 at 6.3 m, the farthest wall of the 6 m
+  // x 2 m cylinder), and even the farthest hull covers whole texels.
   bool cull = true;
   // Threads for the per-texel and per-pixel loops, the caller's included (1: no worker); the
   // images are the same bytes for any count.
