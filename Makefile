@@ -50,10 +50,10 @@ validate: build
 view: build
 	@if [ -n "$(LOG)" ]; then $(BUILD)/bin/shoal-view serve $(LOG); else $(BUILD)/bin/shoal-view live; fi
 
-# docs/viewer.png, the README's screenshot: the rendered hexagon (seed 0, 300 s) in the viewer, in
+# docs/viewer.png, the README's screenshot: the rendered hexagon (seed 0, 150 s) in the viewer, in
 # headless Chromium (test/view/browser_test.py).
 viewer-screenshot: build
-	$(BUILD)/venv/bin/python3 test/view/browser_test.py --bin $(BUILD)/bin --duration 300 \
+	$(BUILD)/venv/bin/python3 test/view/browser_test.py --bin $(BUILD)/bin --duration 150 \
 	  --speed 30 --wait-s 300 --artifact docs/viewer.png
 
 # LCM's spy on shoal's channels (installs liblcm-java and a JDK the first time): `make spy`,

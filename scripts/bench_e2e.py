@@ -301,6 +301,11 @@ def main():
                     time.sleep(5)
             else:
                 sys.exit(f"bench_e2e: cannot copy {build}/bin/{b}")
+        # Processes of one's own (the Python followers) find their venv and the package shoal
+        # beside bin/, as shoal-run looks for them.
+        for d in ("venv", "python"):
+            if os.path.isdir(os.path.join(build, d)):
+                os.symlink(os.path.abspath(os.path.join(build, d)), os.path.join(snap, d))
         build = snap
         small = os.path.join(tmp, "bluebot_128x96.yaml")
         small_camera_model(small)

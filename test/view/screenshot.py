@@ -39,7 +39,7 @@ class Browser:
         port = int(open(port_file).read().split()[0])
         tabs = json.load(urllib.request.urlopen('http://127.0.0.1:%d/json' % port))
         page = next(t for t in tabs if t['type'] == 'page')
-        self.ws = websocket.create_connection(page['webSocketDebuggerUrl'], timeout=120)
+        self.ws = websocket.create_connection(page["webSocketDebuggerUrl"], timeout=600)
         self.n = 0
         self.call('Emulation.setDeviceMetricsOverride', width=width, height=height,
                   deviceScaleFactor=1, mobile=False)
