@@ -50,11 +50,11 @@ validate: build
 view: build
 	@if [ -n "$(LOG)" ]; then $(BUILD)/bin/shoal-view serve $(LOG); else $(BUILD)/bin/shoal-view live; fi
 
-# docs/viewer.png, the README's screenshot: the rendered hexagon (seed 0, 150 s) in the viewer, in
-# headless Chromium (test/view/browser_test.py).
+# docs/viewer.png, the README's screenshot: the rendered hexagon (seed 0) in the viewer, its last
+# 60 of 300 s, in headless Chromium (test/view/browser_test.py).
 viewer-screenshot: build
-	$(BUILD)/venv/bin/python3 test/view/browser_test.py --bin $(BUILD)/bin --duration 150 \
-	  --speed 30 --wait-s 300 --artifact docs/viewer.png
+	$(BUILD)/venv/bin/python3 test/view/browser_test.py --bin $(BUILD)/bin --duration 300 \
+	  --from 240 --speed 20 --wait-s 300 --artifact docs/viewer.png
 
 # LCM's spy on shoal's channels (installs liblcm-java and a JDK the first time): `make spy`,
 # `make spy URL='udpm://239.255.76.67:7869?ttl=0'` for robot 1's camera bus.

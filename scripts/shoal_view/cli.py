@@ -1,5 +1,6 @@
 """shoal-view live | record | serve: see the README's section "Viewer" and `shoal-view -h`."""
 import argparse
+import struct
 import os
 import signal
 import sys
@@ -36,7 +37,7 @@ def recording(name):
     return rec
 
 
-def record(log_path, out, quiet=False, speed=1.0):
+def record(log_path, out, quiet=False, speed=1.0, from_s=0.0):
     """Converts LOG into FILE.rrd; returns (bridge, reader)."""
     from shoal import run_info_t
 
@@ -53,6 +54,11 @@ def record(log_path, out, quiet=False, speed=1.0):
     if first:
         bridge.log_scene()
     for channel, data in reader:
+        # Every shoal message starts with its utime (after LCM's 8-byte fingerprint); the
+        # announcements' is the wall clock, and the run info is needed whenever it comes.
+        if (from_s > 0 and channel not in ('SHOAL_RUN_INFO', 'SHOAL_HELLO') and len(data) >= 16
+                and struct.unpack('>q', data[8:16])[0] < from_s * 1e6):
+            continue
         bridge.handle(channel, data)
     if not first:
         rec.send_blueprint(layout.blueprint(bridge.scene, speed))
@@ -76,7 +82,7 @@ def wait_for_signal(seconds=None):
 
 
 def cmd_record(a):
-    _, reader = record(a.log, a.output, speed=a.speed)
+    _, reader = record(a.log, a.output, speed=a.speed, from_s=a.from_s)
     return 3 if reader.error else 0
 
 
@@ -86,7 +92,7 @@ def cmd_serve(a):
     if not path.endswith('.rrd'):
         tmp = tempfile.mkdtemp(prefix='shoal-view.')
         rrd = os.path.join(tmp, 'run.rrd')
-        record(path, rrd, speed=a.speed)
+        record(path, rrd, speed=a.speed, from_s=a.from_s)
         path = rrd
     try:
         server = Server(a.port, rrd=path, log_path=a.server_log)
@@ -164,11 +170,15 @@ def main(argv=None):
     rc = sub.add_parser('record', help='convert a recorded log to a .rrd file')
     rc.add_argument('log')
     rc.add_argument('-o', '--output', required=True)
+    rc.add_argument('--from', dest='from_s', type=float, default=0.0,
+                    help='leave out what comes before this simulated time (s)')
     rc.add_argument('--speed', type=float, default=1.0,
                     help='playback speed of the layout (simulated s per s; default 1)')
     sv = sub.add_parser('serve', help='open a recorded run (log or .rrd) in the web viewer')
     sv.add_argument('file')
     sv.add_argument('--port', type=int, default=9090)
+    sv.add_argument('--from', dest='from_s', type=float, default=0.0,
+                    help='a LOG: leave out what comes before this simulated time (s)')
     sv.add_argument('--speed', type=float, default=1.0,
                     help='a LOG\'s playback speed (simulated s per s; default 1)')
     sv.add_argument('--for-s', type=float, default=None, help=argparse.SUPPRESS)

@@ -70,6 +70,8 @@ def main():
     p.add_argument('--wait-s', type=float, default=150)
     p.add_argument('--duration', type=float, default=60, help='simulated s of the recorded run')
     p.add_argument('--speed', type=float, default=20, help='playback speed in the layout')
+    p.add_argument('--from', dest='from_s', type=float, default=0.0,
+                   help='show the run from this simulated time on')
     a = p.parse_args()
     if not shutil.which('chromium'):
         sys.exit('FAIL: no chromium: scripts/install-deps.sh installs it (package chromium)')
@@ -86,7 +88,7 @@ def main():
         rrd = os.path.join(work, 'hexagon.rrd')
         # Played fast (20x): the page reaches the run's end soon after it has loaded.
         subprocess.run([os.path.join(a.bin, 'shoal-view'), 'record', log, '-o', rrd,
-                        '--speed', str(a.speed)], check=True)
+                        '--speed', str(a.speed), '--from', str(a.from_s)], check=True)
         port = free_port()
         server = subprocess.Popen([os.path.join(a.bin, 'shoal-view'), 'serve', rrd, '--port',
                                    str(port)], stdout=subprocess.PIPE, text=True,
@@ -106,7 +108,7 @@ def main():
             ok, what = check(png, 7, 12)
             print('%3.0f s: %s' % (time.monotonic() - t0, what), flush=True)
             if ok:
-                time.sleep(max(5.0, a.duration / a.speed - (time.monotonic() - t0) + 10))
+                time.sleep(max(5.0, (a.duration - a.from_s) / a.speed - (time.monotonic() - t0) + 10))
                 png = browser.capture()
                 break
         os.makedirs(os.path.dirname(os.path.abspath(a.artifact)), exist_ok=True)
