@@ -603,9 +603,9 @@ def _load_follower(b, robot):
         n.fail('spot_turn_deg', 'must not be below caudal_below_deg')
     pect_max = _pect_max(robot)
     p.pectoral_max_hz = cpp_min(p.pectoral_max_hz, pect_max)
+    p.pectoral_max_hz = n.get('pectoral_max_hz', p.pectoral_max_hz, Range.closed(0.0, pect_max))
     p.pectoral_min_hz = cpp_min(p.pectoral_min_hz, p.pectoral_max_hz)
     p.pectoral_min_hz = n.get('pectoral_min_hz', p.pectoral_min_hz, Range.closed(0.0, pect_max))
-    p.pectoral_max_hz = n.get('pectoral_max_hz', p.pectoral_max_hz, Range.closed(0.0, pect_max))
     if p.pectoral_min_hz > p.pectoral_max_hz:
         n.fail('pectoral_min_hz', 'must not exceed pectoral_max_hz')
     p.pectoral_full_rad = n.get_deg('pectoral_full_deg', p.pectoral_full_rad,

@@ -148,10 +148,13 @@ FollowerParams load_follower(ConfigNode& b, const BluebotModel& robot) {
     }
     const double pect_max =
         std::min(robot.fins[kPectoralLeft].max_hz, robot.fins[kPectoralRight].max_hz);
+    // Defaults within the model's range: the maximum first, then the minimum at most the
+    // maximum given (a pectoral_max_hz below the default minimum is not an error of a key the
+    // user did not write).
     p.pectoral_max_hz = std::min(p.pectoral_max_hz, pect_max);
+    n.get("pectoral_max_hz", &p.pectoral_max_hz, Range::closed(0.0, pect_max));
     p.pectoral_min_hz = std::min(p.pectoral_min_hz, p.pectoral_max_hz);
     n.get("pectoral_min_hz", &p.pectoral_min_hz, Range::closed(0.0, pect_max));
-    n.get("pectoral_max_hz", &p.pectoral_max_hz, Range::closed(0.0, pect_max));
     if (p.pectoral_min_hz > p.pectoral_max_hz) {
       n.fail("pectoral_min_hz", "must not exceed pectoral_max_hz");
     }

@@ -72,6 +72,19 @@ TEST(ControllerParams, EveryFollowerKeyIsRead) {
   EXPECT_EQ(f.dorsal_hz, 6.0);
 }
 
+TEST(ControllerParams, PectoralMaximumBelowTheDefaultMinimumLowersIt) {
+  // Only pectoral_max_hz given, below the default minimum (5 Hz): the minimum follows it down.
+  const FollowerParams f =
+      load("{type: follower, steering: {pectoral_max_hz: 4}}").follower;
+  EXPECT_DOUBLE_EQ(f.pectoral_max_hz, 4.0);
+  EXPECT_DOUBLE_EQ(f.pectoral_min_hz, 4.0);
+  EXPECT_DOUBLE_EQ(f.spot_turn_hz, 4.0);
+  // Both given and inverted: named at the key that was written.
+  EXPECT_NE(error_of("{type: follower, steering: {pectoral_min_hz: 6, pectoral_max_hz: 4}}")
+                .find("pectoral_min_hz: must not exceed pectoral_max_hz"),
+            std::string::npos);
+}
+
 TEST(ControllerParams, LeaderBlock) {
   ControllerParams p = load("{type: leader}", Role::kLeader);
   EXPECT_EQ(p.leader.caudal_hz, 1.2);
