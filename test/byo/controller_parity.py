@@ -36,15 +36,7 @@ FIN_NAMES = ('caudal', 'pectoral_left', 'pectoral_right', 'dorsal')
 CHANNEL = re.compile(r'^SHOAL_R(\d+)_(DEPTH|LEADER|FINS)$')
 
 
-class Inputs:
-    """What shoal.node hands a controller: one cycle's inputs."""
-
-    def __init__(self, utime, tick, estimate, has_depth, depth_m):
-        self.utime = utime
-        self.tick = tick
-        self.estimate = estimate
-        self.has_depth = has_depth
-        self.depth_m = depth_m
+Inputs = None  # shoal.node.Inputs, what the node hands a controller (imported in main)
 
 
 class Case:
@@ -380,6 +372,8 @@ def main():
     sys.path.insert(0, os.path.abspath(args.python_path))
     sys.path.insert(0, os.path.join(ROOT, 'examples/python'))
     import follower
+    global Inputs
+    from shoal.node import Inputs
 
     t0 = time.monotonic()
     work = os.path.abspath(args.keep) if args.keep else tempfile.mkdtemp(prefix='shoal-parity-')
