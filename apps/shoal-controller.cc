@@ -121,11 +121,12 @@ class ControllerProcess {
     const shoal::controller::ControllerStats& st = controller_.stats();
     std::fprintf(stderr,
                  "shoal-controller: robot %d (%s): %llu cycles, %llu lost, %llu clamps, "
-                 "%llu estimate timeouts, %llu late inputs, %llu bad messages\n",
+                 "%llu mirrored headings, %llu estimate timeouts, %llu late inputs, %llu bad messages\n",
                  id_, follower_ ? "follower" : "leader",
                  static_cast<unsigned long long>(st.cycles),
                  static_cast<unsigned long long>(st.lost_cycles),
                  static_cast<unsigned long long>(st.clamps),
+                 static_cast<unsigned long long>(st.heading_mirrored),
                  static_cast<unsigned long long>(pairer_.timeouts()),
                  static_cast<unsigned long long>(pairer_.dropped()),
                  static_cast<unsigned long long>(in_.stats().decode_errors + bad_estimates_));

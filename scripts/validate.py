@@ -58,6 +58,8 @@ COLUMNS = collections.OrderedDict([
     ('j', 'shipped, rendered, avoid.slot_frac 0 and avoid.escape_frac 0 (the 0.15 m circle only)'),
     ('k', 'shipped, rendered, vision.lone_blob ignore and vision.pair_min_area_frac 0 (one blob '
           'is no leader; any two blobs may pair)'),
+    ('l', "shipped, rendered, lost.heading_resolve none (the vision's heading guess as it is, "
+          'never its mirror)'),
 ])
 # Each default of shoal's that goes beyond the paper's law, switched back to the paper's rule
 # one at a time on the shipped analytic runs: the default stays only where it does as well.
@@ -70,8 +72,9 @@ ABLATIONS = {
     'i': ['followers.*.controller.lost.heading_invalid=assume_away'],
     'j': ['followers.*.controller.avoid.slot_frac=0', 'followers.*.controller.avoid.escape_frac=0'],
     'k': ['vision.lone_blob=ignore', 'vision.pair_min_area_frac=0'],
+    'l': ['followers.*.controller.lost.heading_resolve=none'],
 }
-RENDERED_COLUMNS = ('d', 'h', 'i', 'j', 'k')
+RENDERED_COLUMNS = ('d', 'h', 'i', 'j', 'k', 'l')
 # The reference's two-leader experiment turns right at once when it sees no leader (caudal 0.1,
 # left pectoral 0.1, the dorsal as it was) where its other experiments keep the last commands.
 # It fixes only the first leader's heading (+x): the second keeps the heading drawn at random
@@ -921,7 +924,8 @@ def main():
                      'duration': args.duration, 'perception': 'analytic', 'traj': True,
                      'work': work, 'keep_logs': bool(args.keep_logs)})
     # Longest first (rendered, many robots) so that the pool ends together.
-    cost = {'d': 3, 'h': 3, 'i': 3, 'j': 3, 'k': 3, 'hw': 3, 'b': 1, 'c': 1, 'e': 1, 'f': 1, 'g': 1, 'open-loop': 1}
+    cost = dict({c: 3 for c in RENDERED_COLUMNS}, hw=3, b=1, c=1, e=1, f=1, g=1)
+    cost['open-loop'] = 1
     jobs.sort(key=lambda j: -cost[j['col']] * (4 if j['exp'].startswith('5_2') else 1))
     timing = collections.defaultdict(float)
     results = collections.defaultdict(lambda: collections.defaultdict(list))

@@ -76,3 +76,4 @@ followers:
       lost:
         hold_s: 1.0e9             # leader unseen: the previous fin commands, for ever
         stale_s: 1.0
+        heading_resolve: none     # a heading as it is seen (its vision always has one)

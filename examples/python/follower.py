@@ -469,7 +469,7 @@ class FollowerParams:
         self.max_heading_rate_rad_s = deg2rad(90.0)
         self.avoid_radius_m = 0.15
         self.avoid_slot_frac = 0.7
-        self.avoid_escape_frac = 0.6
+        self.avoid_escape_frac = 0.8
         self.avoid_vertical_m = 0.10
         self.avoid_front_m = 0.25
         self.avoid_front_rad = deg2rad(45.0)
@@ -489,6 +489,7 @@ class FollowerParams:
         self.stale_s = 1.0
         self.heading_invalid = 'best_fit'
         self.heading_hold_s = 5.0
+        self.heading_resolve = 'last_measured'
         self.distance_invalid = 'approximate'
         self.bearing_caudal_hz = 1.2
 
@@ -657,6 +658,7 @@ def _load_follower(b, robot):
     p.distance_invalid = n.get_enum('distance_invalid', 'approximate',
                                     ('bearing', 'lost', 'approximate'))
     p.heading_hold_s = n.get('heading_hold_s', p.heading_hold_s, Range.non_negative())
+    p.heading_resolve = n.get_enum('heading_resolve', 'last_measured', ('last_measured', 'none'))
     p.bearing_caudal_hz = n.get('bearing_caudal_hz', p.bearing_caudal_hz, _hz_range(robot, CAUDAL))
     n.finish()
     return p
@@ -781,6 +783,9 @@ class Controller:
         self.have_valid_heading = False
         self.valid_heading_rad = 0.0
         self.valid_heading_utime = 0
+        self.have_measured_heading = False  # the vision's last valid heading (not a guess)
+        self.measured_heading_rad = 0.0
+        self.measured_heading_utime = 0
         self.turn_sign = 0
         self.target_m = (0.0, 0.0)
         self.zone_distance_m = 0.0
@@ -905,9 +910,21 @@ class Controller:
                 finite(o.distance_m) and o.distance_m > 0.0 and _all_finite(o.position_m)):
             o.distance_valid = True  # the vision's range, a few per cent off at most
             self._count('distance_approximate')
-        if not o.heading_valid and f.heading_invalid == 'best_fit' and finite(o.heading_rad):
+        if o.heading_valid:
+            self.have_measured_heading = True
+            self.measured_heading_rad = o.heading_rad
+            self.measured_heading_utime = utime
+        elif f.heading_invalid == 'best_fit' and finite(o.heading_rad):
             o.heading_valid = True  # the vision's best guess (NaN when it has none)
             self._count('heading_best_fit')
+            # Its mirror puts LED3 as far aside of the line of sight: away or toward us.
+            if (f.heading_resolve == 'last_measured' and self.have_measured_heading and
+                    float(utime - self.measured_heading_utime) * 1e-6 <= f.heading_hold_s):
+                mirror = wrap_angle(2.0 * o.bearing_rad + K_PI - o.heading_rad)
+                if (abs(wrap_angle(mirror - self.measured_heading_rad)) <
+                        abs(wrap_angle(o.heading_rad - self.measured_heading_rad))):
+                    o.heading_rad = mirror
+                    self._count('heading_mirrored')
         if not self._follow_law(o, utime):
             return False
         # Never push the leader: no caudal while its hull centre is close ahead of ours.

@@ -157,9 +157,23 @@ bool Controller::follow_observation(const LeaderObservation& seen, int64_t utime
       finite(o.distance_m) && o.distance_m > 0.0 && o.position_m.allFinite()) {
     o.distance_valid = true;  // the vision's range, a few per cent off at most
   }
-  if (!o.heading_valid && p_.follower.heading_invalid == HeadingInvalid::kBestFit &&
-      finite(o.heading_rad)) {
+  const FollowerParams& fp = p_.follower;
+  if (o.heading_valid) {
+    have_measured_heading_ = true;
+    measured_heading_rad_ = o.heading_rad;
+    measured_heading_utime_ = utime;
+  } else if (fp.heading_invalid == HeadingInvalid::kBestFit && finite(o.heading_rad)) {
     o.heading_valid = true;  // the vision's best guess (NaN when it has none)
+    // Its mirror puts LED3 as far aside of the line of sight: away or toward us.
+    if (fp.heading_resolve == HeadingResolve::kLastMeasured && have_measured_heading_ &&
+        static_cast<double>(utime - measured_heading_utime_) * 1e-6 <= fp.heading_hold_s) {
+      const double mirror = wrap_angle(2.0 * o.bearing_rad + kPi - o.heading_rad);
+      if (std::fabs(wrap_angle(mirror - measured_heading_rad_)) <
+          std::fabs(wrap_angle(o.heading_rad - measured_heading_rad_))) {
+        o.heading_rad = mirror;
+        ++stats_.heading_mirrored;
+      }
+    }
   }
   if (!follow_law(o, utime)) return false;
   // Never push the leader: no caudal while its hull centre is close ahead of ours. The reported

@@ -236,6 +236,9 @@ FollowerParams load_follower(ConfigNode& b, const BluebotModel& robot) {
                          : s == "approximate" ? DistanceInvalid::kApproximate
                                               : DistanceInvalid::kBearing;
     n.get("heading_hold_s", &p.heading_hold_s, Range::non_negative());
+    s = "last_measured";
+    n.get_enum("heading_resolve", &s, {"last_measured", "none"});
+    p.heading_resolve = s == "none" ? HeadingResolve::kNone : HeadingResolve::kLastMeasured;
     n.get("bearing_caudal_hz", &p.bearing_caudal_hz, hz_range(robot, kCaudal));
     n.finish();
   }

@@ -102,6 +102,8 @@ def cases():
             f + 'lost.distance_invalid=lost', f + 'lost.search=stop', f + 'lost.hold_s=0.4',
             f + 'lost.search_dorsal=hold', f + 'avoid.escape_frac=0.9',
             f + 'avoid.front_deg=70'], 'last, lost, stop'),
+        Case(sc('5_2_hexagon'), 4, 'rendered', 120, None, [
+            f + 'lost.heading_resolve=none', f + 'avoid.escape_frac=0.6'], 'heading_resolve none'),
         Case(sc('5_2_hexagon'), 3, 'rendered', 120, None, [
             f + 'lost.heading_invalid=assume_away', f + 'lost.search_side=left',
             f + 'lost.hold_s=0.3', f + 'lost.search_dorsal_hz=0.1',

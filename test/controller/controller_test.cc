@@ -312,7 +312,7 @@ TEST_F(Follower, AvoidRadiusGrowsWithTheSlotDistance) {
 
 TEST_F(Follower, BesideTheLeaderSteersAwayFromItEvenToATargetAhead) {
   // Leader's LED1 at (-0.1, 0.1), heading +x: its hull centre is 0.141 m from ours, inside
-  // escape_frac 0.6 of the 0.35 m circle. The slot 0.5 m ahead of it lies away from it; the way
+  // escape_frac 0.8 of the 0.35 m circle. The slot 0.5 m ahead of it lies away from it; the way
   // there is pushed away: u - 2 (1 - 0.141 / 0.35) centre / |centre|, 17.6 deg to the left,
   // swimming at the law's speed (the leader is not ahead).
   f().law = FollowLaw::kTanh;
@@ -383,6 +383,45 @@ TEST_F(Follower, UncertainHeadingWithLed3UsesTheBestFit) {
   o.heading_rad = guess;
   see(d, o, 0.0);
   EXPECT_NEAR(d.target_m().x(), 0.5 + 0.2 * std::cos(away), kTol);
+}
+
+TEST_F(Follower, AHeadingGuessTakesTheMirrorNearerTheLastMeasuredHeading) {
+  // A leader 0.5 m straight ahead, measured coming toward us (heading 180 deg) at t = 0. At
+  // t = 1 s the vision only guesses, 0.2 rad (LED3 aside as for a leader swimming away). Its
+  // mirror about the line of sight, 2 * 0 + pi - 0.2, is nearer the measured 180 deg: the slot
+  // (alpha 0, 0.5 m: ahead of the leader) comes from the mirror, between us and the leader.
+  f().heading_invalid = HeadingInvalid::kBestFit;
+  f().law = FollowLaw::kTanh;
+  f().alpha_rad = 0.0;
+  f().lateral_m = 0.5;
+  f().avoid_radius_m = 0.0;
+  f().heading_hold_s = 5.0;
+  Controller c(params_, robot_);
+  LeaderObservation o = observe({0.5, 0.0, 0.0}, kPi);
+  see(c, o, 0.0);
+  o.heading_valid = false;
+  o.heading_rad = 0.2;
+  see(c, o, 1.0);
+  EXPECT_NEAR(c.target_m().x(), 0.5 - 0.5 * std::cos(0.2), kTol);
+  EXPECT_NEAR(c.target_m().y(), 0.5 * std::sin(0.2), kTol);
+  EXPECT_EQ(c.stats().heading_mirrored, 1u);
+  // Once the measured heading is older than heading_hold_s, the guess as it is: beyond the leader.
+  see(c, o, 6.5);
+  EXPECT_NEAR(c.target_m().x(), 0.5 + 0.5 * std::cos(0.2), kTol);
+  EXPECT_NEAR(c.target_m().y(), 0.5 * std::sin(0.2), kTol);
+  // A guess already nearer the measured heading stays.
+  Controller d(params_, robot_);
+  see(d, observe({0.5, 0.0, 0.0}, 0.1), 0.0);
+  see(d, o, 1.0);
+  EXPECT_NEAR(d.target_m().x(), 0.5 + 0.5 * std::cos(0.2), kTol);
+  EXPECT_EQ(d.stats().heading_mirrored, 0u);
+  // heading_resolve none: the guess as it is, whatever was measured.
+  f().heading_resolve = HeadingResolve::kNone;
+  Controller e(params_, robot_);
+  see(e, observe({0.5, 0.0, 0.0}, kPi), 0.0);
+  see(e, o, 1.0);
+  EXPECT_NEAR(e.target_m().x(), 0.5 + 0.5 * std::cos(0.2), kTol);
+  EXPECT_EQ(e.stats().heading_mirrored, 0u);
 }
 
 TEST_F(Follower, SearchToAFixedSideHoldingTheDorsal) {

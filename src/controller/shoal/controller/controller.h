@@ -91,12 +91,13 @@
 //                                  unless the leader is ahead (unless the target lies away from
 //                                  the leader: escape_frac); 0 = off. Below the 0.2 m
 //                                  slots of sections 4.1 and 5.1 (0.206 m from the centre)
-//     escape_frac: 0.6             closer than this fraction of the radius, even a target away
+//     escape_frac: 0.8             closer than this fraction of the radius, even a target away
 //                                  from the leader is steered to pushed away from it, swimming
 //                                  (beside the leader both swim on: the front slot's follower
 //                                  touched it for 3-5 s); only where slot_frac has grown the
 //                                  radius (a 0.2 m slot keeps its follower close by design:
-//                                  with it, 5.1 inside zones spread 113 mm against 70 mm); 0 = off
+//                                  with it, 5.1 inside zones spread 113 mm against 70 mm); 0 = off.
+//                                  Rendered hexagon, 30 trials each: 0.8 held 30, 0.6 27, 1.0 22
 //     slot_frac: 0.7               the radius is at least this fraction of the slot's lateral_m:
 //                                  0.35 m for the hexagon's 0.5 m slots, where with 0.15 m the
 //                                  follower ahead ran beside the leader (rendered hexagon, 10
@@ -143,6 +144,15 @@
 //                                  changes while a formation holds) if it is younger than
 //                                  heading_hold_s, else assume_away
 //     heading_hold_s: 5.0
+//     heading_resolve: last_measured  a heading guess (heading_invalid: best_fit) has a mirror
+//                                  reading that puts LED3 just as far aside of the line of sight:
+//                                  the leader swimming away or coming toward us (h' = 2 bearing +
+//                                  180 deg - h). last_measured: take the one nearer the last
+//                                  heading the vision measured (marked valid), if younger than
+//                                  heading_hold_s, else the guess as it is | none: the guess as
+//                                  it is. The vision guesses "away", wrong for the hexagon's
+//                                  front follower, which then circled round the leader through
+//                                  the other slots (rendered, 10 trials: 9 held against 4)
 //     distance_invalid: approximate  bearing known, distance not: bearing: steer at the leader
 //                                  with caudal bearing_caudal_hz | lost: the lost policy |
 //                                  approximate: use the range the vision reports anyway (it
@@ -184,6 +194,7 @@ enum class InRange { kOff, kHold };
 enum class SearchAction { kTurn, kStop };
 enum class HeadingInvalid { kAssumeAway, kStandoff, kLeader, kLost, kLast, kBestFit };
 enum class DistanceInvalid { kBearing, kLost, kApproximate };
+enum class HeadingResolve { kLastMeasured, kNone };
 
 struct ScriptEntry {
   double at_s = 0.0;  // simulation seconds
@@ -236,7 +247,7 @@ struct FollowerParams {
   // Keeping clear of the leader.
   double avoid_radius_m = 0.15;
   double avoid_slot_frac = 0.7;
-  double avoid_escape_frac = 0.6;
+  double avoid_escape_frac = 0.8;
   double avoid_vertical_m = 0.10;
   double avoid_front_m = 0.25;
   double avoid_front_rad = deg2rad(45.0);
@@ -258,6 +269,7 @@ struct FollowerParams {
   double stale_s = 1.0;
   HeadingInvalid heading_invalid = HeadingInvalid::kBestFit;
   double heading_hold_s = 5.0;
+  HeadingResolve heading_resolve = HeadingResolve::kLastMeasured;
   DistanceInvalid distance_invalid = DistanceInvalid::kApproximate;
   double bearing_caudal_hz = 1.2;
 };
@@ -302,6 +314,7 @@ struct ControllerStats {
   uint64_t cycles = 0;
   uint64_t lost_cycles = 0;  // kHold or kSearch
   uint64_t clamps = 0;       // outputs pulled into [0, max_hz] (or a non-finite value zeroed)
+  uint64_t heading_mirrored = 0;  // heading guesses replaced by their mirror (heading_resolve)
 };
 
 class Controller {
@@ -373,6 +386,9 @@ class Controller {
   bool have_valid_heading_ = false;  // a valid heading was seen at valid_heading_utime_
   double valid_heading_rad_ = 0.0;
   int64_t valid_heading_utime_ = 0;  // leader yaw rate minus own, from successive headings
+  bool have_measured_heading_ = false;  // the vision's last valid heading (not a guess)
+  double measured_heading_rad_ = 0.0;
+  int64_t measured_heading_utime_ = 0;
   int turn_sign_ = 0;              // +1 right, -1 left, 0 none yet (spot-turn hysteresis)
   Eigen::Vector2d target_m_ = Eigen::Vector2d::Zero();
   double zone_distance_m_ = 0.0;
