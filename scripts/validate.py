@@ -249,6 +249,20 @@ def load_reference(ref_dir, name):
     return {'doc': doc, 'runs': runs, 'leaders': leaders}
 
 
+def load_more_reference(ref_dir, name):
+    """The larger reference sample (REF_DIR/more/NAME.json: per-trial metrics only), or None."""
+    path = os.path.join(ref_dir, 'more', name + '.json')
+    if not os.path.exists(path):
+        return None
+    doc = json.load(open(path))
+    runs = []
+    for m in doc['trials']:
+        m['turn'] = {str(l['id']): ('right' if l['turn'].startswith('right') else 'left')
+                     for l in doc['experiment']['leaders']}
+        runs.append({'seed': m['trial'], 'metrics': m})
+    return {'doc': doc, 'runs': runs}
+
+
 def check_reference(ref, name):
     """Trial 0 of the stored metrics against a recomputation from the stored time series."""
     problems = []
@@ -347,7 +361,27 @@ def summarize(runs):
         s['split_mode_count'] = splits.most_common(1)[0][1]
         s['split_mean_left'] = float(np.mean([k[0] for k in splits.elements()]))
         s['dist_by_turn'] = {k: float(np.mean(v)) for k, v in sorted(dist_by_turn.items())}
+        s['dist_by_turn_se'] = bootstrap_se_by_turn(ok)
     return s
+
+
+def bootstrap_se_by_turn(runs, n=1000):
+    """Standard error of the mean distance to the left-/right-turning leader, by resampling
+    whole trials (followers of one trial are not independent). Fixed seed: reproducible."""
+    rng = np.random.default_rng(0)
+    per = []
+    for r in runs:
+        turn = r['metrics']['turn']
+        per.append([(turn[str(f['leader_id'])], f['dist_leader_mean_m'])
+                    for f in r['metrics']['followers']])
+    means = collections.defaultdict(list)
+    for _ in range(n):
+        pick = rng.integers(0, len(per), len(per))
+        for k in ('left', 'right'):
+            v = [d for i in pick for (t, d) in per[i] if t == k]
+            if v:
+                means[k].append(np.mean(v))
+    return {k: float(np.std(v)) for k, v in sorted(means.items())}
 
 
 def hexagon_rendered_trials(runs, lo=0.38, hi=0.68, sd_max=0.05, every_sample=False):
@@ -386,7 +420,8 @@ def mm(x):
     return '%.1f mm' % (x * 1000.0) if x is not None else 'n/a'
 
 
-def evaluate(summaries, runs, n_trials, open_loop_radius, open_loop_note):
+def evaluate(summaries, runs, n_trials, open_loop_radius, open_loop_note,
+             more_samples=None):
     t = Targets()
     for name in SECTION5[:4]:
         if name not in summaries:
@@ -444,7 +479,29 @@ def evaluate(summaries, runs, n_trials, open_loop_radius, open_loop_note):
         t.add('5_2_two_leaders (b) vs (a): distances to the leader within 30 mm',
               bool(diffs) and max(diffs) <= 0.030,
               ', '.join('%s: %s vs %s' % (k, mm(b['dist_by_turn'].get(k)), mm(v))
-                        for k, v in a['dist_by_turn'].items()))
+                        for k, v in a['dist_by_turn'].items()) +
+              ' (standard errors over trials: %s)' % ', '.join(
+                  '%s %s / %s' % (k, mm(b['dist_by_turn_se'].get(k)), mm(v))
+                  for k, v in a['dist_by_turn_se'].items()))
+        more = (more_samples or {}).get('5_2_two_leaders')
+        if more:
+            ma, mb = more
+            n = min(ma['n_runs'], mb['n_runs'])
+            diffs = [abs(mb['dist_by_turn'][k] - ma['dist_by_turn'][k])
+                     for k in ma['dist_by_turn'] if k in mb['dist_by_turn']]
+            # The most common split flips between (2, 4) and (3, 3) with the sample (the
+            # reference's own 30 and 120 trials differ): the mean count is the steadier measure.
+            t.add('5_2_two_leaders (b) vs (a), %d trials each (the 30-trial means carry standard '
+                  'errors of about 30 mm each): followers with the left-turning leader within '
+                  '0.3 per trial on average, distances to the leader within 30 mm' % n,
+                  abs(mb['split_mean_left'] - ma['split_mean_left']) <= 0.3 and bool(diffs) and
+                  max(diffs) <= 0.030,
+                  'with the left-turning leader %.2f vs %.2f (most common split %s vs %s); ' % (
+                      mb['split_mean_left'], ma['split_mean_left'], mb['split_mode'],
+                      ma['split_mode']) +
+                  ', '.join('%s: %s vs %s (standard errors %s / %s)' % (
+                      k, mm(mb['dist_by_turn'].get(k)), mm(v), mm(mb['dist_by_turn_se'].get(k)),
+                      mm(ma['dist_by_turn_se'][k])) for k, v in ma['dist_by_turn'].items()))
     else:
         t.skip('5_2_two_leaders (b) vs (a)', 'column (b) or (a) missing')
     for col in ('c', 'd'):
@@ -705,8 +762,9 @@ def fmt_summary_rows(name, summ, cols):
         rows.append(('followers with the left-turning leader, mean',
                      lambda s: '%.2f' % s['split_mean_left']))
         for turn in ('left', 'right'):
-            rows.append(('distance to the %s-turning leader, mean' % turn,
-                         lambda s, turn=turn: mm(s['dist_by_turn'][turn])))
+            rows.append(('distance to the %s-turning leader, mean (standard error over trials)'
+                         % turn, lambda s, turn=turn: '%s (%s)' % (
+                             mm(s['dist_by_turn'][turn]), mm(s['dist_by_turn_se'][turn]))))
     out = ['| | ' + ' | '.join('(%s) %s' % (c, COLUMNS[c]) for c in cols) + ' |',
            '|---|' + '---|' * len(cols)]
     for label, f in rows:
@@ -912,6 +970,19 @@ def main():
                              'perception': 'rendered' if col in RENDERED_COLUMNS else 'analytic',
                              'traj': name.startswith('5_1') or seed < TRAJ_TRIALS,
                              'work': work, 'keep_logs': bool(args.keep_logs)})
+    # The larger sample where the reference has one: column (b) for the trials beyond --trials.
+    more_refs = {}
+    for name in experiments:
+        mr = load_more_reference(args.reference, name) if name in SECTION5 else None
+        if mr is None or not has_profile:
+            continue
+        more_refs[name] = mr
+        for seed in range(args.trials, len(mr['runs'])):
+            jobs.append({'exp': name, 'col': 'b_more', 'seed': seed, 'bin': bin_dir,
+                         'scenario': scenario_path(name), 'duration': args.duration,
+                         'profile': True, 'sets': REFERENCE_SETS.get(name, []),
+                         'perception': 'analytic', 'traj': False, 'work': work,
+                         'keep_logs': bool(args.keep_logs)})
     for name in experiments:
         if name in HARDWARE:
             jobs.append({'exp': name, 'col': 'hw', 'seed': 0, 'bin': bin_dir,
@@ -924,7 +995,7 @@ def main():
                      'duration': args.duration, 'perception': 'analytic', 'traj': True,
                      'work': work, 'keep_logs': bool(args.keep_logs)})
     # Longest first (rendered, many robots) so that the pool ends together.
-    cost = dict({c: 3 for c in RENDERED_COLUMNS}, hw=3, b=1, c=1, e=1, f=1, g=1)
+    cost = dict({c: 3 for c in RENDERED_COLUMNS}, hw=3, b=1, b_more=1, c=1, e=1, f=1, g=1)
     cost['open-loop'] = 1
     jobs.sort(key=lambda j: -cost[j['col']] * (4 if j['exp'].startswith('5_2') else 1))
     timing = collections.defaultdict(float)
@@ -993,12 +1064,27 @@ def main():
             fig_two_leaders(cols, fig)
         figures[name] = os.path.relpath(fig, args.out)
 
+    more_samples = {}
+    for name, mr in more_refs.items():
+        b_runs = results[name].get('b', []) + results[name].get('b_more', [])
+        sb = summarize(sorted(b_runs, key=lambda r: r['seed']))
+        sa = summarize(mr['runs'])
+        if sa and sb:
+            more_samples[name] = (sa, sb)
+            more_source = mr['doc']['source']
+            notes.append('%s: a second reference sample of %d trials (`%s`, generated %s with '
+                         '`%s`) against column (b) at %d trials.' % (
+                             name, sa['n_runs'], os.path.relpath(
+                                 os.path.join(args.reference, 'more', name + '.json'), ROOT),
+                             more_source['date'], more_source['command'], sb['n_runs']))
+
     open_loop_radius, open_loop_note = 0.97, '0.97 m from BLUEBOT.md'
     ol = results.get('5_2_hexagon', {}).get('open-loop')
     if ol and 'metrics' in ol[0]:
         open_loop_radius = list(ol[0]['metrics']['leader_radius_m'].values())[0]
         open_loop_note = 'the leader alone, analytic, %.3f m' % open_loop_radius
-    targets = evaluate(summaries, runs, args.trials, open_loop_radius, open_loop_note)
+    targets = evaluate(summaries, runs, args.trials, open_loop_radius, open_loop_note,
+                       more_samples)
 
     hardware = collections.OrderedDict()
     for name in HARDWARE:
