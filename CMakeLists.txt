@@ -51,13 +51,6 @@ endif()
 include(GNUInstallDirs)
 include(ShoalHelpers)
 string(TIMESTAMP SHOAL_BUILD_DATE "%Y-%m-%d" UTC)
-execute_process(COMMAND git describe --always --dirty --tags
-                WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                OUTPUT_VARIABLE SHOAL_GIT_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT SHOAL_GIT_VERSION)
-  set(SHOAL_GIT_VERSION unknown)
-endif()
-set(SHOAL_VERSION_STRING "${PROJECT_VERSION}+${SHOAL_GIT_VERSION}")
 
 add_subdirectory(lcmtypes)
 add_subdirectory(src/python)

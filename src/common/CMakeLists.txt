@@ -1,9 +1,20 @@
 # shoal_common: what the sim and the robot-side processes share (config, robot model, lens,
 # frames, channels, bus). No Bullet, no OSMesa, no OpenCV.
-configure_file(shoal/version.h.in ${PROJECT_BINARY_DIR}/generated/shoal/version.h @ONLY)
+# The version header: written now and again at every build (cmake/ShoalVersion.cmake), so it
+# names the commit the binaries come from, not the one CMake last configured at.
+set(SHOAL_VERSION_ARGS -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DIN=${CMAKE_CURRENT_SOURCE_DIR}/shoal/version.h.in
+    -DOUT=${PROJECT_BINARY_DIR}/generated/shoal/version.h -DPROJECT_VERSION=${PROJECT_VERSION})
+execute_process(COMMAND ${CMAKE_COMMAND} ${SHOAL_VERSION_ARGS}
+                -P ${PROJECT_SOURCE_DIR}/cmake/ShoalVersion.cmake)
+add_custom_target(shoal_version
+  COMMAND ${CMAKE_COMMAND} ${SHOAL_VERSION_ARGS} -P ${PROJECT_SOURCE_DIR}/cmake/ShoalVersion.cmake
+  BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/shoal/version.h
+  COMMENT "shoal version header" VERBATIM)
 add_library(shoal_common config.cc bluebot.cc lens.cc bus.cc scenario.cc overrides.cc
                          convert.cc)
 add_library(shoal::common ALIAS shoal_common)
+add_dependencies(shoal_common shoal_version)
 target_include_directories(shoal_common PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
