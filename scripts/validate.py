@@ -240,13 +240,19 @@ def load_reference(ref_dir, name):
         traj[trial] = (t, {i: rows[rows[:, 2] == i, 3:6] for i in ids},
                        {i: rows[rows[:, 2] == i, 6] for i in ids})
     leaders = [l['id'] for l in doc['experiment']['leaders']]
-    runs = []
-    for m in doc['trials']:
-        m['turn'] = {str(l['id']): ('right' if l['turn'].startswith('right') else 'left')
-                     for l in doc['experiment']['leaders']}
-        runs.append({'seed': m['trial'], 'metrics': m, 'dist': dist[m['trial']],
-                     'traj': traj.get(m['trial'])})
+    runs = reference_runs(doc)
+    for r in runs:
+        r['dist'] = dist[r['seed']]
+        r['traj'] = traj.get(r['seed'])
     return {'doc': doc, 'runs': runs, 'leaders': leaders}
+
+
+def reference_runs(doc):
+    """A reference data file's trials as reduced runs (as run_shoal returns them), each leader
+    named by the way it turns."""
+    turn = {str(l['id']): ('right' if l['turn'].startswith('right') else 'left')
+            for l in doc['experiment']['leaders']}
+    return [{'seed': m['trial'], 'metrics': dict(m, turn=turn)} for m in doc['trials']]
 
 
 def load_more_reference(ref_dir, name):
@@ -255,12 +261,7 @@ def load_more_reference(ref_dir, name):
     if not os.path.exists(path):
         return None
     doc = json.load(open(path))
-    runs = []
-    for m in doc['trials']:
-        m['turn'] = {str(l['id']): ('right' if l['turn'].startswith('right') else 'left')
-                     for l in doc['experiment']['leaders']}
-        runs.append({'seed': m['trial'], 'metrics': m})
-    return {'doc': doc, 'runs': runs}
+    return {'doc': doc, 'runs': reference_runs(doc)}
 
 
 def check_reference(ref, name):

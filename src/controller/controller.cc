@@ -152,21 +152,21 @@ void Controller::step_follower(const ControllerInputs& in) {
 }
 
 bool Controller::follow_observation(const LeaderObservation& seen, int64_t utime) {
+  const FollowerParams& f = p_.follower;
   LeaderObservation o = seen;
-  if (!o.distance_valid && p_.follower.distance_invalid == DistanceInvalid::kApproximate &&
+  if (!o.distance_valid && f.distance_invalid == DistanceInvalid::kApproximate &&
       finite(o.distance_m) && o.distance_m > 0.0 && o.position_m.allFinite()) {
     o.distance_valid = true;  // the vision's range, a few per cent off at most
   }
-  const FollowerParams& fp = p_.follower;
   if (o.heading_valid) {
     have_measured_heading_ = true;
     measured_heading_rad_ = o.heading_rad;
     measured_heading_utime_ = utime;
-  } else if (fp.heading_invalid == HeadingInvalid::kBestFit && finite(o.heading_rad)) {
+  } else if (f.heading_invalid == HeadingInvalid::kBestFit && finite(o.heading_rad)) {
     o.heading_valid = true;  // the vision's best guess (NaN when it has none)
     // Its mirror puts LED3 as far aside of the line of sight: away or toward us.
-    if (fp.heading_resolve == HeadingResolve::kLastMeasured && have_measured_heading_ &&
-        static_cast<double>(utime - measured_heading_utime_) * 1e-6 <= fp.heading_hold_s) {
+    if (f.heading_resolve == HeadingResolve::kLastMeasured && have_measured_heading_ &&
+        static_cast<double>(utime - measured_heading_utime_) * 1e-6 <= f.heading_hold_s) {
       const double mirror = wrap_angle(2.0 * o.bearing_rad + kPi - o.heading_rad);
       if (std::fabs(wrap_angle(mirror - measured_heading_rad_)) <
           std::fabs(wrap_angle(o.heading_rad - measured_heading_rad_))) {
@@ -178,7 +178,6 @@ bool Controller::follow_observation(const LeaderObservation& seen, int64_t utime
   if (!follow_law(o, utime)) return false;
   // Never push the leader: no caudal while its hull centre is close ahead of ours. The reported
   // distance is used even when the vision marks it uncertain (a few per cent off at most).
-  const FollowerParams& f = p_.follower;
   if (f.avoid_front_m > 0.0 && std::isfinite(o.distance_m) &&
       std::fabs(o.position_m.z()) < f.avoid_vertical_m) {
     const double h = std::hypot(o.position_m.x(), o.position_m.y());
