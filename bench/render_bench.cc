@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "shoal/frames.h"
+#include "shoal/sim/render_farm.h"
 #include "shoal/sim/renderer.h"
 
 namespace shoal::sim {
@@ -103,15 +104,6 @@ void BM_RenderBothCameras(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderBothCameras)->Arg(64)->Arg(96)->Arg(128)->Unit(benchmark::kMicrosecond);
 
-// The same on the calling thread alone (threads: 1), against the default pool of two.
-void BM_RenderBothCamerasOneThread(benchmark::State& state) {
-  RenderParams p;
-  p.face_px = static_cast<int>(state.range(0));
-  p.threads = 1;
-  run(state, p, /*both_cameras=*/true);
-}
-BENCHMARK(BM_RenderBothCamerasOneThread)->Arg(96)->Unit(benchmark::kMicrosecond);
-
 void BM_RenderBothCamerasWithNoiseAndLamps(benchmark::State& state) {
   RenderParams p;
   p.noise_std = 2.0;
@@ -131,6 +123,43 @@ void BM_RenderSwarm(benchmark::State& state) {
 BENCHMARK(BM_RenderSwarm)
     ->Args({7, 1})->Args({25, 1})->Args({50, 1})->Args({50, 0})
     ->Unit(benchmark::kMicrosecond);
+
+// The engine's way: every follower of a swarm of range(0) robots at one stop, both cameras, on
+// a RenderFarm of range(1) threads. image_ms is wall time per image.
+void BM_RenderFarmSwarm(benchmark::State& state) {
+  const BluebotModel m = load_bluebot_file(SHOAL_SOURCE_DIR "/config/bluebot.yaml");
+  RenderParams p;
+  p.threads = static_cast<int>(state.range(1));
+  RenderFarm farm(m, TankSpec{}, p, 1);
+  std::vector<RobotPose> scene = swarm_scene(static_cast<int>(state.range(0)));
+  std::vector<int> followers;
+  std::vector<std::vector<uint8_t>> images;
+  std::vector<uint8_t*> out;
+  for (size_t i = 1; i < scene.size(); ++i) followers.push_back(scene[i].id);
+  images.resize(2 * followers.size());
+  for (auto& img : images) {
+    img.assign(static_cast<size_t>(farm.width() * farm.height()), 0);
+    out.push_back(img.data());
+  }
+  farm.set_scene(scene);
+  farm.render(followers, out.data());  // warm up every thread's renderer
+  const auto start = std::chrono::steady_clock::now();
+  uint64_t images_done = 0;
+  for (auto _ : state) {
+    for (RobotPose& rp : scene) rp.position_m.x() += 1e-4;
+    farm.set_scene(scene);
+    farm.render(followers, out.data());
+    benchmark::DoNotOptimize(out.data());
+    images_done += 2 * followers.size();
+  }
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  state.counters["image_ms"] = 1e3 * wall_s / static_cast<double>(images_done);
+  state.SetItemsProcessed(static_cast<int64_t>(images_done));
+}
+BENCHMARK(BM_RenderFarmSwarm)
+    ->Args({7, 1})->Args({7, 2})->Args({50, 1})->Args({50, 2})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace shoal::sim

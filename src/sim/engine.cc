@@ -7,6 +7,7 @@
 
 #include "shoal/frames.h"
 #include "shoal/lens.h"
+#include "shoal/sim/render_farm.h"
 #include "shoal/sim/renderer.h"
 
 namespace shoal::sim {
@@ -149,11 +150,11 @@ Engine::Engine(const Scenario& s, PerceptionMode perception)
   world_ = std::make_unique<World>(World::from_scenario(s));
   const size_t n = s.robots.size();
   if (rendered_) {
-    renderer_ = std::make_unique<Renderer>(Renderer::from_scenario(s));
+    farm_ = RenderFarm::from_scenario(s);
     images_.resize(2 * n);
     image_tick_.assign(2 * n, -1);
     for (auto& img : images_) {
-      img.assign(static_cast<size_t>(renderer_->width() * renderer_->height()), 0);
+      img.assign(static_cast<size_t>(farm_->width() * farm_->height()), 0);
     }
   }
   rays_.resize(n);
@@ -235,14 +236,14 @@ void Engine::update_leds() {
 
 void Engine::update_scene() {
   if (scene_valid_) return;
-  if (renderer_) {
+  if (farm_) {
     std::vector<RobotPose> poses;
     poses.reserve(s_.robots.size());
     for (int i = 0; i < world_->num_robots(); ++i) {
       const RobotState st = world_->state(i);
       poses.push_back({i, st.position_m, st.yaw_rad, leds_[static_cast<size_t>(i)]});
     }
-    renderer_->set_scene(poses);
+    farm_->set_scene(poses);
   }
   scene_valid_ = true;
 }
@@ -253,10 +254,30 @@ const uint8_t* Engine::image(int id, int camera) {
   update_scene();
   const size_t k = static_cast<size_t>(2 * id + camera);
   if (image_tick_[k] != tick_) {
-    renderer_->render(id, camera, images_[k].data());
-    image_tick_[k] = tick_;
+    // Every due follower's images not rendered yet at this stop, and this one's.
+    render_batch_.clear();
+    render_out_.clear();
+    auto add = [&](int r) {
+      if (image_tick_[static_cast<size_t>(2 * r)] == tick_) return;
+      render_batch_.push_back(r);
+      for (int c = 0; c < 2; ++c) {
+        image_tick_[static_cast<size_t>(2 * r + c)] = tick_;
+        render_out_.push_back(images_[static_cast<size_t>(2 * r + c)].data());
+      }
+    };
+    add(id);
+    for (int r : due_) {
+      if (is_follower(r)) add(r);
+    }
+    farm_->render(render_batch_, render_out_.data());
   }
   return images_[k].data();
+}
+
+Renderer* Engine::renderer() {
+  if (!farm_) return nullptr;
+  update_scene();
+  return &farm_->local();
 }
 
 const std::vector<Eigen::Vector3d>& Engine::led_rays(int id) {
@@ -273,9 +294,9 @@ const std::vector<Eigen::Vector3d>& Engine::led_rays(int id) {
   return rays_[static_cast<size_t>(id)];
 }
 
-int Engine::image_width() const { return renderer_ ? renderer_->width() : s_.robot.lens.width_px; }
+int Engine::image_width() const { return farm_ ? farm_->width() : s_.robot.lens.width_px; }
 int Engine::image_height() const {
-  return renderer_ ? renderer_->height() : s_.robot.lens.height_px;
+  return farm_ ? farm_->height() : s_.robot.lens.height_px;
 }
 
 void Engine::fill_truth(truth_t* out) const {

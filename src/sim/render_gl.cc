@@ -2,6 +2,7 @@
 
 #include <GL/osmesa.h>
 #include <dlfcn.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -18,8 +19,8 @@ namespace {
 struct OSMesa {
   decltype(&::OSMesaCreateContextAttribs) create_context_attribs = nullptr;
   decltype(&::OSMesaMakeCurrent) make_current = nullptr;
-  decltype(&::OSMesaGetCurrentContext) get_current_context = nullptr;
   decltype(&::OSMesaGetProcAddress) get_proc_address = nullptr;
+  decltype(&::OSMesaDestroyContext) destroy_context = nullptr;
 };
 
 OSMesa open_osmesa() {
@@ -39,48 +40,69 @@ OSMesa open_osmesa() {
   m.create_context_attribs = reinterpret_cast<decltype(m.create_context_attribs)>(
       dlsym(lib, "OSMesaCreateContextAttribs"));
   m.make_current = reinterpret_cast<decltype(m.make_current)>(dlsym(lib, "OSMesaMakeCurrent"));
-  m.get_current_context =
-      reinterpret_cast<decltype(m.get_current_context)>(dlsym(lib, "OSMesaGetCurrentContext"));
   m.get_proc_address =
       reinterpret_cast<decltype(m.get_proc_address)>(dlsym(lib, "OSMesaGetProcAddress"));
-  if (!m.create_context_attribs || !m.make_current || !m.get_current_context ||
-      !m.get_proc_address) {
+  m.destroy_context =
+      reinterpret_cast<decltype(m.destroy_context)>(dlsym(lib, "OSMesaDestroyContext"));
+  if (!m.create_context_attribs || !m.make_current || !m.get_proc_address ||
+      !m.destroy_context) {
     throw std::runtime_error("renderer: the OSMesa library lacks OSMesaCreateContextAttribs, "
-                             "OSMesaMakeCurrent, OSMesaGetCurrentContext or OSMesaGetProcAddress");
+                             "OSMesaMakeCurrent, OSMesaGetProcAddress or OSMesaDestroyContext");
   }
   return m;  // the library stays loaded for the process
 }
 
+// One context per thread that renders: an OSMesa context is current on one thread at a time,
+// and llvmpipe (LP_NUM_THREADS=0) rasterises on the calling thread, so threads with contexts of
+// their own render in parallel.
 struct Context {
-  OSMesa osmesa;
   OSMesaContext ctx = nullptr;
   unsigned char dummy[4] = {0, 0, 0, 0};  // the default framebuffer; rendering goes to FBOs
   Api api;
-  std::string renderer;
+  ~Context();
 };
 
-Context* create() {
-  auto owned = std::make_unique<Context>();  // lives for the process, shared by every Renderer
-  Context* c = owned.get();
-  c->osmesa = open_osmesa();
+std::mutex g_mutex;
+const OSMesa* g_osmesa = nullptr;  // the library, opened once for the process
+std::string g_renderer;            // GL_RENDERER and GL_VERSION of the first context
+pid_t g_main_thread = 0;
+
+const OSMesa& library() {
+  std::lock_guard<std::mutex> lock(g_mutex);
+  if (g_osmesa == nullptr) {
+    g_osmesa = new OSMesa(open_osmesa());  // lives for the process
+    g_main_thread = getpid();
+  }
+  return *g_osmesa;
+}
+
+Context::~Context() {
+  // A thread's context goes with the thread. The main thread's lives for the process: at exit
+  // Mesa's own teardown may already have run.
+  if (ctx != nullptr && gettid() != g_main_thread) library().destroy_context(ctx);
+}
+
+std::unique_ptr<Context> create() {
+  const OSMesa& osmesa = library();
+  auto c = std::make_unique<Context>();
   // llvmpipe's worker threads cost more in synchronisation than they gain on images this small
   // (bench/render_bench.cc measures both); an explicit LP_NUM_THREADS in the environment wins.
   setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
   const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0,
                          OSMESA_PROFILE, OSMESA_CORE_PROFILE,
                          OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
-  c->ctx = c->osmesa.create_context_attribs(attribs, nullptr);
+  c->ctx = osmesa.create_context_attribs(attribs, nullptr);
   if (c->ctx == nullptr) {
     throw std::runtime_error(
         "renderer: OSMesa could not create an OpenGL 3.3 core context (is Mesa's libOSMesa "
         "with llvmpipe installed?)");
   }
-  if (!c->osmesa.make_current(c->ctx, c->dummy, GL_UNSIGNED_BYTE, 1, 1)) {
+  if (!osmesa.make_current(c->ctx, c->dummy, GL_UNSIGNED_BYTE, 1, 1)) {
     throw std::runtime_error("renderer: OSMesaMakeCurrent failed");
   }
   bool missing = false;
 #define SHOAL_GL_LOAD(name)                                                                      \
-  c->api.name = reinterpret_cast<decltype(&::name)>(c->osmesa.get_proc_address(#name));               \
+  c->api.name = reinterpret_cast<decltype(&::name)>(osmesa.get_proc_address(#name));            \
   if (c->api.name == nullptr) {                                                                 \
     std::fprintf(stderr, "shoal renderer: OpenGL entry point %s missing\n", #name);             \
     missing = true;                                                                             \
@@ -88,35 +110,30 @@ Context* create() {
   SHOAL_GL_FUNCTIONS(SHOAL_GL_LOAD)
 #undef SHOAL_GL_LOAD
   if (missing) throw std::runtime_error("renderer: OSMesa lacks OpenGL entry points (see above)");
-  const auto* r = reinterpret_cast<const char*>(c->api.glGetString(GL_RENDERER));
-  const auto* v = reinterpret_cast<const char*>(c->api.glGetString(GL_VERSION));
-  c->renderer = std::string(r ? r : "?") + ", OpenGL " + (v ? v : "?");
-  std::fprintf(stderr, "shoal renderer: GL_RENDERER %s\n", c->renderer.c_str());
-  return owned.release();
+  std::lock_guard<std::mutex> lock(g_mutex);
+  if (g_renderer.empty()) {
+    const auto* r = reinterpret_cast<const char*>(c->api.glGetString(GL_RENDERER));
+    const auto* v = reinterpret_cast<const char*>(c->api.glGetString(GL_VERSION));
+    g_renderer = std::string(r ? r : "?") + ", OpenGL " + (v ? v : "?");
+    std::fprintf(stderr, "shoal renderer: GL_RENDERER %s\n", g_renderer.c_str());
+  }
+  return c;
 }
 
-std::mutex g_mutex;
-Context* g_context = nullptr;
+thread_local std::unique_ptr<Context> t_context;
 
 }  // namespace
 
 const Api& context() {
-  Context* c;
-  {
-    std::lock_guard<std::mutex> lock(g_mutex);
-    if (g_context == nullptr) g_context = create();
-    c = g_context;
-  }
-  if (c->osmesa.get_current_context() != c->ctx &&
-      !c->osmesa.make_current(c->ctx, c->dummy, GL_UNSIGNED_BYTE, 1, 1)) {
-    throw std::runtime_error("renderer: OSMesaMakeCurrent failed on this thread");
-  }
-  return c->api;
+  if (t_context == nullptr) t_context = create();
+  return t_context->api;
 }
+
+const void* current_context_id() { return t_context.get(); }
 
 std::string renderer_string() {
   std::lock_guard<std::mutex> lock(g_mutex);
-  return g_context ? g_context->renderer : std::string();
+  return g_renderer;
 }
 
 void check(const Api& g, const char* what) {

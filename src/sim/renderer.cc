@@ -13,7 +13,7 @@
 #include "shoal/lens.h"
 #include "shoal/sim/render_cube.h"
 #include "shoal/sim/render_gl.h"
-#include "shoal/sim/render_pool.h"
+#include "shoal/sim/render_farm.h"
 
 namespace shoal::sim {
 
@@ -36,7 +36,7 @@ RenderParams load_render_params(ConfigNode n) {
   n.get("noise_std", &p.noise_std, Range::closed(0.0, 30.0));
   n.get("exposure", &p.exposure, Range::closed(0.0, 100.0));
   n.get("cull", &p.cull);
-  n.get("threads", &p.threads, Range::closed(1, RenderPool::kMaxThreads));
+  n.get("threads", &p.threads, Range::closed(1, RenderFarm::kMaxThreads));
   std::vector<ConfigNode> lamps = n.list("lamps");
   if (static_cast<int>(lamps.size()) > RenderParams::kMaxLamps) {
     n.fail("lamps", "at most " + std::to_string(RenderParams::kMaxLamps) + " lamps");
@@ -58,12 +58,10 @@ RenderParams load_render_params(ConfigNode n) {
 
 namespace {
 
-constexpr int kFloats = 4;  // per vertex: x, y, z (world), material code
+// Per vertex: x, y, z (world), material code, the hull's centre (world) and yaw (cos, sin).
+constexpr int kFloats = 9;
 constexpr float kMinCameraDepth = 1e-3f;  // the mirror needs the camera below the surface
 constexpr double kFadeStep_m = 0.002;     // resolution of the distance fade table
-// The per-texel and per-pixel loops run in this many chunks of whole rows, claimed by the
-// pool's threads: enough for one thread to take over when the other is slow to start.
-constexpr int kChunks = 8;
 
 // The per-texel pass is compiled for baseline x86-64 (4 lanes) and for AVX2 (8 lanes), picked
 // at load time for the CPU at hand. AVX2 without FMA: the same IEEE operations, so the same
@@ -77,68 +75,98 @@ constexpr int kChunks = 8;
 // The per-texel pass works in blocks of at most this many texels of a row (stack buffer).
 constexpr int kTexelBlock = 128;
 
-// The first row of chunk c of kChunks over `rows` rows (c = kChunks gives rows).
-inline int chunk_row(int c, int rows) { return static_cast<int>(int64_t{rows} * c / kChunks); }
 
 // Material codes written by the rasteriser; the brightness is computed per texel.
 enum Material : uint8_t { kNothing = 0, kWall = 1, kFloor = 2, kHull = 3, kMirrored = 4 };
 
 // The rasteriser only decides which hull each texel shows (material and depth): llvmpipe's cost
-// goes with triangles and fragment-shader work, and a flat shader is several times cheaper than
-// shading the fade, Snell's window and lamps per fragment (bench/render_bench.cc). The tank is
-// not rasterised: its walls and floor are intersected per texel in closed form (draw_cube),
-// which is exact and cheaper than the many partly covered blocks of its large triangles.
+// goes with triangles and fragment-shader work, so the shading of the fade, Snell's window and
+// lamps is left to the per-texel pass (bench/render_bench.cc). The tank is not rasterised: its
+// walls and floor are intersected per texel in closed form (draw_cube), which is exact and
+// cheaper than the many partly covered blocks of its large triangles.
+//
+// Nor is a hull's surface: each hull is drawn as its bounding box (12 triangles, back faces, so
+// that the box covers every ray that can meet the hull, even from a camera inside the box), and
+// the fragment shader intersects the texel's ray with the hull's ellipsoid in closed form,
+// writing the depth of the hit or discarding the fragment. The hull is then exact, the same
+// ellipsoid the LED occlusion test uses (hull_blocks), and llvmpipe's vertex work per hull is a
+// tenth of that of a tessellated ellipsoid (120 triangles), which dominated with many robots.
 const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in float a_code;
+layout(location = 2) in vec3 a_center;
+layout(location = 3) in vec2 a_yaw;
 uniform mat4 u_view_proj;
 flat out float v_code;
+flat out vec3 v_center;
+flat out vec2 v_yaw;
+out vec3 v_world;
 void main() {
   v_code = a_code;
+  v_center = a_center;
+  v_yaw = a_yaw;
+  v_world = a_pos;
   gl_Position = u_view_proj * vec4(a_pos, 1.0);
 }
 )";
 
+// Per fragment: the ray from the cube's centre through the box's back face, in the hull's frame
+// scaled to a unit sphere (yaw only: robots never pitch or roll, and a mirror image in the
+// surface is the same ellipsoid about the mirrored centre); the nearer root, as a window depth
+// of the face's projection (u_depth: f / (f - n) and f n / (f - n)).
 const char* kFragmentShader = R"(#version 330 core
 flat in float v_code;
+flat in vec3 v_center;
+flat in vec2 v_yaw;
+in vec3 v_world;
+uniform vec3 u_cam;
+uniform vec3 u_forward;
+uniform vec3 u_inv_half;
+uniform vec2 u_depth;
 out vec4 o_color;
-void main() { o_color = vec4(v_code / 255.0, 0.0, 0.0, 1.0); }
+void main() {
+  vec3 d = v_world - u_cam;
+  vec3 o = u_cam - v_center;
+  vec3 dl = vec3(v_yaw.x * d.x + v_yaw.y * d.y, v_yaw.x * d.y - v_yaw.y * d.x, d.z) * u_inv_half;
+  vec3 ol = vec3(v_yaw.x * o.x + v_yaw.y * o.y, v_yaw.x * o.y - v_yaw.y * o.x, o.z) * u_inv_half;
+  float a = dot(dl, dl);
+  float b = dot(ol, dl);
+  float c = dot(ol, ol) - 1.0;
+  float disc = b * b - a * c;
+  if (disc <= 0.0) discard;
+  float t = (-b - sqrt(disc)) / a;
+  if (t <= 0.0) discard;  // the camera is inside the hull: it sees none of it, as from inside a shell
+  float eye = t * dot(d, u_forward);
+  if (eye <= 0.0) discard;
+  gl_FragDepth = u_depth.x - u_depth.y / eye;
+  o_color = vec4(v_code / 255.0, 0.0, 0.0, 1.0);
+}
 )";
 
-// The hull: an ellipsoid of hull_length x hull_width x hull_height at hull_center_m, robot
-// frame, its triangles facing outward.
-constexpr int kHullSlices = 12, kHullStacks = 6;
-void hull_mesh(const BluebotModel& m, std::vector<Eigen::Vector3d>* verts,
-               std::vector<uint32_t>* idx) {
+// The hull's bounding box, robot frame: the ellipsoid of hull_length x hull_width x hull_height
+// at hull_center_m; its triangles facing outward.
+void hull_box(const BluebotModel& m, std::vector<Eigen::Vector3d>* verts,
+              std::vector<uint32_t>* idx) {
   const Eigen::Vector3d half(0.5 * m.hull_length_m, 0.5 * m.hull_width_m, 0.5 * m.hull_height_m);
-  verts->push_back(m.hull_center_m + Eigen::Vector3d(half.x(), 0, 0));
-  for (int s = 1; s < kHullStacks; ++s) {
-    const double th = kPi * s / kHullStacks;
-    for (int k = 0; k < kHullSlices; ++k) {
-      const double ph = 2.0 * kPi * k / kHullSlices;
-      verts->push_back(m.hull_center_m +
-                       Eigen::Vector3d(half.x() * std::cos(th),
-                                       half.y() * std::sin(th) * std::cos(ph),
-                                       half.z() * std::sin(th) * std::sin(ph)));
-    }
+  for (int k = 0; k < 8; ++k) {
+    verts->push_back(m.hull_center_m + Eigen::Vector3d((k & 1) ? half.x() : -half.x(),
+                                                       (k & 2) ? half.y() : -half.y(),
+                                                       (k & 4) ? half.z() : -half.z()));
   }
-  verts->push_back(m.hull_center_m - Eigen::Vector3d(half.x(), 0, 0));
-  const uint32_t last = static_cast<uint32_t>(verts->size() - 1);
-  auto ring = [](int s, int k) {
-    return static_cast<uint32_t>(1 + (s - 1) * kHullSlices + (k % kHullSlices));
-  };
-  auto tri = [&](uint32_t a, uint32_t b, uint32_t c) {
-    const Eigen::Vector3d& pa = (*verts)[a];
-    const Eigen::Vector3d n = ((*verts)[b] - pa).cross((*verts)[c] - pa);
-    if (n.dot(pa - m.hull_center_m) < 0.0) std::swap(b, c);
-    idx->insert(idx->end(), {a, b, c});
-  };
-  for (int k = 0; k < kHullSlices; ++k) {
-    tri(0, ring(1, k), ring(1, k + 1));
-    tri(last, ring(kHullStacks - 1, k + 1), ring(kHullStacks - 1, k));
-    for (int s = 1; s + 1 < kHullStacks; ++s) {
-      tri(ring(s, k), ring(s + 1, k), ring(s + 1, k + 1));
-      tri(ring(s, k), ring(s + 1, k + 1), ring(s, k + 1));
+  // Each face: the corners with one coordinate bit fixed, two triangles.
+  for (int axis = 0; axis < 3; ++axis) {
+    const int bit = 1 << axis, o1 = 1 << ((axis + 1) % 3), o2 = 1 << ((axis + 2) % 3);
+    for (int side = 0; side < 2; ++side) {
+      const uint32_t base = side ? bit : 0;
+      uint32_t q[4] = {base, base | o1, base | o1 | o2, base | o2};
+      for (const auto& t : {std::array<uint32_t, 3>{q[0], q[1], q[2]},
+                            std::array<uint32_t, 3>{q[0], q[2], q[3]}}) {
+        uint32_t a = t[0], b = t[1], c = t[2];
+        const Eigen::Vector3d& pa = (*verts)[a];
+        const Eigen::Vector3d n = ((*verts)[b] - pa).cross((*verts)[c] - pa);
+        if (n.dot(pa - m.hull_center_m) < 0.0) std::swap(b, c);
+        idx->insert(idx->end(), {a, b, c});
+      }
     }
   }
 }
@@ -171,12 +199,11 @@ struct Renderer::Impl {
   double cos_critical = 0.0;
   Eigen::Vector3d hull_half;
 
-  std::unique_ptr<RenderPool> pool;  // started once, with p.threads - 1 workers
-
   const gl::Api* g = nullptr;
+  const void* owner = nullptr;  // the thread's context the GL objects live in
   GLuint program = 0, fbo = 0, rb_color = 0, rb_depth = 0;
   GLuint vao_hull = 0, vbo_hull = 0, ebo_hull = 0;
-  GLint loc_view_proj = -1;
+  GLint loc_view_proj = -1, loc_cam = -1, loc_forward = -1;
 
   std::vector<Eigen::Vector3d> hull_verts;   // robot frame, one hull
   std::vector<uint32_t> hull_idx;            // one hull
@@ -238,7 +265,7 @@ struct Renderer::Impl {
     hull_half = Eigen::Vector3d(0.5 * m.hull_length_m, 0.5 * m.hull_width_m, 0.5 * m.hull_height_m);
     const double span = t.type == "box" ? std::hypot(t.length_m, t.width_m) : t.diameter_m;
     far_m = 1.5 * std::hypot(span, 2.0 * t.depth_m) + 1.0;
-    hull_mesh(m, &hull_verts, &hull_idx);
+    hull_box(m, &hull_verts, &hull_idx);
     atlas.resize(static_cast<size_t>(cube.atlas_width) * cube.atlas_height);
     depth.resize(atlas.size());
     shade.assign(1 + atlas.size(), 0);
@@ -326,14 +353,15 @@ struct Renderer::Impl {
                                             -32767L, 32767L));
       }
     }
-    pool = std::make_unique<RenderPool>(p.threads);
     level = {static_cast<float>(p.water_level), static_cast<float>(p.wall_level),
              static_cast<float>(p.floor_level), static_cast<float>(p.hull_level)};
     init_gl();
   }
 
   ~Impl() {
-    if (g == nullptr) return;
+    // GL names are per context: deleting them from another thread's context would delete that
+    // context's objects. (A Renderer is destroyed on its own thread; RenderFarm sees to it.)
+    if (g == nullptr || gl::current_context_id() != owner) return;
     g->glDeleteProgram(program);
     g->glDeleteFramebuffers(1, &fbo);
     const GLuint rbs[2] = {rb_color, rb_depth};
@@ -359,6 +387,7 @@ struct Renderer::Impl {
 
   void init_gl() {
     g = &gl::context();
+    owner = gl::current_context_id();
     const GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader);
     const GLuint fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
     program = g->glCreateProgram();
@@ -376,6 +405,14 @@ struct Renderer::Impl {
     }
     g->glUseProgram(program);
     loc_view_proj = g->glGetUniformLocation(program, "u_view_proj");
+    loc_cam = g->glGetUniformLocation(program, "u_cam");
+    loc_forward = g->glGetUniformLocation(program, "u_forward");
+    g->glUniform3f(g->glGetUniformLocation(program, "u_inv_half"),
+                   static_cast<float>(1.0 / hull_half.x()), static_cast<float>(1.0 / hull_half.y()),
+                   static_cast<float>(1.0 / hull_half.z()));
+    g->glUniform2f(g->glGetUniformLocation(program, "u_depth"),
+                   static_cast<float>(far_m / (far_m - near_m)),
+                   static_cast<float>(far_m * near_m / (far_m - near_m)));
 
     g->glGenFramebuffers(1, &fbo);
     g->glBindFramebuffer(GL_FRAMEBUFFER, fbo);
@@ -410,9 +447,24 @@ struct Renderer::Impl {
     g->glEnableVertexAttribArray(1);
     g->glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, stride,
                              reinterpret_cast<const void*>(3 * sizeof(float)));
+    g->glEnableVertexAttribArray(2);
+    g->glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, stride,
+                             reinterpret_cast<const void*>(4 * sizeof(float)));
+    g->glEnableVertexAttribArray(3);
+    g->glVertexAttribPointer(3, 2, GL_FLOAT, GL_FALSE, stride,
+                             reinterpret_cast<const void*>(7 * sizeof(float)));
+  }
+
+  // Every GL call must come from the thread that made the renderer: its context holds the
+  // renderer's objects, another thread's does not.
+  void check_thread() const {
+    if (gl::current_context_id() != owner) {
+      throw std::logic_error("renderer: used on a thread other than the one that made it");
+    }
   }
 
   void set_scene(const std::vector<RobotPose>& poses) {
+    check_thread();
     const bool resized = poses.size() != robots.size();
     ++scene_version;
     robots.resize(poses.size());
@@ -438,13 +490,20 @@ struct Renderer::Impl {
     hull_scratch.resize(poses.size() * 2 * nv * kFloats);
     float* out = hull_scratch.data();
     for (const Robot& r : robots) {
+      const float yaw_c = static_cast<float>(r.rot(0, 0)), yaw_s = static_cast<float>(r.rot(1, 0));
       for (int mirror = 0; mirror < 2; ++mirror) {
+        const double flip = mirror ? -1.0 : 1.0;
         for (const Eigen::Vector3d& v : hull_verts) {
           const Eigen::Vector3d w = r.pose.position_m + r.rot * v;
           *out++ = static_cast<float>(w.x());
           *out++ = static_cast<float>(w.y());
-          *out++ = static_cast<float>(mirror ? -w.z() : w.z());
+          *out++ = static_cast<float>(flip * w.z());
           *out++ = mirror ? kHull | kMirrored : kHull;
+          *out++ = static_cast<float>(r.hull_center.x());
+          *out++ = static_cast<float>(r.hull_center.y());
+          *out++ = static_cast<float>(flip * r.hull_center.z());
+          *out++ = yaw_c;
+          *out++ = yaw_s;
         }
       }
     }
@@ -559,10 +618,9 @@ struct Renderer::Impl {
 
   // Sensor noise: per pixel, a sample of a table of normal draws (1/256 gray level units)
   // picked by 16 random bits, four pixels per 64-bit draw of the image's own stream.
-  void add_noise(int robot_id, int camera, uint8_t* out) {
-    uint64_t& frame = frames[static_cast<size_t>(2 * robot_id + camera)];
+  void add_noise(int robot_id, int camera, uint64_t frame, uint8_t* out) {
     Rng rng(derive_seed(static_cast<int64_t>(seed), static_cast<uint64_t>(2 * robot_id + camera),
-                        frame++));
+                        frame));
     const int n = cube.image_width * cube.image_height;
     const int16_t* table = noise_table.data();
     uint64_t bits = 0;
@@ -575,6 +633,17 @@ struct Renderer::Impl {
   }
 
   void render(int robot_id, int camera, uint8_t* out) {
+    if (camera != 0 && camera != 1) {
+      throw std::invalid_argument("renderer: camera must be 0 (left) or 1 (right), not " +
+                                  std::to_string(camera));
+    }
+    slot_of(robot_id);  // names an unknown robot before the frame counter grows
+    uint64_t& frame = frames[static_cast<size_t>(2 * robot_id + camera)];
+    render_frame(robot_id, camera, frame++, out);
+  }
+
+  void render_frame(int robot_id, int camera, uint64_t frame, uint8_t* out) {
+    check_thread();
     if (camera != 0 && camera != 1) {
       throw std::invalid_argument("renderer: camera must be 0 (left) or 1 (right), not " +
                                   std::to_string(camera));
@@ -598,7 +667,7 @@ struct Renderer::Impl {
     const Clock::time_point t1 = Clock::now();
     compose(shared_cube ? camera : 0, out);
     draw_leds(slot, cam, cam_to_world.transpose(), out);
-    if (p.noise_std > 0.0) add_noise(robot_id, camera, out);
+    if (p.noise_std > 0.0) add_noise(robot_id, camera, frame, out);
     const Clock::time_point t2 = Clock::now();
     stats.images++;
     stats.gl_s += seconds(t0, t1);
@@ -616,12 +685,15 @@ struct Renderer::Impl {
     g->glEnable(GL_DEPTH_TEST);
     g->glDepthFunc(GL_LESS);
     g->glEnable(GL_CULL_FACE);
+    g->glCullFace(GL_FRONT);  // a hull's box by its back faces (see kFragmentShader)
     g->glDisable(GL_SCISSOR_TEST);
     g->glViewport(0, 0, cube.atlas_width, cube.atlas_height);
     g->glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
     g->glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     g->glEnable(GL_SCISSOR_TEST);
     g->glBindVertexArray(vao_hull);
+    g->glUniform3f(loc_cam, static_cast<float>(cam.x()), static_cast<float>(cam.y()),
+                   static_cast<float>(cam.z()));
 
     const GLsizei per_hull = static_cast<GLsizei>(hull_idx.size());
     const double n = near_m, f = far_m;
@@ -668,6 +740,8 @@ struct Renderer::Impl {
       proj(3, 2) = -1.0;
       const Eigen::Matrix4f vp = (proj * view).cast<float>();  // column-major, as GL wants
       g->glUniformMatrix4fv(loc_view_proj, 1, GL_FALSE, vp.data());
+      const Eigen::Vector3f fw = (cube_to_world * face.f).cast<float>();
+      g->glUniform3f(loc_forward, fw.x(), fw.y(), fw.z());
       g->glViewport(face.x0, face.y0, face.w, face.h);
       g->glScissor(face.x0, face.y0, face.w, face.h);
       // Side planes of the face's frustum, normals inward (camera frame).
@@ -748,13 +822,7 @@ struct Renderer::Impl {
         {&Impl::shade_span<false, false>, &Impl::shade_span<false, true>},
         {&Impl::shade_span<true, false>, &Impl::shade_span<true, true>}};
     const Pass pass = kPass[box_tank][lamps];
-    const int ah = cube.atlas_height;
-    pool->run(kChunks, [&](int chunk) {
-      const int32_t s1 = span_row[chunk_row(chunk + 1, ah)];
-      for (int32_t k = span_row[chunk_row(chunk, ah)]; k < s1; ++k) {
-        (this->*pass)(tp, spans[k].begin, spans[k].end, hulls);
-      }
-    });
+    for (const Span& sp : spans) (this->*pass)(tp, sp.begin, sp.end, hulls);
   }
 
   // What the per-texel pass needs: the cube's centre, the robot's yaw, the cube's ray table,
@@ -887,18 +955,7 @@ struct Renderer::Impl {
     const int n = cube.image_width * cube.image_height;
     const LutEntry* lut = cube.lut.data() + static_cast<size_t>(view) * n;
     const uint8_t* texel = shade.data() + 1;  // texel[-1] is 0
-    const int w = cube.image_width, h = cube.image_height;
-    pool->run(kChunks, [&](int chunk) {
-      // The pointers in locals: a byte store may alias anything, so GCC would reload them from
-      // the closure for every pixel.
-      const LutEntry* from = lut;
-      const uint8_t* shades = texel;
-      uint8_t* to = out;
-      const int k1 = chunk_row(chunk + 1, h) * w;
-      for (int k = chunk_row(chunk, h) * w; k < k1; ++k) {
-        to[k] = shades[from[k].index];
-      }
-    });
+    for (int k = 0; k < n; ++k) out[k] = texel[lut[k].index];
   }
 
   // Lamp light along the world-frame unit ray d from `cam` refracted out through the surface
@@ -941,6 +998,9 @@ Renderer::~Renderer() = default;
 void Renderer::set_scene(const std::vector<RobotPose>& robots) { impl_->set_scene(robots); }
 void Renderer::render(int robot_id, int camera, uint8_t* out) {
   impl_->render(robot_id, camera, out);
+}
+void Renderer::render_frame(int robot_id, int camera, uint64_t frame, uint8_t* out) {
+  impl_->render_frame(robot_id, camera, frame, out);
 }
 int Renderer::width() const { return impl_->cube.image_width; }
 int Renderer::height() const { return impl_->cube.image_height; }

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <new>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
@@ -17,6 +18,7 @@
 #include "shoal/frames.h"
 #include "shoal/lens.h"
 #include "shoal/sim/render_cube.h"
+#include "shoal/sim/render_farm.h"
 #include "shoal/sim/renderer.h"
 
 // Counts heap allocations, to show that a frame allocates nothing.
@@ -340,8 +342,9 @@ TEST(Render, IdenticalScenesRenderIdenticalBytes) {
   EXPECT_NEAR(std::sqrt(sq / n / 2.0), p.noise_std, 0.3);
 }
 
-// The pool splits the tank and compose loops by rows and the noise stays on the caller: any
-// thread count gives the single-threaded bytes, with noise and lamps on, in both tank shapes.
+// A farm renders each robot whole on one of its threads, the noise numbered per camera: any
+// thread count gives the bytes of one Renderer rendering every robot in turn, with noise and
+// lamps on, in both tank shapes, over moving frames.
 TEST(Render, ThreadCountDoesNotChangeABit) {
   const BluebotModel m = model();
   RenderParams p;
@@ -357,29 +360,68 @@ TEST(Render, ThreadCountDoesNotChangeABit) {
     p1.threads = 1;
     p2.threads = 2;
     p3.threads = 3;
-    Renderer a(m, t, p1, 7), b(m, t, p2, 7), c(m, t, p3, 7);
+    Renderer alone(m, t, p, 7);
+    RenderFarm a(m, t, p1, 7), b(m, t, p2, 7), c(m, t, p3, 7);
     EXPECT_EQ(b.params().threads, 2);
     std::vector<RobotPose> scene = hexagon_scene();
-    std::vector<uint8_t> ia(a.width() * a.height()), ib(ia.size()), ic(ia.size());
+    const size_t n = static_cast<size_t>(alone.width() * alone.height());
+    std::vector<int> ids;
+    for (const RobotPose& rp : scene) ids.push_back(rp.id);
+    std::vector<std::vector<uint8_t>> want(2 * scene.size()), ia = want, ib = want, ic = want;
+    auto pointers = [&](std::vector<std::vector<uint8_t>>& v) {
+      std::vector<uint8_t*> out;
+      for (auto& img : v) {
+        img.assign(n, 0);
+        out.push_back(img.data());
+      }
+      return out;
+    };
+    std::vector<uint8_t*> pa = pointers(ia), pb = pointers(ib), pc = pointers(ic);
+    for (auto& img : want) img.assign(n, 0);
     for (int frame = 0; frame < 3; ++frame) {
       for (RobotPose& rp : scene) rp.position_m.x() += 0.01;
-      a.set_scene(scene);
-      b.set_scene(scene);
-      c.set_scene(scene);
-      for (const RobotPose& rp : scene) {
-        for (int cam = 0; cam < 2; ++cam) {
-          a.render(rp.id, cam, ia.data());
-          b.render(rp.id, cam, ib.data());
-          c.render(rp.id, cam, ic.data());
-          ASSERT_EQ(ia, ib) << t.type << " frame " << frame << " robot " << rp.id << " cam " << cam;
-          ASSERT_EQ(ia, ic) << t.type << " frame " << frame << " robot " << rp.id << " cam " << cam;
-        }
+      alone.set_scene(scene);
+      for (size_t i = 0; i < scene.size(); ++i) {
+        alone.render(scene[i].id, 1, want[2 * i + 1].data());
+        alone.render(scene[i].id, 0, want[2 * i].data());
+      }
+      for (RenderFarm* f : {&a, &b, &c}) f->set_scene(scene);
+      a.render(ids, pa.data());
+      b.render(ids, pb.data());
+      c.render(ids, pc.data());
+      for (size_t k = 0; k < want.size(); ++k) {
+        ASSERT_EQ(want[k], ia[k]) << t.type << " frame " << frame << " image " << k;
+        ASSERT_EQ(want[k], ib[k]) << t.type << " frame " << frame << " image " << k;
+        ASSERT_EQ(want[k], ic[k]) << t.type << " frame " << frame << " image " << k;
       }
     }
+    EXPECT_EQ(c.stats().images, 3 * 2 * scene.size());
+    // A robot that is not in the scene is named, whichever thread met it.
+    std::vector<int> bad = {ids[0], 99, ids[1]};
+    std::vector<uint8_t*> out(6, pc[0]);
+    EXPECT_THROW(c.render(bad, out.data()), std::invalid_argument);
   }
   EXPECT_THROW(load_render_params(ConfigNode::load_string("threads: 0\n", "r.yaml")),
                ConfigError);
   EXPECT_EQ(load_render_params(ConfigNode::load_string("threads: 1\n", "r.yaml")).threads, 1);
+}
+
+// A renderer's OpenGL objects live in its thread's context: another thread cannot use it.
+TEST(Render, ARendererRefusesAnotherThread) {
+  Renderer r(model(), TankSpec{}, RenderParams{}, 1);
+  r.set_scene(hexagon_scene());
+  std::vector<uint8_t> img(static_cast<size_t>(r.width() * r.height()));
+  bool refused = false;
+  std::thread other([&] {
+    try {
+      r.render(1, 0, img.data());
+    } catch (const std::logic_error&) {
+      refused = true;
+    }
+  });
+  other.join();
+  EXPECT_TRUE(refused);
+  r.render(1, 0, img.data());  // its own thread still can
 }
 
 // A swarm of 50: a leader and 49 followers on three rings round it (config/scenarios/

@@ -19,6 +19,7 @@
 namespace shoal::sim {
 
 class Renderer;
+class RenderFarm;
 
 class Engine {
  public:
@@ -43,7 +44,9 @@ class Engine {
 
   // Sensors of a due robot at this stop.
   double depth_reading(int id);                                  // fresh pressure reading
-  const uint8_t* image(int id, int camera);                      // rendered mode
+  // Rendered mode. The first image asked for at a stop renders both cameras of every due
+  // follower at once (RenderFarm: on render.threads threads).
+  const uint8_t* image(int id, int camera);
   const std::vector<Eigen::Vector3d>& led_rays(int id);          // analytic mode
   int image_width() const;
   int image_height() const;
@@ -51,7 +54,8 @@ class Engine {
   void set_command(int id, const FinCommand& cmd) { world_->set_command(id, cmd); }
   void fill_truth(truth_t* out) const;
   World& world() { return *world_; }
-  Renderer* renderer() { return renderer_.get(); }
+  // The renderer on the calling thread, its scene this stop's (snapshots); nullptr if analytic.
+  Renderer* renderer();
   bool leds_on(int id) const { return leds_[static_cast<size_t>(id)]; }
 
  private:
@@ -62,7 +66,7 @@ class Engine {
   const Scenario& s_;
   bool rendered_;
   std::unique_ptr<World> world_;
-  std::unique_ptr<Renderer> renderer_;
+  std::unique_ptr<RenderFarm> farm_;
   std::vector<bool> leds_;
   std::vector<int64_t> next_due_us_;
   std::vector<Rng> clock_rng_;
@@ -74,6 +78,8 @@ class Engine {
   bool scene_valid_ = false;
   std::vector<std::vector<uint8_t>> images_;       // [robot * 2 + camera]
   std::vector<int64_t> image_tick_;                // tick each image was rendered for
+  std::vector<int> render_batch_;                  // scratch: the robots image() renders
+  std::vector<uint8_t*> render_out_;               // scratch: their images
   std::vector<std::vector<Eigen::Vector3d>> rays_;  // [robot]
   std::vector<int64_t> rays_tick_;                  // [robot]: tick rays_ was computed for
 };

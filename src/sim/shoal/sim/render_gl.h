@@ -18,7 +18,8 @@ namespace shoal::sim::gl {
   X(glCompileShader) X(glGetShaderiv) X(glGetShaderInfoLog) X(glDeleteShader)                   \
   X(glCreateProgram) X(glAttachShader) X(glLinkProgram) X(glGetProgramiv)                       \
   X(glGetProgramInfoLog) X(glDeleteProgram) X(glUseProgram) X(glGetUniformLocation)             \
-  X(glUniform1i) X(glUniform1f) X(glUniform3f) X(glUniform1fv) X(glUniform4fv)                  \
+  X(glUniform1i) X(glUniform1f) X(glUniform2f) X(glUniform3f) X(glUniform1fv) X(glUniform4fv)    \
+  X(glCullFace)                                                                                 \
   X(glUniformMatrix4fv) X(glGenVertexArrays) X(glBindVertexArray) X(glDeleteVertexArrays)       \
   X(glGenBuffers) X(glBindBuffer) X(glBufferData) X(glBufferSubData) X(glDeleteBuffers)         \
   X(glEnableVertexAttribArray) X(glVertexAttribPointer) X(glGenFramebuffers)                    \
@@ -32,10 +33,14 @@ struct Api {
 #undef SHOAL_GL_DECLARE
 };
 
-// Creates the context on first use (OpenGL 3.3 core, logs GL_RENDERER to stderr once) and makes
-// it current on the calling thread. Throws std::runtime_error when OSMesa cannot.
+// The calling thread's context, created and made current on the thread's first call (OpenGL 3.3
+// core; the process's first logs GL_RENDERER to stderr). Each thread has its own: GL objects
+// made on one thread do not exist on another. A thread's context is destroyed when the thread
+// ends. Throws std::runtime_error when OSMesa cannot.
 const Api& context();
-// GL_RENDERER and GL_VERSION of the process's context ("" before it exists).
+// Identifies the calling thread's context (nullptr before its first context()).
+const void* current_context_id();
+// GL_RENDERER and GL_VERSION of the process's first context ("" before it exists).
 std::string renderer_string();
 // Throws std::runtime_error naming `what` when OpenGL reports an error.
 void check(const Api& g, const char* what);

@@ -63,8 +63,9 @@ struct RenderParams {
   // by at least 15 exp(-D / visibility_m) gray levels (3 at 6.3 m, the farthest wall of the 6 m
   // x 2 m cylinder), and even the farthest hull covers whole texels.
   bool cull = true;
-  // Threads for the per-texel and per-pixel loops, the caller's included (1: no worker); the
-  // images are the same bytes for any count.
+  // Renderers working at once in a RenderFarm (the engine's), each on whole robots on a thread
+  // of its own, the caller's included (1: the caller alone); the images are the same bytes for
+  // any count. A Renderer alone renders on its caller's thread.
   int threads = 2;
 
   static constexpr int kMaxLamps = 8;
@@ -91,9 +92,10 @@ struct RenderStats {
 
 class Renderer {
  public:
-  // The first Renderer of the process creates the one OSMesa context and logs GL_RENDERER to
-  // stderr; later Renderers share it. Use from one thread at a time. Throws std::runtime_error
-  // when no OpenGL 3.3 context can be created, std::invalid_argument on bad parameters.
+  // Renders with the calling thread's OSMesa context (made on the thread's first Renderer; the
+  // process's first logs GL_RENDERER to stderr). Use it on the thread that made it, and destroy
+  // it there: other threads throw std::logic_error. Throws std::runtime_error when no OpenGL 3.3
+  // context can be created, std::invalid_argument on bad parameters.
   Renderer(const BluebotModel& robot, const TankSpec& tank, const RenderParams& p, uint64_t seed);
   // Parses s.sim's `render` child (not s.sim itself); the noise seed derives from s.seed.
   static Renderer from_scenario(const Scenario& s);
@@ -109,6 +111,9 @@ class Renderer {
   // Renders camera 0 (left) or 1 (right) of robot `robot_id` of the current scene into
   // out[row * width() + col]. Throws std::invalid_argument for an unknown robot or camera.
   void render(int robot_id, int camera, uint8_t* out);
+  // The same, with the number of this camera's image (its noise stream) given: render() counts
+  // them itself, one per call.
+  void render_frame(int robot_id, int camera, uint64_t frame, uint8_t* out);
 
   int width() const;
   int height() const;

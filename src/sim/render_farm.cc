@@ -1,0 +1,166 @@
+#include "shoal/sim/render_farm.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+#include "shoal/sim/render_gl.h"
+
+namespace shoal::sim {
+
+RenderFarm::RenderFarm(const BluebotModel& robot, const TankSpec& tank, const RenderParams& p,
+                       uint64_t seed)
+    : model_(robot), tank_(tank), params_(p), seed_(seed) {
+  if (p.threads < 1 || p.threads > kMaxThreads) {
+    throw std::invalid_argument("renderer: threads must be in [1, " +
+                                std::to_string(kMaxThreads) + "], not " +
+                                std::to_string(p.threads));
+  }
+  local_ = std::make_unique<Renderer>(robot, tank, p, seed);
+  for (int i = 1; i < p.threads; ++i) {
+    workers_.push_back(std::make_unique<Worker>());
+    Worker* w = workers_.back().get();
+    w->thread = std::thread([this, w] { work(w); });
+  }
+}
+
+std::unique_ptr<RenderFarm> RenderFarm::from_scenario(const Scenario& s) {
+  ConfigNode sim = s.sim;
+  const RenderParams p = load_render_params(sim.child("render"));
+  return std::make_unique<RenderFarm>(s.robot, s.tank, p, derive_seed(s.seed, /*stream=*/4));
+}
+
+RenderFarm::~RenderFarm() {
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  for (auto& w : workers_) w->thread.join();
+}
+
+void RenderFarm::set_scene(const std::vector<RobotPose>& robots) {
+  scene_ = robots;
+  ++scene_version_;
+  int max_id = -1;
+  for (const RobotPose& r : robots) max_id = std::max(max_id, r.id);
+  if (frames_.size() < static_cast<size_t>(2 * (max_id + 1))) frames_.resize(2 * (max_id + 1), 0);
+}
+
+bool RenderFarm::claim(int* index) {
+  std::lock_guard<std::mutex> lock(m_);
+  if (job_next_ >= job_size_) return false;
+  *index = job_next_++;
+  return true;
+}
+
+void RenderFarm::render_item(Worker& w, int index) {
+  if (w.scene_version != scene_version_) {
+    w.renderer->set_scene(scene_);
+    w.scene_version = scene_version_;
+  }
+  const int id = (*job_robots_)[static_cast<size_t>(index)];
+  if (id < 0 || static_cast<size_t>(2 * id + 1) >= frames_.size()) {
+    throw std::invalid_argument("renderer: robot " + std::to_string(id) +
+                                " is not in the scene (call set_scene first)");
+  }
+  // Each robot is claimed by one thread per job, so its counters are touched by that one only.
+  for (int camera : {1, 0}) {
+    uint64_t& frame = frames_[static_cast<size_t>(2 * id + camera)];
+    w.renderer->render_frame(id, camera, frame, job_out_[2 * index + camera]);
+    ++frame;
+  }
+}
+
+void RenderFarm::finish_item(std::exception_ptr error) {
+  bool last;
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    if (error && !job_error_) job_error_ = error;
+    last = ++job_done_ == job_size_;
+  }
+  if (last) done_cv_.notify_one();
+}
+
+void RenderFarm::work(Worker* w) {
+  uint64_t seen = 0;
+  for (;;) {
+    {
+      std::unique_lock<std::mutex> lock(m_);
+      wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      if (stop_) break;
+      seen = generation_;
+    }
+    for (int i; claim(&i);) {
+      std::exception_ptr error;
+      try {
+        if (!w->renderer) w->renderer = std::make_unique<Renderer>(model_, tank_, params_, seed_);
+        render_item(*w, i);
+      } catch (...) {
+        error = std::current_exception();
+      }
+      finish_item(error);
+    }
+  }
+  w->renderer.reset();  // on this thread, whose context holds its objects
+}
+
+void RenderFarm::render(const std::vector<int>& robots, uint8_t* const* out) {
+  if (robots.empty()) return;
+  Worker self;  // the caller's renderer, lent for the job
+  self.renderer = std::move(local_);
+  self.scene_version = local_version_;
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    job_robots_ = &robots;
+    job_out_ = out;
+    job_next_ = 0;
+    job_done_ = 0;
+    job_size_ = static_cast<int>(robots.size());
+    job_error_ = nullptr;
+    if (robots.size() > 1 && !workers_.empty()) ++generation_;
+  }
+  if (robots.size() > 1) wake_.notify_all();
+  for (int i; claim(&i);) {
+    std::exception_ptr error;
+    try {
+      render_item(self, i);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    finish_item(error);
+  }
+  std::exception_ptr error;
+  {
+    std::unique_lock<std::mutex> lock(m_);
+    done_cv_.wait(lock, [&] { return job_done_ == job_size_; });
+    error = job_error_;
+    job_robots_ = nullptr;
+    job_out_ = nullptr;
+  }
+  local_ = std::move(self.renderer);
+  local_version_ = self.scene_version;
+  if (error) std::rethrow_exception(error);
+}
+
+RenderStats RenderFarm::stats() const {
+  RenderStats s = local_->stats();
+  for (const auto& w : workers_) {
+    if (!w->renderer) continue;
+    const RenderStats& r = w->renderer->stats();
+    s.images += r.images;
+    s.gl_s += r.gl_s;
+    s.compose_s += r.compose_s;
+  }
+  return s;
+}
+
+Renderer& RenderFarm::local() {
+  if (local_version_ != scene_version_) {
+    local_->set_scene(scene_);
+    local_version_ = scene_version_;
+  }
+  return *local_;
+}
+
+}  // namespace shoal::sim
