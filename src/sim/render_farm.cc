@@ -16,7 +16,7 @@ RenderFarm::RenderFarm(const BluebotModel& robot, const TankSpec& tank, const Re
                                 std::to_string(kMaxThreads) + "], not " +
                                 std::to_string(p.threads));
   }
-  local_ = std::make_unique<Renderer>(robot, tank, p, seed);
+  self_.renderer = std::make_unique<Renderer>(robot, tank, p, seed);
   for (int i = 1; i < p.threads; ++i) {
     workers_.push_back(std::make_unique<Worker>());
     Worker* w = workers_.back().get();
@@ -107,9 +107,6 @@ void RenderFarm::work(Worker* w) {
 
 void RenderFarm::render(const std::vector<int>& robots, uint8_t* const* out) {
   if (robots.empty()) return;
-  Worker self;  // the caller's renderer, lent for the job
-  self.renderer = std::move(local_);
-  self.scene_version = local_version_;
   {
     std::lock_guard<std::mutex> lock(m_);
     job_robots_ = &robots;
@@ -124,7 +121,7 @@ void RenderFarm::render(const std::vector<int>& robots, uint8_t* const* out) {
   for (int i; claim(&i);) {
     std::exception_ptr error;
     try {
-      render_item(self, i);
+      render_item(self_, i);
     } catch (...) {
       error = std::current_exception();
     }
@@ -138,13 +135,11 @@ void RenderFarm::render(const std::vector<int>& robots, uint8_t* const* out) {
     job_robots_ = nullptr;
     job_out_ = nullptr;
   }
-  local_ = std::move(self.renderer);
-  local_version_ = self.scene_version;
   if (error) std::rethrow_exception(error);
 }
 
 RenderStats RenderFarm::stats() const {
-  RenderStats s = local_->stats();
+  RenderStats s = self_.renderer->stats();
   for (const auto& w : workers_) {
     if (!w->renderer) continue;
     const RenderStats& r = w->renderer->stats();
@@ -156,11 +151,11 @@ RenderStats RenderFarm::stats() const {
 }
 
 Renderer& RenderFarm::local() {
-  if (local_version_ != scene_version_) {
-    local_->set_scene(scene_);
-    local_version_ = scene_version_;
+  if (self_.scene_version != scene_version_) {
+    self_.renderer->set_scene(scene_);
+    self_.scene_version = scene_version_;
   }
-  return *local_;
+  return *self_.renderer;
 }
 
 }  // namespace shoal::sim

@@ -40,10 +40,10 @@ class RenderFarm {
   // first error a renderer raised. Call from the thread that made the farm.
   void render(const std::vector<int>& robots, uint8_t* const* out);
 
-  int width() const { return local_->width(); }
-  int height() const { return local_->height(); }
-  std::string gl_renderer() const { return local_->gl_renderer(); }
-  const RenderParams& params() const { return local_->params(); }
+  int width() const { return self_.renderer->width(); }
+  int height() const { return self_.renderer->height(); }
+  std::string gl_renderer() const { return self_.renderer->gl_renderer(); }
+  const RenderParams& params() const { return self_.renderer->params(); }
   // Summed over the renderers (read between render() calls).
   RenderStats stats() const;
   // The caller's renderer, its scene the farm's after render() (snapshots).
@@ -66,8 +66,7 @@ class RenderFarm {
   TankSpec tank_;
   RenderParams params_;
   uint64_t seed_;
-  std::unique_ptr<Renderer> local_;
-  uint64_t local_version_ = 0;
+  Worker self_;  // the caller's renderer (no thread of its own)
   std::vector<std::unique_ptr<Worker>> workers_;
   std::vector<RobotPose> scene_;
   uint64_t scene_version_ = 0;
