@@ -696,7 +696,8 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
       "follower's perception cycle whose cost also grows with the robots in the scene (render, "
       "publish, vision, analytic rays: each follower sees the others). The table shows the form "
       "with the smaller largest relative residual (`max res`). The 50-robot prediction sums the "
-      "stages; in-process everything runs on one core; in multi-process runs the sim's stages are "
+      "stages; in-process the render stage runs on the sim's render threads (`sim.render.threads`, "
+      "2: both cores) and everything else on one core; in multi-process runs the sim's stages are "
       "its critical path only while the robots' processes keep up (here they share 2 cores). "
       "`measured` is `config/scenarios/swarm_50.yaml` (1 leader + 49 followers on three rings, "
       "the same 5 Hz common clock) in the same repetitions.")
