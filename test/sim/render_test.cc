@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <new>
 #include <string>
 #include <thread>
@@ -258,6 +259,89 @@ TEST(Render, BackgroundShowsFloorWallHullAndSnellsWindow) {
   r.set_scene({observer, blocker});
   r.render(0, 1, img.data());
   EXPECT_NEAR(at({0, 0, 1}), faded(p, p.hull_level, 0.3 - 0.5 * m.hull_length_m), 1);
+}
+
+// A hull is the ellipsoid itself, not a tessellation of it: every pixel shows a hull exactly
+// where the ray of the texel it samples meets another robot's ellipsoid (or, above the surface
+// and outside Snell's window, the ellipsoid's mirror image), computed here in closed form in
+// double precision. Only texels whose centre grazes a silhouette may disagree (single-precision
+// rounding in the shader: 1 of 2544 hull pixels here). An inscribed 120-triangle ellipsoid would
+// miss a few per cent of them along every silhouette.
+TEST(Render, HullsAreTheExactEllipsoid) {
+  const BluebotModel m = model();
+  RenderParams p;
+  p.water_level = p.wall_level = p.floor_level = p.window_level = 0.0;
+  p.hull_level = 200.0;
+  p.visibility_m = 1e6;  // no fade: a hull is 200, anything else 0
+  Renderer r(m, TankSpec{}, p, 1);
+  const FisheyeLens lens(m.lens);
+  const CubeLayout cube = build_cube_layout(
+      lens, p.face_px, {camera_to_robot(m.cameras[0].azimuth_rad),
+                        camera_to_robot(m.cameras[1].azimuth_rad)});
+  ASSERT_EQ(m.cameras[0].position_m, m.cameras[1].position_m);  // one cube for both cameras
+  const Eigen::Vector3d half(0.5 * m.hull_length_m, 0.5 * m.hull_width_m, 0.5 * m.hull_height_m);
+  const double cos_critical = std::sqrt(1.0 - 1.0 / (p.refractive_index * p.refractive_index));
+  Rng rng(5);
+  std::vector<uint8_t> img(static_cast<size_t>(r.width() * r.height()));
+  int hull_pixels = 0, differ = 0;
+  for (int frame = 0; frame < 4; ++frame) {
+    std::vector<RobotPose> scene{{0, Eigen::Vector3d(0.3, -0.2, 0.6), rng.uniform(-kPi, kPi), false}};
+    for (int i = 1; i <= 8; ++i) {  // neighbours 0.3 to 1.2 m away, some near the surface
+      const double a = rng.uniform(-kPi, kPi), d = rng.uniform(0.3, 1.2);
+      scene.push_back({i,
+                       scene[0].position_m + Eigen::Vector3d(d * std::cos(a), d * std::sin(a),
+                                                             rng.uniform(-0.5, 0.3)),
+                       rng.uniform(-kPi, kPi), false});
+    }
+    r.set_scene(scene);
+    const Eigen::Matrix3d rot = rot_z(scene[0].yaw_rad);
+    const Eigen::Vector3d cam = scene[0].position_m + rot * m.cameras[0].position_m;
+    // Nearest positive hit of the ray cam + t d with robot j's ellipsoid (mirrored: its image
+    // in the surface), or infinity.
+    auto hit = [&](const Eigen::Vector3d& d, const RobotPose& rp, bool mirrored) {
+      const Eigen::Matrix3d R = rot_z(rp.yaw_rad);
+      Eigen::Vector3d c = rp.position_m + R * m.hull_center_m;
+      if (mirrored) c.z() = -c.z();
+      const Eigen::Vector3d o = (R.transpose() * (cam - c)).cwiseQuotient(half);
+      const Eigen::Vector3d v = (R.transpose() * d).cwiseQuotient(half);
+      const double qa = v.squaredNorm(), qb = o.dot(v), qc = o.squaredNorm() - 1.0;
+      const double disc = qb * qb - qa * qc;
+      if (disc <= 0.0) return std::numeric_limits<double>::infinity();
+      const double t = (-qb - std::sqrt(disc)) / qa;
+      return t > 0.0 ? t : std::numeric_limits<double>::infinity();
+    };
+    for (int camera = 0; camera < 2; ++camera) {
+      r.render(0, camera, img.data());
+      const int n = cube.image_width * cube.image_height;
+      for (int k = 0; k < n; ++k) {
+        const int32_t texel = cube.lut[static_cast<size_t>(camera * n + k)].index;
+        if (texel < 0) continue;
+        const int x = texel % cube.atlas_width, y = texel / cube.atlas_width;
+        Eigen::Vector3d d = Eigen::Vector3d::Zero();
+        for (const CubeFace& f : cube.faces) {
+          if (x < f.x0 || x >= f.x0 + f.w || y < f.y0 || y >= f.y0 + f.h) continue;
+          d = rot * (f.f + (f.a0 + (x - f.x0 + 0.5) * f.step) * f.r +
+                     (f.b0 + (y - f.y0 + 0.5) * f.step) * f.u).normalized();
+        }
+        ASSERT_GT(d.norm(), 0.5);
+        bool want = false;
+        for (size_t j = 1; j < scene.size(); ++j) {
+          if (std::isfinite(hit(d, scene[j], false))) want = true;
+          // A mirror image is met above the surface, outside the window (inside it shows the
+          // room, level 0 here).
+          const double tm = hit(d, scene[j], true);
+          if (std::isfinite(tm) && (cam + tm * d).z() < 0.0 && !(-d.z() > cos_critical)) {
+            want = true;
+          }
+        }
+        const bool got = img[static_cast<size_t>(k)] >= 100;
+        hull_pixels += want;
+        differ += want != got;
+      }
+    }
+  }
+  EXPECT_GT(hull_pixels, 2000);
+  EXPECT_LE(differ, hull_pixels / 200) << differ << " of " << hull_pixels << " hull pixels";
 }
 
 TEST(Render, LampsShowOnlyThroughSnellsWindow) {
