@@ -1,12 +1,84 @@
 #include "shoal/sim/render_farm.h"
 
 #include <algorithm>
+#include <functional>
 #include <stdexcept>
 #include <string>
 
 #include "shoal/sim/render_gl.h"
 
 namespace shoal::sim {
+namespace {
+
+// Render threads outlive the farms that use them: a thread's OpenGL context (and its copy of
+// OSMesa, see render_gl.cc) cannot pass to another thread, so a farm borrows idle threads and
+// gives them back, and a thread made for one farm serves the next. Never destroyed: its threads
+// wait for work until the process ends.
+class RenderThreads {
+ public:
+  static RenderThreads& get() {
+    static RenderThreads* pool = new RenderThreads;
+    return *pool;
+  }
+
+  // Runs `job` on an idle thread (a new one when none is idle) and returns at once; `done` is
+  // set, under `m`, when it has returned, and `cv` notified.
+  void run(std::function<void()> job, std::mutex* m, std::condition_variable* cv, bool* done) {
+    std::lock_guard<std::mutex> lock(m_);
+    Slot* slot = nullptr;
+    for (auto& s : slots_) {
+      if (!s->busy) slot = s.get();
+    }
+    if (slot == nullptr) {
+      slots_.push_back(std::make_unique<Slot>());
+      slot = slots_.back().get();
+      std::thread([this, slot] { serve(slot); }).detach();
+    }
+    slot->busy = true;
+    slot->job = std::move(job);
+    slot->m = m;
+    slot->cv = cv;
+    slot->done = done;
+    wake_.notify_all();
+  }
+
+ private:
+  struct Slot {
+    bool busy = false;
+    std::function<void()> job;
+    std::mutex* m = nullptr;
+    std::condition_variable* cv = nullptr;
+    bool* done = nullptr;
+  };
+
+  void serve(Slot* slot) {
+    std::unique_lock<std::mutex> lock(m_);
+    for (;;) {
+      wake_.wait(lock, [&] { return static_cast<bool>(slot->job); });
+      std::function<void()> job = std::move(slot->job);
+      slot->job = nullptr;
+      std::mutex* m = slot->m;
+      std::condition_variable* cv = slot->cv;
+      bool* done = slot->done;
+      lock.unlock();
+      job();
+      {
+        // Notified under the farm's lock: the farm, once it sees `done`, may be destroyed.
+        std::lock_guard<std::mutex> l(*m);
+        *done = true;
+        cv->notify_all();
+      }
+      lock.lock();
+      slot->busy = false;
+    }
+  }
+
+  std::mutex m_;
+  std::condition_variable wake_;
+  std::vector<std::unique_ptr<Slot>> slots_;
+};
+
+}  // namespace
 
 RenderFarm::RenderFarm(const BluebotModel& robot, const TankSpec& tank, const RenderParams& p,
                        uint64_t seed)
@@ -20,7 +92,7 @@ RenderFarm::RenderFarm(const BluebotModel& robot, const TankSpec& tank, const Re
   for (int i = 1; i < p.threads; ++i) {
     workers_.push_back(std::make_unique<Worker>());
     Worker* w = workers_.back().get();
-    w->thread = std::thread([this, w] { work(w); });
+    RenderThreads::get().run([this, w] { work(w); }, &m_, &done_cv_, &w->finished);
   }
 }
 
@@ -36,7 +108,10 @@ RenderFarm::~RenderFarm() {
     stop_ = true;
   }
   wake_.notify_all();
-  for (auto& w : workers_) w->thread.join();
+  std::unique_lock<std::mutex> lock(m_);
+  for (auto& w : workers_) {
+    done_cv_.wait(lock, [&] { return w->finished; });
+  }
 }
 
 void RenderFarm::set_scene(const std::vector<RobotPose>& robots) {

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <optional>
 #include <mutex>
 #include <stdexcept>
 
@@ -23,16 +24,20 @@ struct OSMesa {
   decltype(&::OSMesaDestroyContext) destroy_context = nullptr;
 };
 
-OSMesa open_osmesa() {
+// `own_namespace`: a copy of the library (and of Mesa and LLVM under it) in a link-map namespace
+// of its own, with its own globals; nullopt when that cannot be done.
+std::optional<OSMesa> open_osmesa(bool own_namespace) {
   void* lib = nullptr;
   std::string tried;
   for (const char* name : {"libOSMesa.so.8", SHOAL_OSMESA_LIBDIR "/libOSMesa.so", "libOSMesa.so"}) {
-    lib = dlopen(name, RTLD_NOW | RTLD_LOCAL);
+    lib = own_namespace ? dlmopen(LM_ID_NEWLM, name, RTLD_NOW | RTLD_LOCAL)
+                        : dlopen(name, RTLD_NOW | RTLD_LOCAL);
     if (lib != nullptr) break;
     const char* err = dlerror();
     tried += std::string("\n  ") + (err ? err : name);
   }
   if (lib == nullptr) {
+    if (own_namespace) return std::nullopt;
     throw std::runtime_error(
         "renderer: cannot load Mesa's OSMesa library (Debian package libosmesa6); tried:" + tried);
   }
@@ -46,6 +51,7 @@ OSMesa open_osmesa() {
       reinterpret_cast<decltype(m.destroy_context)>(dlsym(lib, "OSMesaDestroyContext"));
   if (!m.create_context_attribs || !m.make_current || !m.get_proc_address ||
       !m.destroy_context) {
+    if (own_namespace) return std::nullopt;
     throw std::runtime_error("renderer: the OSMesa library lacks OSMesaCreateContextAttribs, "
                              "OSMesaMakeCurrent, OSMesaGetProcAddress or OSMesaDestroyContext");
   }
@@ -53,9 +59,19 @@ OSMesa open_osmesa() {
 }
 
 // One context per thread that renders: an OSMesa context is current on one thread at a time,
-// and llvmpipe (LP_NUM_THREADS=0) rasterises on the calling thread, so threads with contexts of
-// their own render in parallel.
+// and llvmpipe (LP_NUM_THREADS=0) rasterises on the calling thread. But every context of one
+// copy of the library shares its llvmpipe screen, whose rasteriser takes one lock: two threads
+// of one copy rasterise in turn (measured: each thread's cube raster 1.6x slower, the pair
+// 1.4x faster than one thread, where two processes are 1.9x). So the process's first thread to
+// render uses the library as dlopen'ed, and each further thread a copy of its own, loaded with
+// dlmopen into a link-map namespace of its own (Mesa and LLVM with it: their globals, the
+// screen among them, are then the copy's). A copy serves the one thread that loaded it: handed
+// to a second thread after the first had ended, it crashed in LLVM (its thread-local state goes
+// with the thread), so RenderFarm keeps its render threads for the process. glibc allows 15
+// namespaces besides the base; when no copy can be loaded a thread shares the first (slower,
+// the same bytes).
 struct Context {
+  const OSMesa* osmesa = nullptr;
   OSMesaContext ctx = nullptr;
   unsigned char dummy[4] = {0, 0, 0, 0};  // the default framebuffer; rendering goes to FBOs
   Api api;
@@ -66,25 +82,48 @@ std::mutex g_mutex;
 const OSMesa* g_osmesa = nullptr;  // the library, opened once for the process
 std::string g_renderer;            // GL_RENDERER and GL_VERSION of the first context
 pid_t g_main_thread = 0;
+int g_contexts = 0;            // threads with a context now
+bool g_copies_failed = false;  // dlmopen refused once: share from then on
 
 const OSMesa& library() {
   std::lock_guard<std::mutex> lock(g_mutex);
   if (g_osmesa == nullptr) {
-    g_osmesa = new OSMesa(open_osmesa());  // lives for the process
+    g_osmesa = new OSMesa(*open_osmesa(/*own_namespace=*/false));  // lives for the process
     g_main_thread = getpid();
   }
   return *g_osmesa;
 }
 
+// The library for a new thread's context: the first copy, or (with other threads rendering)
+// a copy of its own when one can be had.
+const OSMesa& library_for_new_context() {
+  const OSMesa& first = library();
+  std::lock_guard<std::mutex> lock(g_mutex);
+  if (g_contexts++ == 0 || g_copies_failed) return first;
+  std::optional<OSMesa> copy = open_osmesa(/*own_namespace=*/true);
+  if (!copy) {
+    g_copies_failed = true;
+    std::fprintf(stderr, "shoal renderer: no separate copy of OSMesa for another render thread "
+                         "(dlmopen: %s); the threads share one and rasterise in turn\n",
+                 dlerror());
+    return first;
+  }
+  return *new OSMesa(*copy);  // lives for the process; this thread's alone
+}
+
 Context::~Context() {
   // A thread's context goes with the thread. The main thread's lives for the process: at exit
   // Mesa's own teardown may already have run.
-  if (ctx != nullptr && gettid() != g_main_thread) library().destroy_context(ctx);
+  if (osmesa == nullptr || gettid() == g_main_thread) return;
+  if (ctx != nullptr) osmesa->destroy_context(ctx);
+  std::lock_guard<std::mutex> lock(g_mutex);
+  --g_contexts;  // its copy, if it had one, is not used again
 }
 
 std::unique_ptr<Context> create() {
-  const OSMesa& osmesa = library();
   auto c = std::make_unique<Context>();
+  const OSMesa& osmesa = library_for_new_context();
+  c->osmesa = &osmesa;
   // llvmpipe's worker threads cost more in synchronisation than they gain on images this small
   // (bench/render_bench.cc measures both); an explicit LP_NUM_THREADS in the environment wins.
   setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);

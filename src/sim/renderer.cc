@@ -211,6 +211,12 @@ struct Renderer::Impl {
   std::vector<Robot> robots;
   std::vector<Eigen::Vector3d> hull_cam;     // per hull and mirror hull, camera frame (scratch)
   std::vector<uint8_t> hull_wanted;          // per hull and mirror hull: may show (scratch)
+  std::vector<uint32_t> all_idx;             // every hull's triangles, hull after hull
+  std::vector<uint32_t> face_idx;            // per cube: the triangles each face draws (scratch)
+  struct FaceDraw {
+    size_t first = 0, count = 0;             // face_idx range
+  };
+  std::vector<FaceDraw> face_draws;          // per cube face (scratch)
   std::vector<uint64_t> frames;              // images rendered, per (robot id, camera)
   std::vector<int16_t> noise_table;          // 65536 normal draws * noise_std * 256
   std::vector<uint8_t> atlas;                // material per texel, as rasterised
@@ -512,19 +518,23 @@ struct Renderer::Impl {
     g->glBindBuffer(GL_ARRAY_BUFFER, vbo_hull);  // binding is context state: bind it here
     const auto bytes = static_cast<GLsizeiptr>(hull_scratch.size() * sizeof(float));
     if (resized) {
-      std::vector<uint32_t> idx;
-      idx.reserve(poses.size() * 2 * hull_idx.size());
+      // Every hull's triangles, hull after hull; draw_cube copies the blocks of the hulls a
+      // face may show into the element buffer, so that each face is one draw.
+      all_idx.clear();
+      all_idx.reserve(poses.size() * 2 * hull_idx.size());
       for (size_t b = 0; b < 2 * poses.size(); ++b) {
         const bool mirror = b % 2 == 1;  // a reflection reverses the winding
         for (size_t t = 0; t < hull_idx.size(); t += 3) {
           for (int c : {0, mirror ? 2 : 1, mirror ? 1 : 2}) {
-            idx.push_back(static_cast<uint32_t>(b * nv + hull_idx[t + c]));
+            all_idx.push_back(static_cast<uint32_t>(b * nv + hull_idx[t + c]));
           }
         }
       }
+      // At most every hull in every face.
+      face_idx.resize(all_idx.size() * cube.faces.size());
       g->glBufferData(GL_ELEMENT_ARRAY_BUFFER,
-                      static_cast<GLsizeiptr>(idx.size() * sizeof(uint32_t)), idx.data(),
-                      GL_STATIC_DRAW);
+                      static_cast<GLsizeiptr>(face_idx.size() * sizeof(uint32_t)), nullptr,
+                      GL_DYNAMIC_DRAW);
       g->glBufferData(GL_ARRAY_BUFFER, bytes, hull_scratch.data(), GL_DYNAMIC_DRAW);
     } else if (bytes > 0) {
       g->glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, hull_scratch.data());
@@ -719,7 +729,43 @@ struct Renderer::Impl {
       hull_wanted[2 * j + 1] = static_cast<int>(j) != slot && !(p.cull && in_window);
     }
     int draws = 0;
-    for (const CubeFace& face : cube.faces) {
+    // First which hulls each face may show (their triangles, face after face, into one element
+    // buffer), then one draw per face: in swarm_50 5 calls into llvmpipe per cube rather than
+    // 53 runs of neighbouring hulls, 7 % off the drawing.
+    face_draws.resize(cube.faces.size());
+    size_t filled = 0;
+    for (size_t fi = 0; fi < cube.faces.size(); ++fi) {
+      const CubeFace& face = cube.faces[fi];
+      const double a1 = face.a0 + face.w * face.step, b1 = face.b0 + face.h * face.step;
+      // Side planes of the face's frustum, normals inward (camera frame).
+      const Eigen::Vector3d planes[4] = {
+          (face.r - face.a0 * face.f).normalized(), (a1 * face.f - face.r).normalized(),
+          (face.u - face.b0 * face.f).normalized(), (b1 * face.f - face.u).normalized()};
+      face_draws[fi].first = filled;
+      for (size_t h = 0; h < hull_cam.size(); ++h) {
+        if (!hull_wanted[h]) continue;
+        if (p.cull) {
+          // Outside the face's frustum (its four side planes, or behind the camera) by more
+          // than the radius of the hull's bounding sphere: no fragment in the face.
+          const Eigen::Vector3d& c = hull_cam[h];
+          bool inside = c.dot(face.f) > -radius;
+          for (const Eigen::Vector3d& pl : planes) inside = inside && pl.dot(c) > -radius;
+          if (!inside) continue;
+        }
+        std::memcpy(face_idx.data() + filled, all_idx.data() + h * per_hull,
+                    sizeof(uint32_t) * per_hull);
+        filled += per_hull;
+        ++draws;
+      }
+      face_draws[fi].count = filled - face_draws[fi].first;
+    }
+    if (filled > 0) {
+      g->glBufferSubData(GL_ELEMENT_ARRAY_BUFFER, 0,
+                         static_cast<GLsizeiptr>(filled * sizeof(uint32_t)), face_idx.data());
+    }
+    for (size_t fi = 0; fi < cube.faces.size() && filled > 0; ++fi) {
+      const CubeFace& face = cube.faces[fi];
+      if (face_draws[fi].count == 0) continue;
       // View: rows right, up, -forward of the face in the world; translation to the camera.
       Eigen::Matrix4d view = Eigen::Matrix4d::Identity();
       Eigen::Matrix3d rw;
@@ -744,37 +790,8 @@ struct Renderer::Impl {
       g->glUniform3f(loc_forward, fw.x(), fw.y(), fw.z());
       g->glViewport(face.x0, face.y0, face.w, face.h);
       g->glScissor(face.x0, face.y0, face.w, face.h);
-      // Side planes of the face's frustum, normals inward (camera frame).
-      const Eigen::Vector3d planes[4] = {
-          (face.r - face.a0 * face.f).normalized(), (a1 * face.f - face.r).normalized(),
-          (face.u - face.b0 * face.f).normalized(), (b1 * face.f - face.u).normalized()};
-      // Hulls next to each other in the index buffer in one draw: llvmpipe's cost per draw is
-      // about twice that of a hull's triangles.
-      size_t run = 0, run_end = 0;  // the hulls [run, run_end) wait to be drawn
-      auto flush = [&] {
-        if (run_end == run) return;
-        g->glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(per_hull * (run_end - run)),
-                          GL_UNSIGNED_INT,
-                          reinterpret_cast<const void*>(sizeof(uint32_t) * per_hull * run));
-        draws += static_cast<int>(run_end - run);
-      };
-      for (size_t h = 0; h < hull_cam.size(); ++h) {
-        if (!hull_wanted[h]) continue;
-        if (p.cull) {
-          // Outside the face's frustum (its four side planes, or behind the camera) by more
-          // than the radius of the hull's bounding sphere: no fragment in the face.
-          const Eigen::Vector3d& c = hull_cam[h];
-          bool inside = c.dot(face.f) > -radius;
-          for (const Eigen::Vector3d& pl : planes) inside = inside && pl.dot(c) > -radius;
-          if (!inside) continue;
-        }
-        if (h != run_end) {
-          flush();
-          run = h;
-        }
-        run_end = h + 1;
-      }
-      flush();
+      g->glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(face_draws[fi].count), GL_UNSIGNED_INT,
+                        reinterpret_cast<const void*>(sizeof(uint32_t) * face_draws[fi].first));
     }
     g->glBindVertexArray(0);
     if (draws > 0) {  // else no hull in view: the cleared target, without reading it back

@@ -1,6 +1,7 @@
 // Renders the due robots' camera images on several renderers at once, each on a thread of its
 // own with an OpenGL context of its own (llvmpipe rasterises on the calling thread, so contexts
-// on separate threads render in parallel); the caller's thread is one of them. Robots are
+// on separate threads render in parallel); the caller's thread is one of them. The other
+// threads are borrowed from a pool that lives for the process (see render_farm.cc). Robots are
 // claimed one at a time, both cameras of a robot by the same renderer, and each image's noise is
 // drawn from its own stream numbered by that camera's images so far: the bytes are the same for
 // any thread count and whichever thread rendered what.
@@ -53,7 +54,7 @@ class RenderFarm {
   struct Worker {
     std::unique_ptr<Renderer> renderer;  // made, used and destroyed on the worker's thread
     uint64_t scene_version = 0;          // the farm's scene it holds
-    std::thread thread;
+    bool finished = false;               // its thread has left work() (under m_)
   };
   // Claims the next robot of the job (under the lock); false when none is left.
   bool claim(int* index);
