@@ -31,6 +31,7 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FOLLOWERS = [1, 2, 6, 12]
 SWARM = os.path.join(ROOT, "config", "scenarios", "swarm_50.yaml")  # 1 leader + 49 followers
+RENDER_THREADS = 2  # the sim's default sim.render.threads, which the runs keep
 PERIOD_S = 0.2
 GOAL_DURATION_S = 500.0
 STAGES = ["physics", "render", "analytic rays", "publish", "vision", "controller",
@@ -694,7 +695,9 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
       f"(1 leader + n - 1 followers), over n = {', '.join(str(f + 1) for f in FOLLOWERS)}. Two "
       "forms: `linear` t = a + b n; `per follower` t = (n - 1)(a + b n), for stages done once per "
       "follower's perception cycle whose cost also grows with the robots in the scene (render, "
-      "publish, vision, analytic rays: each follower sees the others). The table shows the form "
+      "publish, vision, analytic rays: each follower sees the others); for the render stage also "
+      f"`per follower, {RENDER_THREADS} threads` t = (n - 1)(a + b n) / min({RENDER_THREADS}, n - 1), "
+      "the followers due at a stop rendered that many at a time. The table shows the form "
       "with the smaller largest relative residual (`max res`). The 50-robot prediction sums the "
       "stages; in-process the render stage runs on the sim's render threads (`sim.render.threads`, "
       "2: both cores) and everything else on one core; in multi-process runs the sim's stages are "
@@ -728,8 +731,18 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
                     res = max((abs((x - 1) * (c + d * x) - y) / y for x, y in zip(xs, ys) if y > 0),
                               default=0.0)
                     fits.append(("per follower", c, d, res))
+                if s == "render":
+                    # The followers due at a stop are rendered RENDER_THREADS at a time: the wall
+                    # time is (n - 1)(a + b n) / min(threads, n - 1), a + b n one thread's cost.
+                    par = [min(RENDER_THREADS, x - 1) for x in xs]
+                    c, d, _ = linfit(xs, [y * k / (x - 1) for x, y, k in zip(xs, ys, par)])
+                    res = max((abs((x - 1) * (c + d * x) / k - y) / y
+                               for x, y, k in zip(xs, ys, par) if y > 0), default=0.0)
+                    fits.append((f"per follower, {RENDER_THREADS} threads", c, d, res))
                 form, aa, bb, res = min(fits, key=lambda f: f[3])
-                p50 = max(0.0, (aa + bb * 50) * (49 if form == "per follower" else 1))
+                scale = {"per follower": 49,
+                         f"per follower, {RENDER_THREADS} threads": 49 / min(RENDER_THREADS, 49)}
+                p50 = max(0.0, (aa + bb * 50) * scale.get(form, 1))
                 total50 += p50
                 if s == "not in a stage":
                     meas = 1e3 * (sw["loop_wall_s"] - sum(sw[STAGE_COL[t]] for t in STAGES))

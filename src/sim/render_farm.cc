@@ -94,6 +94,20 @@ RenderFarm::RenderFarm(const BluebotModel& robot, const TankSpec& tank, const Re
     Worker* w = workers_.back().get();
     RenderThreads::get().run([this, w] { work(w); }, &m_, &done_cv_, &w->finished);
   }
+  // Every thread makes its renderer now (a copy of OSMesa to load, shaders to compile: some
+  // 0.1 s), not in the first stop's render time.
+  std::exception_ptr error;
+  {
+    std::unique_lock<std::mutex> lock(m_);
+    for (auto& w : workers_) {
+      done_cv_.wait(lock, [&] { return w->ready; });
+      if (w->error && !error) error = w->error;
+    }
+  }
+  if (error) {
+    stop_workers();
+    std::rethrow_exception(error);
+  }
 }
 
 std::unique_ptr<RenderFarm> RenderFarm::from_scenario(const Scenario& s) {
@@ -102,7 +116,9 @@ std::unique_ptr<RenderFarm> RenderFarm::from_scenario(const Scenario& s) {
   return std::make_unique<RenderFarm>(s.robot, s.tank, p, derive_seed(s.seed, /*stream=*/4));
 }
 
-RenderFarm::~RenderFarm() {
+RenderFarm::~RenderFarm() { stop_workers(); }
+
+void RenderFarm::stop_workers() {
   {
     std::lock_guard<std::mutex> lock(m_);
     stop_ = true;
@@ -158,6 +174,18 @@ void RenderFarm::finish_item(std::exception_ptr error) {
 }
 
 void RenderFarm::work(Worker* w) {
+  std::exception_ptr error;
+  try {
+    w->renderer = std::make_unique<Renderer>(model_, tank_, params_, seed_);
+  } catch (...) {
+    error = std::current_exception();
+  }
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    w->ready = true;
+    w->error = error;
+    done_cv_.notify_all();
+  }
   uint64_t seen = 0;
   for (;;) {
     {
@@ -169,7 +197,7 @@ void RenderFarm::work(Worker* w) {
     for (int i; claim(&i);) {
       std::exception_ptr error;
       try {
-        if (!w->renderer) w->renderer = std::make_unique<Renderer>(model_, tank_, params_, seed_);
+        if (!w->renderer) throw std::runtime_error("renderer: a render thread has no renderer");
         render_item(*w, i);
       } catch (...) {
         error = std::current_exception();

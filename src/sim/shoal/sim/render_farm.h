@@ -24,8 +24,8 @@ class RenderFarm {
  public:
   static constexpr int kMaxThreads = 16;
 
-  // p.threads renderers, the caller's made here (so that a missing OSMesa throws here); the
-  // others are made on their threads when first needed. Throws as Renderer does.
+  // p.threads renderers, each made on its thread before the constructor returns (so that a
+  // missing OSMesa throws here). Throws as Renderer does.
   RenderFarm(const BluebotModel& robot, const TankSpec& tank, const RenderParams& p,
              uint64_t seed);
   // Parses s.sim's `render` child; the noise seed derives from s.seed.
@@ -54,6 +54,8 @@ class RenderFarm {
   struct Worker {
     std::unique_ptr<Renderer> renderer;  // made, used and destroyed on the worker's thread
     uint64_t scene_version = 0;          // the farm's scene it holds
+    bool ready = false;                  // its renderer is made, or error set (under m_)
+    std::exception_ptr error;            // making it failed
     bool finished = false;               // its thread has left work() (under m_)
   };
   // Claims the next robot of the job (under the lock); false when none is left.
@@ -62,6 +64,7 @@ class RenderFarm {
   void render_item(Worker& w, int index);
   void finish_item(std::exception_ptr error);
   void work(Worker* w);
+  void stop_workers();  // tells the threads to end and waits until they have
 
   BluebotModel model_;
   TankSpec tank_;
