@@ -4,8 +4,7 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
-
-#include "shoal/sim/render_gl.h"
+#include <thread>
 
 namespace shoal::sim {
 namespace {
@@ -197,8 +196,7 @@ void RenderFarm::work(Worker* w) {
     for (int i; claim(&i);) {
       std::exception_ptr error;
       try {
-        if (!w->renderer) throw std::runtime_error("renderer: a render thread has no renderer");
-        render_item(*w, i);
+        render_item(*w, i);  // w->renderer exists: the farm's constructor saw to it
       } catch (...) {
         error = std::current_exception();
       }

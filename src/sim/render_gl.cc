@@ -25,8 +25,8 @@ struct OSMesa {
 };
 
 // `own_namespace`: a copy of the library (and of Mesa and LLVM under it) in a link-map namespace
-// of its own, with its own globals; nullopt when that cannot be done.
-std::optional<OSMesa> open_osmesa(bool own_namespace) {
+// of its own, with its own globals; nullopt, with the reason in *why, when that cannot be done.
+std::optional<OSMesa> open_osmesa(bool own_namespace, std::string* why = nullptr) {
   void* lib = nullptr;
   std::string tried;
   for (const char* name : {"libOSMesa.so.8", SHOAL_OSMESA_LIBDIR "/libOSMesa.so", "libOSMesa.so"}) {
@@ -37,7 +37,10 @@ std::optional<OSMesa> open_osmesa(bool own_namespace) {
     tried += std::string("\n  ") + (err ? err : name);
   }
   if (lib == nullptr) {
-    if (own_namespace) return std::nullopt;
+    if (own_namespace) {
+      if (why) *why = tried;
+      return std::nullopt;
+    }
     throw std::runtime_error(
         "renderer: cannot load Mesa's OSMesa library (Debian package libosmesa6); tried:" + tried);
   }
@@ -51,7 +54,11 @@ std::optional<OSMesa> open_osmesa(bool own_namespace) {
       reinterpret_cast<decltype(m.destroy_context)>(dlsym(lib, "OSMesaDestroyContext"));
   if (!m.create_context_attribs || !m.make_current || !m.get_proc_address ||
       !m.destroy_context) {
-    if (own_namespace) return std::nullopt;
+    if (own_namespace) {
+      if (why) *why = "\n  the copy lacks OSMesa's entry points";
+      dlclose(lib);
+      return std::nullopt;
+    }
     throw std::runtime_error("renderer: the OSMesa library lacks OSMesaCreateContextAttribs, "
                              "OSMesaMakeCurrent, OSMesaGetProcAddress or OSMesaDestroyContext");
   }
@@ -100,12 +107,13 @@ const OSMesa& library_for_new_context() {
   const OSMesa& first = library();
   std::lock_guard<std::mutex> lock(g_mutex);
   if (g_contexts++ == 0 || g_copies_failed) return first;
-  std::optional<OSMesa> copy = open_osmesa(/*own_namespace=*/true);
+  std::string why;
+  std::optional<OSMesa> copy = open_osmesa(/*own_namespace=*/true, &why);
   if (!copy) {
     g_copies_failed = true;
-    std::fprintf(stderr, "shoal renderer: no separate copy of OSMesa for another render thread "
-                         "(dlmopen: %s); the threads share one and rasterise in turn\n",
-                 dlerror());
+    std::fprintf(stderr, "shoal renderer: no separate copy of OSMesa for another render thread; "
+                         "the threads share one and rasterise in turn. dlmopen:%s\n",
+                 why.c_str());
     return first;
   }
   return *new OSMesa(*copy);  // lives for the process; this thread's alone
