@@ -6,16 +6,22 @@ function(shoal_sanitizer_environment name)
   endif()
 endfunction()
 
-# shoal_test(NAME SOURCES... LIBS ...): one GoogleTest executable, registered with ctest.
-# Tests run from the source tree so config/ paths resolve.
+# shoal_test(NAME SOURCES... LIBS ... [NETNS]): one GoogleTest executable, registered with ctest.
+# Tests run from the source tree so config/ paths resolve; NETNS ones in a private network
+# namespace (test/scripts/in-netns.sh), for tests that use multicast.
 function(shoal_test name)
-  cmake_parse_arguments(T "" "" "LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "NETNS" "" "LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/test-bin)
   target_compile_definitions(${name} PRIVATE SHOAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              SHOAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  if(T_NETNS)
+    add_test(NAME ${name} COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/in-netns.sh $<TARGET_FILE:${name}>
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  else()
+    add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  endif()
   shoal_sanitizer_environment(${name})
   if(T_LABELS)
     set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}")

@@ -11,7 +11,7 @@ add_custom_target(shoal_version
   COMMAND ${CMAKE_COMMAND} ${SHOAL_VERSION_ARGS} -P ${PROJECT_SOURCE_DIR}/cmake/ShoalVersion.cmake
   BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/shoal/version.h
   COMMENT "shoal version header" VERBATIM)
-add_library(shoal_common config.cc bluebot.cc lens.cc bus.cc scenario.cc overrides.cc
+add_library(shoal_common config.cc bluebot.cc lens.cc bus.cc udpm.cc scenario.cc overrides.cc
                          convert.cc)
 add_library(shoal::common ALIAS shoal_common)
 add_dependencies(shoal_common shoal_version)

@@ -1,18 +1,24 @@
 #include "shoal/bus.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+
+#include "shoal/udpm.h"
 
 namespace shoal {
 
 struct Subscription::Handler {
   Bus* bus;
   Bus::RawHandler fn;
+  std::regex pattern;  // kDirect only
   static void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& ch, Handler* self) {
-    self->bus->dispatch(self, rbuf, ch);
+    self->bus->dispatch(self, rbuf->data, static_cast<int>(rbuf->data_size), ch);
   }
 };
+
+Subscription::Subscription() = default;
 
 Subscription::Subscription(Subscription&& o) noexcept
     : bus_(o.bus_), sub_(o.sub_), handler_(std::move(o.handler_)) {
@@ -22,7 +28,7 @@ Subscription::Subscription(Subscription&& o) noexcept
 
 Subscription& Subscription::operator=(Subscription&& o) noexcept {
   if (this != &o) {
-    if (bus_ && sub_) bus_->lcm_.unsubscribe(sub_);
+    if (bus_) bus_->unsubscribe(*this);
     bus_ = o.bus_;
     sub_ = o.sub_;
     handler_ = std::move(o.handler_);
@@ -33,7 +39,7 @@ Subscription& Subscription::operator=(Subscription&& o) noexcept {
 }
 
 Subscription::~Subscription() {
-  if (bus_ && sub_) bus_->lcm_.unsubscribe(sub_);
+  if (bus_) bus_->unsubscribe(*this);
 }
 
 std::string Bus::resolve_url(const std::string& flag_value) {
@@ -100,7 +106,8 @@ std::string camera_bus_url(const std::string& main_url, int robot_id, RobotBus b
   return per_robot_url(main_url, robot_id, kCameraPortOffset, b);
 }
 
-Bus::Bus(const std::string& url) : url_(url), lcm_(url) {
+Bus::Bus(const std::string& url, Receiver receiver)
+    : url_(url), lcm_(url), direct_(receiver == Receiver::kDirect && url.rfind("udpm://", 0) == 0) {
   if (!lcm_.good()) {
     std::string msg = "cannot open the LCM bus '" + url + "'.";
     if (url.rfind("udpm://", 0) == 0) {
@@ -119,26 +126,53 @@ Bus::Bus(const std::string& url) : url_(url), lcm_(url) {
   }
 }
 
+Bus::~Bus() = default;
+
 void Bus::publish_raw(const std::string& channel, const void* data, int size) {
   lcm_.publish(channel, data, static_cast<unsigned int>(size));
   ++stats_.published;
 }
 
-Subscription Bus::subscribe_raw(const std::string& channel, RawHandler fn, int queue_capacity) {
+Subscription Bus::subscribe_raw(const std::string& channel, RawHandler fn) {
   Subscription s;
   s.bus_ = this;
-  s.handler_ = std::make_unique<Subscription::Handler>(Subscription::Handler{this, std::move(fn)});
+  s.handler_ = std::make_unique<Subscription::Handler>(Subscription::Handler{this, std::move(fn), {}});
+  if (direct_) {
+    try {
+      // LCM's anchoring, in ECMAScript syntax (which has the lookaheads shoal's patterns use).
+      s.handler_->pattern = std::regex("^" + channel + "$", std::regex::ECMAScript | std::regex::optimize);
+    } catch (const std::regex_error& e) {
+      throw BusError("cannot subscribe to channel '" + channel + "': not a regular expression (" +
+                     e.what() + ")");
+    }
+    if (!receiver_) receiver_ = std::make_unique<UdpmReceiver>(parse_udpm_url(url_));
+    handlers_.push_back(s.handler_.get());
+    matches_.clear();
+    return s;
+  }
   s.sub_ = lcm_.subscribeFunction(channel, &Subscription::Handler::on_message, s.handler_.get());
   if (!s.sub_) throw BusError("cannot subscribe to channel '" + channel + "'");
-  s.sub_->setQueueCapacity(queue_capacity);
   return s;
 }
 
-void Bus::dispatch(Subscription::Handler* h, const lcm::ReceiveBuffer* rbuf,
-                   const std::string& ch) {
+void Bus::unsubscribe(Subscription& s) {
+  if (s.sub_) {
+    lcm_.unsubscribe(s.sub_);
+    s.sub_ = nullptr;
+  }
+  if (s.handler_) {
+    auto it = std::find(handlers_.begin(), handlers_.end(), s.handler_.get());
+    if (it != handlers_.end()) {
+      handlers_.erase(it);
+      matches_.clear();
+    }
+  }
+}
+
+void Bus::dispatch(Subscription::Handler* h, const void* data, int size, const std::string& ch) {
   ++stats_.received;
   try {
-    if (!h->fn(ch, rbuf->data, static_cast<int>(rbuf->data_size))) ++stats_.decode_errors;
+    if (!h->fn(ch, data, size)) ++stats_.decode_errors;
   } catch (const std::exception& e) {
     // A decode that runs out of memory on a corrupt length, or a handler that rejects input.
     ++stats_.handler_errors;
@@ -148,7 +182,42 @@ void Bus::dispatch(Subscription::Handler* h, const lcm::ReceiveBuffer* rbuf,
   }
 }
 
+void Bus::deliver(const char* channel, const uint8_t* data, int size) {
+  channel_.assign(channel);
+  auto it = matches_.find(channel_);
+  if (it == matches_.end()) {
+    // A channel not seen since the subscriptions last changed; foreign traffic may bring any
+    // number of names, so the table is bounded.
+    if (matches_.size() >= 4096) matches_.clear();
+    std::vector<Subscription::Handler*> m;
+    for (Subscription::Handler* h : handlers_) {
+      if (std::regex_match(channel_, h->pattern)) m.push_back(h);
+    }
+    it = matches_.emplace(channel_, std::move(m)).first;
+  }
+  if (it->second.empty()) return;
+  // A handler may end a subscription: each one is checked before it is called.
+  dispatching_ = it->second;
+  for (Subscription::Handler* h : dispatching_) {
+    if (std::find(handlers_.begin(), handlers_.end(), h) == handlers_.end()) continue;
+    dispatch(h, data, size, channel_);
+  }
+}
+
 int Bus::handle(int timeout_ms) {
+  if (direct_) {
+    if (!receiver_) {
+      // Nothing subscribed: nothing can arrive.
+      return 0;
+    }
+    auto deliver = [this](const char* ch, const uint8_t* d, int n) { this->deliver(ch, d, n); };
+    const uint64_t before = stats_.received;
+    receiver_->drain(deliver);
+    if (stats_.received == before && timeout_ms > 0 && receiver_->wait(timeout_ms)) {
+      receiver_->drain(deliver);
+    }
+    return static_cast<int>(stats_.received - before);
+  }
   int n = 0;
   // Drain what is already queued without blocking, then wait once if nothing was there.
   while (lcm_.handleTimeout(0) > 0) ++n;
@@ -159,6 +228,21 @@ int Bus::handle(int timeout_ms) {
     }
   }
   return n;
+}
+
+int Bus::fileno() {
+  if (direct_) return receiver_ ? receiver_->fd() : -1;
+  return lcm_.getFileno();
+}
+
+const BusStats& Bus::stats() const {
+  if (receiver_) {
+    const UdpmStats& u = receiver_->stats();
+    stats_.bad_packets = u.bad_packets;
+    stats_.kernel_drops = u.kernel_drops;
+    stats_.incomplete = u.incomplete;
+  }
+  return stats_;
 }
 
 }  // namespace shoal

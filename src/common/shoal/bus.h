@@ -1,6 +1,10 @@
 // The LCM bus every shoal process uses. Handlers receive decoded messages; a message that does
 // not decode (foreign type, truncated, corrupt) is counted and dropped, and an exception thrown
 // by a handler is counted and reported, never propagated through LCM's C callbacks.
+//
+// Sending is LCM's. Receiving on a udpm:// URL is shoal's own UdpmReceiver (shoal/udpm.h): the
+// same packets, read on the thread that calls handle(), without LCM's receive thread and its
+// hand-off per message. Other URLs (memq://, file://) receive through LCM.
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
@@ -8,11 +12,15 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <regex>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace shoal {
+
+class UdpmReceiver;
 
 class BusError : public std::runtime_error {
  public:
@@ -56,14 +64,22 @@ struct BusStats {
   uint64_t received = 0;
   uint64_t decode_errors = 0;   // dropped: did not decode as the subscribed type
   uint64_t handler_errors = 0;  // a handler threw; the message was dropped
+  // udpm:// only (shoal's receiver):
+  uint64_t bad_packets = 0;     // datagrams that are not LCM packets
+  uint64_t kernel_drops = 0;    // datagrams the kernel dropped: the receive buffer was full
+  uint64_t incomplete = 0;      // fragmented messages that never completed
 };
+
+// Who reads a udpm:// bus's socket: shoal's receiver on the calling thread (kDirect), or LCM's
+// own receive thread (kLcmThread; for comparison in tests and benchmarks).
+enum class Receiver { kDirect, kLcmThread };
 
 class Bus;
 
 // Owns one subscription; unsubscribes when destroyed.
 class Subscription {
  public:
-  Subscription() = default;
+  Subscription();
   Subscription(Subscription&&) noexcept;
   Subscription& operator=(Subscription&&) noexcept;
   Subscription(const Subscription&) = delete;
@@ -84,9 +100,11 @@ class Bus {
   static std::string resolve_url(const std::string& flag_value);
 
   // Opens the bus; throws BusError saying why and how to fix it (e.g. no multicast route).
-  explicit Bus(const std::string& url);
+  // A udpm:// bus opens its receive socket at the first subscription.
+  explicit Bus(const std::string& url, Receiver receiver = Receiver::kDirect);
   Bus(const Bus&) = delete;
   Bus& operator=(const Bus&) = delete;
+  ~Bus();
 
   const std::string& url() const { return url_; }
 
@@ -99,41 +117,51 @@ class Bus {
   }
   void publish_raw(const std::string& channel, const void* data, int size);
 
-  // Subscribes to a channel (an anchored regular expression) with a typed handler.
-  // queue_capacity: messages LCM buffers before it drops the newest (0 = unlimited).
+  // Subscribes to a channel (a regular expression, anchored as LCM does: "^" + channel + "$")
+  // with a typed handler. Throws BusError for a pattern that does not compile.
   template <class Msg>
   Subscription subscribe(const std::string& channel,
-                         std::function<void(const std::string& channel, const Msg& msg)> fn,
-                         int queue_capacity = 0) {
+                         std::function<void(const std::string& channel, const Msg& msg)> fn) {
     auto decode = [fn = std::move(fn)](const std::string& ch, const void* data, int size) {
       Msg msg;
       if (msg.decode(data, 0, size) != size) return false;
       fn(ch, msg);
       return true;
     };
-    return subscribe_raw(channel, std::move(decode), queue_capacity);
+    return subscribe_raw(channel, std::move(decode));
   }
 
   // Raw handler: returns false when the bytes are not a valid message (counted as a decode error).
   using RawHandler = std::function<bool(const std::string& channel, const void* data, int size)>;
-  Subscription subscribe_raw(const std::string& channel, RawHandler fn, int queue_capacity = 0);
+  Subscription subscribe_raw(const std::string& channel, RawHandler fn);
 
   // Dispatches every message already waiting; if none is waiting, waits up to timeout_ms for one.
   // Returns the number of messages dispatched.
   int handle(int timeout_ms);
 
-  int fileno() { return lcm_.getFileno(); }
-  const BusStats& stats() const { return stats_; }
+  // The descriptor to poll for incoming messages (-1 for a udpm:// bus with no subscription).
+  int fileno();
+  const BusStats& stats() const;
 
  private:
   friend class Subscription;
   friend struct Subscription::Handler;
-  void dispatch(Subscription::Handler* h, const lcm::ReceiveBuffer* rbuf, const std::string& ch);
+  void dispatch(Subscription::Handler* h, const void* data, int size, const std::string& ch);
+  void deliver(const char* channel, const uint8_t* data, int size);
+  void unsubscribe(Subscription& s);
 
   std::string url_;
   lcm::LCM lcm_;
-  BusStats stats_;
+  mutable BusStats stats_;
   std::vector<uint8_t> scratch_;
+  // kDirect on udpm://: the receiver, its subscriptions and which of them each channel seen
+  // so far matches.
+  bool direct_ = false;
+  std::unique_ptr<UdpmReceiver> receiver_;
+  std::vector<Subscription::Handler*> handlers_;
+  std::unordered_map<std::string, std::vector<Subscription::Handler*>> matches_;
+  std::string channel_;
+  std::vector<Subscription::Handler*> dispatching_;
 };
 
 }  // namespace shoal
