@@ -121,7 +121,8 @@ class ControllerProcess {
     const shoal::controller::ControllerStats& st = controller_.stats();
     std::fprintf(stderr,
                  "shoal-controller: robot %d (%s): %llu cycles, %llu lost, %llu clamps, "
-                 "%llu mirrored headings, %llu estimate timeouts, %llu late inputs, %llu bad messages\n",
+                 "%llu mirrored headings, %llu estimate timeouts, %llu late inputs, %llu bad messages, "
+                 "%llu lost (receive buffer full)\n",
                  id_, follower_ ? "follower" : "leader",
                  static_cast<unsigned long long>(st.cycles),
                  static_cast<unsigned long long>(st.lost_cycles),
@@ -129,7 +130,9 @@ class ControllerProcess {
                  static_cast<unsigned long long>(st.heading_mirrored),
                  static_cast<unsigned long long>(pairer_.timeouts()),
                  static_cast<unsigned long long>(pairer_.dropped()),
-                 static_cast<unsigned long long>(in_.stats().decode_errors + bad_estimates_));
+                 static_cast<unsigned long long>(in_.stats().decode_errors + in_.stats().bad_packets +
+                                                 bad_estimates_),
+                 static_cast<unsigned long long>(in_.stats().kernel_drops + in_.stats().incomplete));
     return 0;
   }
 

@@ -257,13 +257,13 @@ int run(int argc, char** argv) {
       last_report = now;
       const BusStats& bs = in.stats();
       const uint64_t problems = bad_total + pairer.stats().incomplete + pairer.stats().stale +
-                                bs.decode_errors + bs.handler_errors;
+                                bs.dropped();
       if (problems != reported) {
         reported = problems;
         std::fprintf(stderr,
                      "shoal-vision: robot %d: bad images %llu (format %llu, size %llu, length "
                      "%llu, camera %llu, robot %llu), one-camera cycles %llu, stale %llu, decode "
-                     "errors %llu, handler errors %llu\n",
+                     "errors %llu, handler errors %llu, lost %llu\n",
                      robot_id, static_cast<unsigned long long>(bad_total),
                      static_cast<unsigned long long>(bad_images[1]),
                      static_cast<unsigned long long>(bad_images[2]),
@@ -273,20 +273,23 @@ int run(int argc, char** argv) {
                      static_cast<unsigned long long>(pairer.stats().incomplete),
                      static_cast<unsigned long long>(pairer.stats().stale),
                      static_cast<unsigned long long>(bs.decode_errors),
-                     static_cast<unsigned long long>(bs.handler_errors));
+                     static_cast<unsigned long long>(bs.handler_errors),
+                     static_cast<unsigned long long>(bs.kernel_drops + bs.bad_packets +
+                                                     bs.incomplete));
       }
     }
   }
   pairer.flush();
   std::printf(
       "shoal-vision: robot %d: %llu cycles, seen %.3f, mean %.3f ms/cycle, %llu one-camera, "
-      "%llu bad images, %llu decode errors\n",
+      "%llu bad images, %llu decode errors, %llu lost (receive buffer full)\n",
       robot_id, static_cast<unsigned long long>(cycles),
       cycles ? static_cast<double>(seen) / static_cast<double>(cycles) : 0.0,
       cycles ? total_ms / static_cast<double>(cycles) : 0.0,
       static_cast<unsigned long long>(pairer.stats().incomplete),
       static_cast<unsigned long long>(bad_total),
-      static_cast<unsigned long long>(in.stats().decode_errors));
+      static_cast<unsigned long long>(in.stats().decode_errors + in.stats().bad_packets),
+      static_cast<unsigned long long>(in.stats().kernel_drops + in.stats().incomplete));
   return 0;
 }
 

@@ -64,5 +64,50 @@ void BM_ImageDelivery(benchmark::State& state) {
 }
 BENCHMARK(BM_ImageDelivery)->Arg(0)->Arg(1)->Arg(6)->Arg(13)->UseRealTime()->Unit(benchmark::kMicrosecond);
 
+// One lockstep hop and back: the sim sends a 49 KB image to a robot's bus, the robot answers
+// with a fin command on the main bus, the sim waits for it. Round-trip wall time, with the
+// receiving side of both buses read by shoal's receiver (range 0) or by LCM's own receive thread
+// (range 1). The robot is a thread with its own buses, so each message wakes a sleeping thread
+// as it wakes a process.
+void BM_LockstepRoundTrip(benchmark::State& state) {
+  const shoal::Receiver rx = state.range(0) == 0 ? shoal::Receiver::kDirect
+                                                 : shoal::Receiver::kLcmThread;
+  const std::string robot_url = "udpm://239.255.76.67:7768?ttl=0&recv_buf_size=8388608";
+  shoal::image_t img{};
+  img.width = 256;
+  img.height = 192;
+  img.size = 256 * 192;
+  img.pixel_format = shoal::image_t::FORMAT_GRAY8;
+  img.data.assign(static_cast<size_t>(img.size), 17);
+  const std::string image_ch = shoal::channels::cam_left(1), fins_ch = shoal::channels::fins(1);
+
+  std::atomic<bool> stop{false};
+  shoal::Bus robot_in(robot_url, rx), robot_out(kUrl, rx);
+  auto robot_sub = robot_in.subscribe_raw(image_ch, [&](const std::string&, const void*, int) {
+    const uint8_t answer[16] = {};
+    robot_out.publish_raw(fins_ch, answer, sizeof answer);
+    return true;
+  });
+  std::thread robot([&] {
+    while (!stop.load(std::memory_order_acquire)) robot_in.handle(5);
+  });
+  shoal::Bus sim_in(kUrl, rx), sim_out(robot_url, rx);
+  int64_t answers = 0;
+  auto sim_sub = sim_in.subscribe_raw(fins_ch, [&](const std::string&, const void*, int) {
+    ++answers;
+    return true;
+  });
+  int64_t sent = 0;
+  for (auto _ : state) {
+    sim_out.publish(image_ch, img);
+    ++sent;
+    while (answers < sent) sim_in.handle(100);
+  }
+  stop = true;
+  robot.join();
+  state.SetLabel(rx == shoal::Receiver::kDirect ? "shoal receiver" : "LCM receive thread");
+}
+BENCHMARK(BM_LockstepRoundTrip)->Arg(0)->Arg(1)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
 }  // namespace
 

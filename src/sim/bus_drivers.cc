@@ -144,12 +144,20 @@ class BusRun {
         break;
       }
       if (opt_.mode == RunMode::kRealtime) wait_for_wall_time(e_.time_us());
-      for (int id : e_.due()) send_sensors(e_, id, *out_, sc, &st_);
+      make_tick(sc, false);
+      for (int id : e_.due()) {
+        send_sensors(e_, id, *out_, sc, &st_);
+        // The vision closes its cycle on the tick: on its camera bus it follows the robot's
+        // images at once, so that one wake-up reads all three.
+        StageTimer t(&st_, "publish");
+        out_->send_camera_copy(id, channels::kTick, sc.tick);
+      }
       {
         StageTimer t(&st_, "publish");
         e_.fill_truth(&sc.truth);
         out_->send(channels::kTruth, sc.truth, e_.time_us());
-        send_tick(sc, false);
+        // On the main bus the tick follows every robot's sensors and the truth.
+        out_->send(channels::kTick, sc.tick, e_.time_us());
       }
       // Again every simulated second, on the bus only (the log has it at its start), so that a
       // process joining late (a viewer, an lcm-logger) still learns what runs.
@@ -166,7 +174,10 @@ class BusRun {
       ++st_.ticks;
       progress.update(static_cast<double>(e_.time_us()) * 1e-6);
     }
-    send_tick(sc, true);
+    make_tick(sc, true);
+    out_->send(channels::kTick, sc.tick, e_.time_us());
+    // Every robot's processes listen on their own buses: the final tick goes there too.
+    for (const RobotSpec& r : s_.robots) out_->repeat_on_robot_buses(r.id, true);
     // The loop's wall time ends here: what follows is not simulation.
     const auto t_end = SteadyClock::now();
     // Let the processes see the final tick and drain their last messages into the log.
@@ -174,7 +185,7 @@ class BusRun {
     st_.sim_time_s = static_cast<double>(e_.time_us()) * 1e-6;
     st_.wall_time_s = std::chrono::duration<double>(t_end - t_start).count();
     st_.received = bus_.stats().received;
-    st_.dropped = bus_.stats().decode_errors + bus_.stats().handler_errors;
+    st_.dropped = bus_.stats().dropped();
     st_.clamped = e_.world().clamped_commands();
     st_.final_hash = e_.world().state_hash();
     out_->send(channels::kRunSummary, make_summary(s_, st_, e_.time_us()), e_.time_us());
@@ -328,7 +339,11 @@ class BusRun {
     return missing;
   }
 
-  void send_tick(Scratch& sc, bool final_tick) {
+  // This stop's tick, sent by the caller: on the main bus after the stop's sensors and truth,
+  // on a due robot's camera bus right after its images (the vision closes its cycle on it; the
+  // controller needs only the final tick, which goes to every robot's buses). A robot's tick
+  // copies go after its inputs on the same socket: two sockets keep no order between them.
+  void make_tick(Scratch& sc, bool final_tick) {
     tick_t& t = sc.tick;
     t.utime = e_.time_us();
     t.tick = e_.tick();
@@ -346,15 +361,6 @@ class BusRun {
     t.num_expected = static_cast<int32_t>(t.expected_ids.size());
     t.lockstep = opt_.mode == RunMode::kLockstep;
     t.final_tick = final_tick;
-    out_->send(channels::kTick, t, e_.time_us());
-    // A robot's processes listen on its own bus: the tick goes there too, after its inputs
-    // (two sockets keep no order between them).
-    if (final_tick) {
-      for (const RobotSpec& r : s_.robots) out_->repeat_on_robot_buses(r.id, true);
-    } else {
-      // The vision closes its cycle on it; the controller needs only the final tick.
-      for (int id : e_.due()) out_->repeat_on_robot_buses(id, false);
-    }
   }
 
   void collect_lockstep() {

@@ -54,6 +54,17 @@ class Outbox {
     Bus* cb = at(camera_, id);
     send_on(cb ? cb : bus_, channel, m, utime, log_images_);
   }
+  // To robot `id`'s camera bus, where it has one of its own; not logged (the main bus's copy
+  // is) and not counted.
+  template <class M>
+  void send_camera_copy(int id, const std::string& channel, const M& m) {
+    Bus* cb = at(camera_, id);
+    if (!cb) return;
+    const int size = m.getEncodedSize();
+    copy_buf_.resize(static_cast<size_t>(size));
+    m.encode(copy_buf_.data(), 0, size);
+    cb->publish_raw(channel, copy_buf_.data(), size);
+  }
   // Publishes the last message sent once more on robot `id`'s camera bus and, with
   // `robot_bus_too`, its robot bus, where it has them (not logged again).
   void repeat_on_robot_buses(int id, bool robot_bus_too) {
@@ -83,7 +94,7 @@ class Outbox {
   LogWriter* rec_;
   RunStats* st_;
   std::vector<Bus*> robot_, camera_;
-  std::vector<uint8_t> buf_;
+  std::vector<uint8_t> buf_, copy_buf_;
   std::string last_channel_;
   bool log_images_ = true;
 };

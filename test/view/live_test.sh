@@ -19,9 +19,10 @@ python3 -c "import json,sys; m=json.load(open(sys.argv[1])); sys.exit(0 if m['la
   || fail "a pose took $(json "$stats" "m['lag_max_s']") s to reach the viewer"
 echo "real time: poses shown $(json "$stats" "m['truth_logged']"), lag median $(json "$stats" "round(m['lag_median_s'], 4)") s, max $(json "$stats" "round(m['lag_max_s'], 4)") s"
 
-# 2. Lockstep: the viewer joins late, leaves, joins again and is killed.
+# 2. Lockstep: the viewer joins late, leaves, joins again and is killed. The run (about 100x real
+# time) lasts long enough for a viewer starting under load to join it.
 url='udpm://239.255.76.67:7668?ttl=0&recv_buf_size=8388608'
-"$BIN/shoal-run" --scenario $s --duration 500 --quiet --lcm-url "$url" --out "$WORK/ls" \
+"$BIN/shoal-run" --scenario $s --duration 1000 --quiet --lcm-url "$url" --out "$WORK/ls" \
   > "$WORK/ls.out" 2>&1 &
 run=$!
 log=$WORK/ls/5_2_hexagon-seed1.lcmlog
@@ -39,7 +40,7 @@ pkill -KILL -f "web-viewer-port $port" || true   # the killed viewer's Rerun ser
 wait $run || { cat "$WORK/ls.out"; fail "the lockstep run failed with a viewer coming and going"; }
 cat "$WORK/v1.out"; cat "$WORK/v1.json"
 [[ $(json "$WORK/v1.json" "m['truth_logged']") -ge 1 ]] || fail "the late viewer showed nothing"
-"$BIN/shoal-sim" --scenario $s --duration 500 --in-process --quiet --log "$WORK/inproc.lcmlog" > /dev/null
+"$BIN/shoal-sim" --scenario $s --duration 1000 --in-process --quiet --log "$WORK/inproc.lcmlog" > /dev/null
 "$BIN/shoal-log" compare "$WORK/inproc.lcmlog" "$log" --channels 'SHOAL_TRUTH' \
   || fail "the run's truth changed with the viewer attached"
 echo PASS

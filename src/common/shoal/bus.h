@@ -68,6 +68,10 @@ struct BusStats {
   uint64_t bad_packets = 0;     // datagrams that are not LCM packets
   uint64_t kernel_drops = 0;    // datagrams the kernel dropped: the receive buffer was full
   uint64_t incomplete = 0;      // fragmented messages that never completed
+  // Everything that arrived, or began to, and reached no handler whole.
+  uint64_t dropped() const {
+    return decode_errors + handler_errors + bad_packets + kernel_drops + incomplete;
+  }
 };
 
 // Who reads a udpm:// bus's socket: shoal's receiver on the calling thread (kDirect), or LCM's

@@ -41,7 +41,7 @@ struct RunStats {
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
   int64_t ticks = 0;
-  uint64_t sent = 0, received = 0, dropped = 0;  // messages; dropped = did not decode
+  uint64_t sent = 0, received = 0, dropped = 0;  // messages; dropped = did not decode or were lost (BusStats::dropped)
   uint64_t late = 0, missing = 0, stale = 0;     // fin commands
   uint64_t clamped = 0;                          // fin values outside the hardware range
   std::map<std::string, uint64_t> cycles;        // per process: "vision R1", "controller R0", ...
