@@ -7,7 +7,9 @@
 // robot's bus) and publishes its fin commands and announcements on the main bus.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <set>
@@ -108,7 +110,11 @@ class ControllerProcess {
   int run() {
     say_hello();
     while (!shoal::app::stop_requested()) {
-      in_.handle(20);
+      // Sleeps until a message comes or the next thing to do is due (an estimate's timeout, an
+      // announcement, the end of the run): an idle controller does not wake on a timer.
+      double until = std::min(pairer_.next_timeout_s(), last_hello_s_ + 0.5);
+      if (final_tick_ >= 0) until = std::min(until, final_wall_s_ + timeout_s_ + 0.5);
+      in_.handle(static_cast<int>(std::clamp(std::ceil((until - wall_s()) * 1e3), 0.0, 100.0)));
       const double now = wall_s();
       shoal::controller::Cycle c;
       if (pairer_.on_wall(now, &c)) step(c);

@@ -1,5 +1,7 @@
 #include "shoal/controller/lockstep.h"
 
+#include <limits>
+
 namespace shoal::controller {
 
 bool InputPairer::emit(int64_t utime, int64_t tick, bool with_estimate, Cycle* out) {
@@ -57,6 +59,11 @@ bool InputPairer::on_estimate(int64_t utime, int64_t tick, double wall_s, Cycle*
   est_pending_ = true;
   est_tick_ = tick;
   return false;
+}
+
+double InputPairer::next_timeout_s() const {
+  if (!follower_ || !depth_pending_) return std::numeric_limits<double>::infinity();
+  return wait_since_s_ + timeout_s_;
 }
 
 bool InputPairer::on_wall(double wall_s, Cycle* out) {

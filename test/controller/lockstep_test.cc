@@ -1,6 +1,8 @@
 // Pairing of depth readings and leader estimates into control cycles (the shell's lockstep).
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "shoal/controller/lockstep.h"
 
 namespace shoal::controller {
@@ -40,9 +42,12 @@ TEST(InputPairer, FollowerWaitsForTheDepthAndTheEstimateOfTheSameTick) {
 TEST(InputPairer, MissingEstimateTimesOutIntoALostCycle) {
   InputPairer p(true, 1.0);
   Cycle c;
+  EXPECT_EQ(p.next_timeout_s(), std::numeric_limits<double>::infinity());
   EXPECT_FALSE(p.on_depth(400000, 2, 0.3, 10.0, &c));
+  EXPECT_EQ(p.next_timeout_s(), 11.0);  // what the shell sleeps until, messages aside
   EXPECT_FALSE(p.on_wall(10.9, &c));
   ASSERT_TRUE(p.on_wall(11.1, &c));
+  EXPECT_EQ(p.next_timeout_s(), std::numeric_limits<double>::infinity());
   EXPECT_EQ(c.tick, 2);
   EXPECT_EQ(c.utime, 400000);
   EXPECT_FALSE(c.with_estimate);

@@ -27,6 +27,8 @@ class InputPairer {
   bool on_depth(int64_t utime, int64_t tick, double depth_m, double wall_s, Cycle* out);
   bool on_estimate(int64_t utime, int64_t tick, double wall_s, Cycle* out);
   bool on_wall(double wall_s, Cycle* out);  // timeouts
+  // The wall time at which on_wall would next step a cycle; +infinity when none waits.
+  double next_timeout_s() const;
 
   int64_t last_tick() const { return last_tick_; }
   uint64_t timeouts() const { return timeouts_; }
