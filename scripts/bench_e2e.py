@@ -565,9 +565,10 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     P("")
     P("A stop is a round trip through three processes in series: the sim publishes the due "
       "robots' sensors, their visions answer with estimates, their controllers with fin "
-      "commands, and the sim waits for the last before it steps the physics. Each hop is two "
-      "wake-ups (LCM's receive thread, then the process's own), so the cost per stop is "
-      "roughly fixed; the paper's clocks (0.5 s with jitter and random phases) give each robot "
+      "commands, and the sim waits for the last before it steps the physics. Each hop is a "
+      "UDP send and a wake-up of the receiving process (shoal reads its sockets on the "
+      "process's own thread, without LCM's receive thread: `BM_LockstepRoundTrip` below), so "
+      "the cost per stop is roughly fixed; the paper's clocks (0.5 s with jitter and random phases) give each robot "
       "its own stops, about 13 per simulated second, where the generated scenario's common "
       "5 Hz clock has 5, each with all six followers.")
     P("")
