@@ -125,13 +125,17 @@ def parse_summary(text):
 class MemoryPoller(threading.Thread):
     """Peak resident memory (VmHWM) of every descendant of one process, read from /proc while
     it runs. VmHWM only grows, so the last value read before a process exits is its peak (up
-    to the polling interval)."""
+    to the polling interval). The poller shares the 2 cores with the run it measures: it reads
+    the known processes' status every interval_s and walks /proc for new ones every tree_s (a
+    walk reads every process's stat: at 50 robots, polled every 0.05 s, the two took about 10 %
+    of a core away from the multi-process runs)."""
 
-    def __init__(self, root_pid, interval_s=0.05):
+    def __init__(self, root_pid, interval_s=0.25, tree_s=1.0):
         super().__init__(daemon=True)
-        self.root_pid, self.interval_s = root_pid, interval_s
+        self.root_pid, self.interval_s, self.tree_s = root_pid, interval_s, tree_s
         self.stop = threading.Event()
         self.procs = {}  # pid -> dict(name, robot, hwm_kb, rss_anon_kb, rss_file_kb)
+        self._pids, self._tree_at = [], -1e9
 
     @staticmethod
     def _status(pid):
@@ -165,7 +169,9 @@ class MemoryPoller(threading.Thread):
         return out
 
     def _sample(self):
-        for pid in self._tree():
+        if time.monotonic() - self._tree_at >= self.tree_s:
+            self._pids, self._tree_at = self._tree(), time.monotonic()
+        for pid in self._pids:
             st = self._status(pid)
             if not st or "VmHWM" not in st:
                 continue
@@ -668,7 +674,9 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     P("## Peak resident memory")
     P("")
     P("VmHWM of every process of the multi-process runs, read from `/proc/PID/status` while they "
-      "run (a polling thread in the script, every 50 ms), the largest over repetitions and over "
+      "run (a polling thread in the script: the known processes every 0.25 s, new ones found "
+      "every 1 s, so that the polling takes little CPU from the runs it times), the largest over "
+      "repetitions and over "
       "processes of a kind; `anon` and `file` are RssAnon and RssFile at that peak (file pages are "
       "shared libraries, mostly shared with the other processes). Robot budget (Raspberry Pi Zero "
       "W): vision < 30 MB, controller < 10 MB.")
