@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cstring>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -205,6 +206,35 @@ TEST(Udpm, ForeignAndBrokenPacketsAreCountedAndDropped) {
   EXPECT_EQ(c.got[0].channel, "GOOD");
   EXPECT_EQ(c.got[0].data, (std::vector<uint8_t>{7, 8, 9}));
   EXPECT_EQ(bus.stats().bad_packets, 5u);
+}
+
+TEST(Udpm, RandomPacketsNeverCrashAndAGoodMessageStillArrives) {
+  Bus bus("udpm://239.255.76.67:7901?ttl=0&recv_buf_size=2097152");
+  Collector c(bus, "GOOD");
+  RawSender raw;
+  std::mt19937 rng(7);
+  auto byte = [&] { return static_cast<uint8_t>(rng()); };
+  for (int i = 0; i < 3000; ++i) {
+    std::vector<uint8_t> p;
+    // Either magic, or none; then random header fields, channel bytes and payload.
+    const int kind = static_cast<int>(rng() % 3);
+    if (kind < 2) put32(p, kind == 0 ? 0x4c433032 : 0x4c433033);
+    const size_t n = rng() % 200;
+    for (size_t k = 0; k < n; ++k) p.push_back(byte());
+    if (kind == 1 && p.size() >= 20 && rng() % 2) {
+      p[8] = p[9] = 0;                          // a plausible message size (< 64 KB)
+      p[12] = p[13] = p[14] = 0;                // and offset
+      p[16] = 0;                                // fragment number < 256
+      p[18] = 0;                                // fragment count < 256
+    }
+    if (p.empty()) p.push_back(0);
+    raw.send(p);
+    if (i % 50 == 49) bus.handle(0);
+  }
+  raw.send(short_packet(1, "GOOD", {1}));
+  handle_until(bus, c.got, 1);
+  ASSERT_EQ(c.got.size(), 1u);
+  EXPECT_GT(bus.stats().bad_packets, 1000u);
 }
 
 TEST(Udpm, FragmentsOutOfOrderOrRepeatedStillMakeOneMessage) {
