@@ -169,16 +169,17 @@ int run(int argc, char** argv) {
   uint64_t bad_images[8] = {};
   uint64_t bad_total = 0;
   Clock::time_point pending_since = Clock::now();
-  // Images decode into kept messages (no per-image allocation); the bus counts decode failures.
-  image_t img_msg[2];
+  // Images are read where they arrived (no copy, no allocation); the bus counts the ones that do
+  // not decode.
+  vision::ImageView img;
   std::vector<Subscription> subs;
   for (int cam = 0; cam < 2; ++cam) {
     subs.push_back(in.subscribe_raw(
         channels::camera(robot_id, cam),
         [&, cam](const std::string&, const void* data, int size) {
-          image_t& m = img_msg[cam];
-          if (m.decode(data, 0, size) != size) return false;
-          const vision::ImageError err = vision::check_image(m, model.lens, robot_id);
+          if (!vision::read_image(data, size, &img)) return false;
+          const image_t& m = img.header;
+          const vision::ImageError err = vision::check_image(img, model.lens, robot_id);
           if (err == vision::ImageError::kNone && m.camera != cam) {
             ++bad_images[static_cast<int>(vision::ImageError::kCamera)];
             ++bad_total;
@@ -190,7 +191,7 @@ int run(int argc, char** argv) {
             return true;
           }
           if (!pairer.pending()) pending_since = Clock::now();
-          pairer.add(cam, m.utime, m.tick, m.data.data());
+          pairer.add(cam, m.utime, m.tick, img.pixels);
           return true;
         }));
   }

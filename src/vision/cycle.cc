@@ -19,16 +19,57 @@ const char* image_error_name(ImageError e) {
   return "unknown";
 }
 
-ImageError check_image(const image_t& img, const LensParams& lens, int robot_id) {
+namespace {
+
+ImageError check_fields(const image_t& img, int64_t data_bytes, const LensParams& lens,
+                        int robot_id) {
   if (img.pixel_format != image_t::FORMAT_GRAY8) return ImageError::kFormat;
   if (img.width != lens.width_px || img.height != lens.height_px) return ImageError::kSize;
   const int64_t want = static_cast<int64_t>(img.width) * img.height;
-  if (img.size != want || static_cast<int64_t>(img.data.size()) != want) return ImageError::kDataSize;
+  if (img.size != want || data_bytes != want) return ImageError::kDataSize;
   if (img.camera != image_t::CAMERA_LEFT && img.camera != image_t::CAMERA_RIGHT) {
     return ImageError::kCamera;
   }
   if (img.robot_id != robot_id) return ImageError::kRobot;
   return ImageError::kNone;
+}
+
+// LCM's encoding: big-endian, fields in declaration order after the type's 8-byte hash.
+uint64_t read_be(const uint8_t* p, int bytes) {
+  uint64_t v = 0;
+  for (int i = 0; i < bytes; ++i) v = (v << 8) | p[i];
+  return v;
+}
+
+}  // namespace
+
+ImageError check_image(const image_t& img, const LensParams& lens, int robot_id) {
+  return check_fields(img, static_cast<int64_t>(img.data.size()), lens, robot_id);
+}
+
+ImageError check_image(const ImageView& img, const LensParams& lens, int robot_id) {
+  return check_fields(img.header, img.header.size, lens, robot_id);
+}
+
+bool read_image(const void* data, int size, ImageView* out) {
+  // hash, utime, tick, robot_id, camera, width, height, pixel_format, size: 38 bytes.
+  constexpr int kHeader = 8 + 8 + 8 + 4 + 1 + 2 + 2 + 1 + 4;
+  if (size < kHeader) return false;
+  const auto* p = static_cast<const uint8_t*>(data);
+  if (static_cast<int64_t>(read_be(p, 8)) != image_t::getHash()) return false;
+  image_t& h = out->header;
+  h.utime = static_cast<int64_t>(read_be(p + 8, 8));
+  h.tick = static_cast<int64_t>(read_be(p + 16, 8));
+  h.robot_id = static_cast<int32_t>(read_be(p + 24, 4));
+  h.camera = static_cast<int8_t>(read_be(p + 28, 1));
+  h.width = static_cast<int16_t>(read_be(p + 29, 2));
+  h.height = static_cast<int16_t>(read_be(p + 31, 2));
+  h.pixel_format = static_cast<int8_t>(read_be(p + 33, 1));
+  h.size = static_cast<int32_t>(read_be(p + 34, 4));
+  h.data.clear();
+  if (h.size < 0 || h.size != size - kHeader) return false;
+  out->pixels = p + kHeader;
+  return true;
 }
 
 CyclePairer::CyclePairer(int image_bytes, int64_t utime_window_us, Emit emit)

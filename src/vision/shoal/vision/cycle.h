@@ -18,6 +18,19 @@ const char* image_error_name(ImageError e);
 // length, its camera index (0 or 1) and the robot it belongs to.
 ImageError check_image(const image_t& img, const LensParams& lens, int robot_id);
 
+// An encoded image_t read where it lies: every field but `data` into `header` (its data left
+// empty), and the pixels as a pointer into the message, so that a 49 KB image is not copied to
+// be looked at.
+struct ImageView {
+  image_t header;
+  const uint8_t* pixels = nullptr;
+};
+// False when the bytes are not one whole image_t: another type, truncated, a negative size or
+// one that disagrees with the message's length.
+bool read_image(const void* data, int size, ImageView* out);
+// check_image's rules for a view (its data length is header.size, which read_image checked).
+ImageError check_image(const ImageView& img, const LensParams& lens, int robot_id);
+
 // One perception cycle: either image may be missing (nullptr).
 struct Cycle {
   int64_t utime = 0;
