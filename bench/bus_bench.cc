@@ -18,16 +18,22 @@ namespace {
 
 constexpr const char* kUrl = "udpm://239.255.76.67:7668?ttl=0&recv_buf_size=8388608";
 
-// Publishes robot 1's right image and waits until robot 1's vision (a listener subscribed to it)
-// has it: wall time per delivered image, with state.range(0) other listeners on the same bus.
-void BM_ImageDelivery(benchmark::State& state) {
-  const int others = static_cast<int>(state.range(0));
+// A camera frame as the sim sends it: 256 x 192 GRAY8, 49 KB.
+shoal::image_t camera_image() {
   shoal::image_t img{};
   img.width = 256;
   img.height = 192;
   img.size = 256 * 192;
   img.pixel_format = shoal::image_t::FORMAT_GRAY8;
   img.data.assign(static_cast<size_t>(img.size), 17);
+  return img;
+}
+
+// Publishes robot 1's right image and waits until robot 1's vision (a listener subscribed to it)
+// has it: wall time per delivered image, with state.range(0) other listeners on the same bus.
+void BM_ImageDelivery(benchmark::State& state) {
+  const int others = static_cast<int>(state.range(0));
+  const shoal::image_t img = camera_image();
   const std::string channel = shoal::channels::cam_right(1);
 
   std::atomic<bool> stop{false};
@@ -73,12 +79,7 @@ void BM_LockstepRoundTrip(benchmark::State& state) {
   const shoal::Receiver rx = state.range(0) == 0 ? shoal::Receiver::kDirect
                                                  : shoal::Receiver::kLcmThread;
   const std::string robot_url = "udpm://239.255.76.67:7768?ttl=0&recv_buf_size=8388608";
-  shoal::image_t img{};
-  img.width = 256;
-  img.height = 192;
-  img.size = 256 * 192;
-  img.pixel_format = shoal::image_t::FORMAT_GRAY8;
-  img.data.assign(static_cast<size_t>(img.size), 17);
+  const shoal::image_t img = camera_image();
   const std::string image_ch = shoal::channels::cam_left(1), fins_ch = shoal::channels::fins(1);
 
   std::atomic<bool> stop{false};
