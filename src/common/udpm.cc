@@ -158,7 +158,7 @@ UdpmReceiver::UdpmReceiver(const UdpmAddress& address) {
     throw BusError(route_advice("cannot join the multicast group of the LCM bus " + where + " (" +
                                 std::strerror(err) + ")"));
   }
-  buffers_.resize(static_cast<size_t>(kBatch) * kDatagram);
+  buffers_.reset(new uint8_t[static_cast<size_t>(kBatch) * kDatagram]);
 }
 
 UdpmReceiver::~UdpmReceiver() {
@@ -179,7 +179,7 @@ int UdpmReceiver::drain(const Deliver& deliver) {
   int delivered = 0;
   while (true) {
     for (int i = 0; i < kBatch; ++i) {
-      iov[i].iov_base = buffers_.data() + static_cast<size_t>(i) * kDatagram;
+      iov[i].iov_base = buffers_.get() + static_cast<size_t>(i) * kDatagram;
       iov[i].iov_len = kDatagram;
       msgs[i].msg_hdr = msghdr{};
       msgs[i].msg_hdr.msg_name = &from[i];

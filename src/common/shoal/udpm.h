@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -79,7 +80,9 @@ class UdpmReceiver {
   int rcvbuf_ = 0;
   UdpmStats stats_;
   uint32_t last_drop_count_ = 0;
-  std::vector<uint8_t> buffers_;
+  // kBatch datagram buffers, left uninitialised: a page becomes resident only when a datagram
+  // is read into it, so a process that receives small messages keeps a small footprint.
+  std::unique_ptr<uint8_t[]> buffers_;
   std::map<FragmentKey, Partial> partials_;
   size_t partial_bytes_ = 0;
   uint64_t use_counter_ = 0;
