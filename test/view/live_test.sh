@@ -30,7 +30,11 @@ for _ in $(seq 300); do [[ $(stat -c %s "$log" 2>/dev/null || echo 0) -gt 200000
 kill -0 $run 2>/dev/null || fail "the run ended before the viewer joined"
 "$BIN/shoal-view" live --lcm-url "$url" --port $port --stats "$WORK/v1.json" > "$WORK/v1.out" 2>&1 &
 v=$!
-sleep 3
+# Until it has joined (Python and Rerun load first, slowly on a loaded machine), then 2 s more.
+for _ in $(seq 600); do grep -q "joined" "$WORK/v1.out" 2>/dev/null && break; sleep 0.1; done
+grep -q "joined" "$WORK/v1.out" || { cat "$WORK/v1.out"; fail "the late viewer did not join within 60 s"; }
+kill -0 $run 2>/dev/null || fail "the run ended before the viewer joined"
+sleep 2
 kill -TERM $v; wait $v || fail "the viewer did not leave cleanly on SIGTERM"
 "$BIN/shoal-view" live --lcm-url "$url" --port $port > "$WORK/v2.out" 2>&1 &
 v=$!
