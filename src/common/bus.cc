@@ -111,12 +111,8 @@ Bus::Bus(const std::string& url, Receiver receiver)
   if (!lcm_.good()) {
     std::string msg = "cannot open the LCM bus '" + url + "'.";
     if (url.rfind("udpm://", 0) == 0) {
-      msg +=
-          " Multicast needs a route, even on one host. Fix: add one on loopback with\n"
-          "  sudo ip route add 224.0.0.0/4 dev lo\n"
-          "or run inside a private network namespace:\n"
-          "  unshare --net sh -c 'ip link set lo up; ip route add 224.0.0.0/4 dev lo; exec CMD'\n"
-          "or use an in-process bus for a single process: --lcm-url memq://";
+      msg += " " + multicast_route_advice() +
+             "\nor use an in-process bus for a single process: --lcm-url memq://";
     } else if (url.rfind("file://", 0) == 0) {
       msg += " Check that the log file exists and is readable (mode=r) or writable (mode=w).";
     } else {

@@ -55,15 +55,14 @@ int channel_length(const uint8_t* p, int n) {
   return -1;
 }
 
-std::string route_advice(const std::string& what) {
-  return what +
-         ". Multicast needs a route, even on one host. Fix: add one on loopback with\n"
+}  // namespace
+
+std::string multicast_route_advice() {
+  return "Multicast needs a route, even on one host. Fix: add one on loopback with\n"
          "  sudo ip route add 224.0.0.0/4 dev lo\n"
          "or run inside a private network namespace:\n"
          "  unshare --net sh -c 'ip link set lo up; ip route add 224.0.0.0/4 dev lo; exec CMD'";
 }
-
-}  // namespace
 
 UdpmAddress parse_udpm_url(const std::string& url) {
   const std::string scheme = "udpm://";
@@ -130,15 +129,14 @@ UdpmReceiver::UdpmReceiver(const UdpmAddress& address) {
   if (address.recv_buf_size > 0) {
     // SO_RCVBUF is capped at net.core.rmem_max; root may go past it.
     setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &address.recv_buf_size, sizeof address.recv_buf_size);
-    socklen_t len = sizeof rcvbuf_;
-    getsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &rcvbuf_, &len);
-    if (rcvbuf_ < address.recv_buf_size) {
+    int got = 0;
+    socklen_t len = sizeof got;
+    getsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &got, &len);
+    if (got < address.recv_buf_size) {
       setsockopt(fd_, SOL_SOCKET, SO_RCVBUFFORCE, &address.recv_buf_size,
                  sizeof address.recv_buf_size);
     }
   }
-  socklen_t len = sizeof rcvbuf_;
-  getsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &rcvbuf_, &len);
   // The kernel reports with each datagram how many it has dropped for lack of buffer space.
   setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one);
   sockaddr_in addr{};
@@ -155,8 +153,8 @@ UdpmReceiver::UdpmReceiver(const UdpmAddress& address) {
     const int err = errno;
     ::close(fd_);
     fd_ = -1;
-    throw BusError(route_advice("cannot join the multicast group of the LCM bus " + where + " (" +
-                                std::strerror(err) + ")"));
+    throw BusError("cannot join the multicast group of the LCM bus " + where + " (" +
+                   std::strerror(err) + "). " + multicast_route_advice());
   }
   buffers_.reset(new uint8_t[static_cast<size_t>(kBatch) * kDatagram]);
 }

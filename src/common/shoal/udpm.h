@@ -28,6 +28,9 @@ struct UdpmAddress {
   int recv_buf_size = 0;     // bytes; 0 = the kernel's default
 };
 
+// What to do when multicast has no route (for error messages).
+std::string multicast_route_advice();
+
 // Reads "udpm://GROUP[:PORT][?opt=value&...]" as LCM does (no group: 239.255.76.67, no port:
 // 7667). Throws BusError for a group or port it cannot read.
 UdpmAddress parse_udpm_url(const std::string& url);
@@ -49,7 +52,6 @@ class UdpmReceiver {
   UdpmReceiver& operator=(const UdpmReceiver&) = delete;
 
   int fd() const { return fd_; }
-  int kernel_buffer_bytes() const { return rcvbuf_; }
 
   // Called for each complete message; data stays valid until the call returns.
   using Deliver = std::function<void(const char* channel, const uint8_t* data, int size)>;
@@ -77,7 +79,6 @@ class UdpmReceiver {
   void evict_partials();
 
   int fd_ = -1;
-  int rcvbuf_ = 0;
   UdpmStats stats_;
   uint32_t last_drop_count_ = 0;
   // kBatch datagram buffers, left uninitialised: a page becomes resident only when a datagram
