@@ -85,12 +85,16 @@ enum Material : uint8_t { kNothing = 0, kWall = 1, kFloor = 2, kHull = 3, kMirro
 // walls and floor are intersected per texel in closed form (draw_cube), which is exact and
 // cheaper than the many partly covered blocks of its large triangles.
 //
-// Nor is a hull's surface: each hull is drawn as its bounding box (12 triangles, back faces, so
-// that the box covers every ray that can meet the hull, even from a camera inside the box), and
-// the fragment shader intersects the texel's ray with the hull's ellipsoid in closed form,
-// writing the depth of the hit or discarding the fragment. The hull is then exact, the same
-// ellipsoid the LED occlusion test uses (hull_blocks), and llvmpipe's vertex work per hull is a
-// tenth of that of a tessellated ellipsoid (120 triangles), which dominated with many robots.
+// Nor is a hull's surface: the fragment shader intersects each texel's ray with the hull's
+// ellipsoid in closed form, writing the depth of the hit or discarding the fragment, so the hull
+// is exact, the same ellipsoid the LED occlusion test uses (hull_blocks). What is rasterised is
+// only a proxy that covers every ray that can meet the hull; the ray is the texel's own (from
+// gl_FragCoord), not the proxy's, so any proxy that covers the hull gives the same bytes. The
+// proxy is a quad (2 triangles) round the hull's silhouette, seen from the cube's centre
+// (silhouette_quad), or where the camera is too near the hull for that, its bounding box (12
+// triangles, back faces, which cover every ray even from a camera inside the box). llvmpipe's
+// cost per hull goes mostly with the triangles it sets up: a tessellated ellipsoid (120) cost
+// ten times the box, the box three times the quad (bench/render_bench.cc, BM_RenderSwarm).
 const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in float a_code;
@@ -100,32 +104,35 @@ uniform mat4 u_view_proj;
 flat out float v_code;
 flat out vec3 v_center;
 flat out vec2 v_yaw;
-out vec3 v_world;
 void main() {
   v_code = a_code;
   v_center = a_center;
   v_yaw = a_yaw;
-  v_world = a_pos;
   gl_Position = u_view_proj * vec4(a_pos, 1.0);
 }
 )";
 
-// Per fragment: the ray from the cube's centre through the box's back face, in the hull's frame
-// scaled to a unit sphere (yaw only: robots never pitch or roll, and a mirror image in the
-// surface is the same ellipsoid about the mirrored centre); the nearer root, as a window depth
-// of the face's projection (u_depth: f / (f - n) and f n / (f - n)).
+// Per fragment: the texel's ray from the cube's centre (u_ray0 at the face's corner texel edge
+// u_px0, u_ray_dx and u_ray_dy per texel, world frame; the same rays as the tank's table), in
+// the hull's frame scaled to a unit sphere (yaw only: robots never pitch or roll, and a mirror
+// image in the surface is the same ellipsoid about the mirrored centre); the nearer root, as a
+// window depth of the face's projection (u_depth: f / (f - n) and f n / (f - n)).
 const char* kFragmentShader = R"(#version 330 core
 flat in float v_code;
 flat in vec3 v_center;
 flat in vec2 v_yaw;
-in vec3 v_world;
 uniform vec3 u_cam;
 uniform vec3 u_forward;
+uniform vec3 u_ray0;
+uniform vec3 u_ray_dx;
+uniform vec3 u_ray_dy;
+uniform vec2 u_px0;
 uniform vec3 u_inv_half;
 uniform vec2 u_depth;
 out vec4 o_color;
 void main() {
-  vec3 d = v_world - u_cam;
+  vec2 px = gl_FragCoord.xy - u_px0;
+  vec3 d = u_ray0 + px.x * u_ray_dx + px.y * u_ray_dy;
   vec3 o = u_cam - v_center;
   vec3 dl = vec3(v_yaw.x * d.x + v_yaw.y * d.y, v_yaw.x * d.y - v_yaw.y * d.x, d.z) * u_inv_half;
   vec3 ol = vec3(v_yaw.x * o.x + v_yaw.y * o.y, v_yaw.x * o.y - v_yaw.y * o.x, o.z) * u_inv_half;
@@ -204,6 +211,7 @@ struct Renderer::Impl {
   GLuint program = 0, fbo = 0, rb_color = 0, rb_depth = 0;
   GLuint vao_hull = 0, vbo_hull = 0, ebo_hull = 0;
   GLint loc_view_proj = -1, loc_cam = -1, loc_forward = -1;
+  GLint loc_ray0 = -1, loc_ray_dx = -1, loc_ray_dy = -1, loc_px0 = -1;
 
   std::vector<Eigen::Vector3d> hull_verts;   // robot frame, one hull
   std::vector<uint32_t> hull_idx;            // one hull
@@ -211,6 +219,8 @@ struct Renderer::Impl {
   std::vector<Robot> robots;
   std::vector<Eigen::Vector3d> hull_cam;     // per hull and mirror hull, camera frame (scratch)
   std::vector<uint8_t> hull_wanted;          // per hull and mirror hull: may show (scratch)
+  std::vector<uint8_t> hull_quad;            // per hull and mirror hull: drawn as its quad
+  std::vector<float> quad_scratch;           // per hull and mirror hull, its quad's vertices
   std::vector<uint32_t> all_idx;             // every hull's triangles, hull after hull
   std::vector<uint32_t> face_idx;            // per cube: the triangles each face draws (scratch)
   struct FaceDraw {
@@ -224,6 +234,10 @@ struct Renderer::Impl {
   // Gray level per texel, what its pixels show, after one 0 for the pixels outside the field
   // of view (lookup index -1): shade[1 + texel].
   std::vector<uint8_t> shade;
+  // cube.lut as shade indices (1 + texel, 0 outside the field of view) in 16 bits, when the
+  // atlas has fewer than 65535 texels (398 x 96 for the Bluebot's lens at face_px 96): half the
+  // bytes to stream per image, the lookup's cost.
+  std::vector<uint16_t> lut16;
   uint64_t scene_version = 0;                // set_scene calls so far
   int cube_slot = -1;                        // the robot whose shared cube is in the atlas...
   uint64_t cube_version = 0;                 // ...for this scene_version
@@ -275,6 +289,12 @@ struct Renderer::Impl {
     atlas.resize(static_cast<size_t>(cube.atlas_width) * cube.atlas_height);
     depth.resize(atlas.size());
     shade.assign(1 + atlas.size(), 0);
+    if (atlas.size() < 65535) {
+      lut16.resize(cube.lut.size());
+      for (size_t k = 0; k < cube.lut.size(); ++k) {
+        lut16[k] = static_cast<uint16_t>(cube.lut[k].index + 1);
+      }
+    }
     if (t.type == "box") {
       box_tank = true;
       tank_half_x = static_cast<float>(0.5 * t.length_m);
@@ -413,6 +433,10 @@ struct Renderer::Impl {
     loc_view_proj = g->glGetUniformLocation(program, "u_view_proj");
     loc_cam = g->glGetUniformLocation(program, "u_cam");
     loc_forward = g->glGetUniformLocation(program, "u_forward");
+    loc_ray0 = g->glGetUniformLocation(program, "u_ray0");
+    loc_ray_dx = g->glGetUniformLocation(program, "u_ray_dx");
+    loc_ray_dy = g->glGetUniformLocation(program, "u_ray_dy");
+    loc_px0 = g->glGetUniformLocation(program, "u_px0");
     g->glUniform3f(g->glGetUniformLocation(program, "u_inv_half"),
                    static_cast<float>(1.0 / hull_half.x()), static_cast<float>(1.0 / hull_half.y()),
                    static_cast<float>(1.0 / hull_half.z()));
@@ -476,6 +500,8 @@ struct Renderer::Impl {
     robots.resize(poses.size());
     hull_cam.resize(2 * poses.size());
     hull_wanted.resize(2 * poses.size());
+    hull_quad.resize(2 * poses.size());
+    quad_scratch.resize(2 * poses.size() * 4 * kFloats);
     int max_id = -1;
     for (size_t i = 0; i < poses.size(); ++i) {
       if (poses[i].id < 0) {
@@ -535,7 +561,10 @@ struct Renderer::Impl {
       g->glBufferData(GL_ELEMENT_ARRAY_BUFFER,
                       static_cast<GLsizeiptr>(face_idx.size() * sizeof(uint32_t)), nullptr,
                       GL_DYNAMIC_DRAW);
-      g->glBufferData(GL_ARRAY_BUFFER, bytes, hull_scratch.data(), GL_DYNAMIC_DRAW);
+      // The boxes, then a quad's four vertices per hull and mirror hull (draw_cube).
+      const auto quad_bytes = static_cast<GLsizeiptr>(quad_scratch.size() * sizeof(float));
+      g->glBufferData(GL_ARRAY_BUFFER, bytes + quad_bytes, nullptr, GL_DYNAMIC_DRAW);
+      g->glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, hull_scratch.data());
     } else if (bytes > 0) {
       g->glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, hull_scratch.data());
     }
@@ -727,7 +756,17 @@ struct Renderer::Impl {
                              std::acos(std::clamp(-mirror.z() / range, -1.0, 1.0)) +
                                      std::asin(radius / range) < critical;
       hull_wanted[2 * j + 1] = static_cast<int>(j) != slot && !(p.cull && in_window);
+      // Each hull's proxy (see kFragmentShader): with culling, its silhouette's quad where the
+      // camera is far enough from the hull; its box otherwise.
+      for (int mirror = 0; mirror < 2; ++mirror) {
+        const size_t h = 2 * j + mirror;
+        hull_quad[h] = hull_wanted[h] && p.cull &&
+                       silhouette_quad(mirror ? Eigen::Vector3d(hc.x(), hc.y(), -hc.z()) : hc,
+                                       robots[j].rot, cam, mirror ? kHull | kMirrored : kHull,
+                                       quad_scratch.data() + h * 4 * kFloats);
+      }
     }
+    const GLuint quad_base = static_cast<GLuint>(hull_verts.size() * hull_cam.size());
     int draws = 0;
     // First which hulls each face may show (their triangles, face after face, into one element
     // buffer), then one draw per face: in swarm_50 5 calls into llvmpipe per cube rather than
@@ -752,9 +791,17 @@ struct Renderer::Impl {
           for (const Eigen::Vector3d& pl : planes) inside = inside && pl.dot(c) > -radius;
           if (!inside) continue;
         }
-        std::memcpy(face_idx.data() + filled, all_idx.data() + h * per_hull,
-                    sizeof(uint32_t) * per_hull);
-        filled += per_hull;
+        ++(hull_quad[h] ? stats.quads : stats.boxes);
+        if (hull_quad[h]) {
+          const GLuint q = quad_base + static_cast<GLuint>(4 * h);
+          const uint32_t two[6] = {q, q + 1, q + 2, q, q + 2, q + 3};
+          std::memcpy(face_idx.data() + filled, two, sizeof two);
+          filled += 6;
+        } else {
+          std::memcpy(face_idx.data() + filled, all_idx.data() + h * per_hull,
+                      sizeof(uint32_t) * per_hull);
+          filled += per_hull;
+        }
         ++draws;
       }
       face_draws[fi].count = filled - face_draws[fi].first;
@@ -762,6 +809,13 @@ struct Renderer::Impl {
     if (filled > 0) {
       g->glBufferSubData(GL_ELEMENT_ARRAY_BUFFER, 0,
                          static_cast<GLsizeiptr>(filled * sizeof(uint32_t)), face_idx.data());
+      if (p.cull) {
+        g->glBindBuffer(GL_ARRAY_BUFFER, vbo_hull);
+        g->glBufferSubData(GL_ARRAY_BUFFER,
+                           static_cast<GLintptr>(hull_scratch.size() * sizeof(float)),
+                           static_cast<GLsizeiptr>(quad_scratch.size() * sizeof(float)),
+                           quad_scratch.data());
+      }
     }
     for (size_t fi = 0; fi < cube.faces.size() && filled > 0; ++fi) {
       const CubeFace& face = cube.faces[fi];
@@ -788,6 +842,16 @@ struct Renderer::Impl {
       g->glUniformMatrix4fv(loc_view_proj, 1, GL_FALSE, vp.data());
       const Eigen::Vector3f fw = (cube_to_world * face.f).cast<float>();
       g->glUniform3f(loc_forward, fw.x(), fw.y(), fw.z());
+      // The texel rays, as the tank's table has them: f + (a0 + (i + 0.5) step) r + (b0 + (j +
+      // 0.5) step) u for texel (i, j) of the face, whose centre is at window x0 + i + 0.5.
+      const Eigen::Vector3f ray0 =
+          (cube_to_world * (face.f + face.a0 * face.r + face.b0 * face.u)).cast<float>();
+      const Eigen::Vector3f dx = (cube_to_world * (face.step * face.r)).cast<float>();
+      const Eigen::Vector3f dy = (cube_to_world * (face.step * face.u)).cast<float>();
+      g->glUniform3f(loc_ray0, ray0.x(), ray0.y(), ray0.z());
+      g->glUniform3f(loc_ray_dx, dx.x(), dx.y(), dx.z());
+      g->glUniform3f(loc_ray_dy, dy.x(), dy.y(), dy.z());
+      g->glUniform2f(loc_px0, static_cast<float>(face.x0), static_cast<float>(face.y0));
       g->glViewport(face.x0, face.y0, face.w, face.h);
       g->glScissor(face.x0, face.y0, face.w, face.h);
       g->glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(face_draws[fi].count), GL_UNSIGNED_INT,
@@ -840,6 +904,46 @@ struct Renderer::Impl {
         {&Impl::shade_span<true, false>, &Impl::shade_span<true, true>}};
     const Pass pass = kPass[box_tank][lamps];
     for (const Span& sp : spans) (this->*pass)(tp, sp.begin, sp.end, hulls);
+  }
+
+  // A quad that every ray from `cam` meeting the hull's ellipsoid about `center` (yaw `rot`)
+  // passes through, as four vertices (kFloats each, material `code`) into `out`, its triangles
+  // (0 1 2, 0 2 3) facing away from the camera; false, and nothing written, when the camera is
+  // too near the hull for the quad (it would grow without bound). In the hull's frame scaled to
+  // a unit sphere, the rays that meet the sphere from a point at distance L > 1 form a cone of
+  // half-angle asin(1 / L) round the line to the centre; the square in the plane through the
+  // centre normal to that line, of half-side L / sqrt(L^2 - 1) (the cone's radius there, plus
+  // a margin for rounding), circumscribes the cone's section. The affine map back to the world
+  // keeps lines, so every such ray still passes through the square's image.
+  bool silhouette_quad(const Eigen::Vector3d& center, const Eigen::Matrix3d& rot,
+                       const Eigen::Vector3d& cam, float code, float* out) const {
+    constexpr double kMinDistance = 1.05;  // in hull radii: the quad is then 3.3 across
+    constexpr double kMargin = 1e-3;
+    const Eigen::Vector3d o = (rot.transpose() * (cam - center)).cwiseQuotient(hull_half);
+    const double l2 = o.squaredNorm();
+    if (!(l2 >= kMinDistance * kMinDistance)) return false;
+    const double l = std::sqrt(l2);
+    const Eigen::Vector3d e = -o / l;  // towards the centre
+    const Eigen::Vector3d side = std::abs(e.z()) < 0.9 ? Eigen::Vector3d::UnitZ()
+                                                       : Eigen::Vector3d::UnitX();
+    const double half = (1.0 + kMargin) * l / std::sqrt(l2 - 1.0);
+    const Eigen::Vector3d p1 = half * e.cross(side).normalized();
+    const Eigen::Vector3d p2 = e.cross(p1);  // p1 x p2 = e: the quad faces along e, away
+    const Eigen::Vector3d corners[4] = {-p1 - p2, p1 - p2, p1 + p2, p2 - p1};
+    const float yaw_c = static_cast<float>(rot(0, 0)), yaw_s = static_cast<float>(rot(1, 0));
+    for (const Eigen::Vector3d& q : corners) {
+      const Eigen::Vector3d w = center + rot * q.cwiseProduct(hull_half);
+      *out++ = static_cast<float>(w.x());
+      *out++ = static_cast<float>(w.y());
+      *out++ = static_cast<float>(w.z());
+      *out++ = code;
+      *out++ = static_cast<float>(center.x());
+      *out++ = static_cast<float>(center.y());
+      *out++ = static_cast<float>(center.z());
+      *out++ = yaw_c;
+      *out++ = yaw_s;
+    }
+    return true;
   }
 
   // What the per-texel pass needs: the cube's centre, the robot's yaw, the cube's ray table,
@@ -970,6 +1074,12 @@ struct Renderer::Impl {
   // Per fisheye pixel, the gray level of the texel it falls in (0 outside the field of view).
   void compose(int view, uint8_t* out) const {
     const int n = cube.image_width * cube.image_height;
+    if (!lut16.empty()) {
+      const uint16_t* lut = lut16.data() + static_cast<size_t>(view) * n;
+      const uint8_t* level = shade.data();
+      for (int k = 0; k < n; ++k) out[k] = level[lut[k]];
+      return;
+    }
     const LutEntry* lut = cube.lut.data() + static_cast<size_t>(view) * n;
     const uint8_t* texel = shade.data() + 1;  // texel[-1] is 0
     for (int k = 0; k < n; ++k) out[k] = texel[lut[k].index];

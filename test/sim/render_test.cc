@@ -530,9 +530,10 @@ std::vector<RobotPose> swarm_scene(Rng& rng) {
 // The culling rule (RenderParams::cull) is exact: a hull is left out of a cube face only when
 // it cannot put a fragment into it (its bounding sphere is outside the face's frustum) or when
 // every texel it would cover shows Snell's window all the same (a mirror hull wholly inside the
-// critical cone). So every camera of every robot of a 50-robot swarm gives the same bytes with
-// the rule as when every hull is drawn into every face, in both tank shapes, over moving
-// frames, with noise and lamps: not one pixel differs.
+// critical cone), and the quad it is drawn as covers every ray that meets it, as its box does.
+// So every camera of every robot of a 50-robot swarm gives the same bytes with the rule as when
+// every hull is drawn as its box into every face, in both tank shapes, over moving frames, with
+// noise and lamps: not one pixel differs. (A quad 5 % too small fails here.)
 TEST(Render, CullingChangesNoPixel) {
   const BluebotModel m = model();
   RenderParams on;
@@ -549,9 +550,23 @@ TEST(Render, CullingChangesNoPixel) {
   int images = 0;
   for (const TankSpec& t : {TankSpec{}, box}) {
     Renderer a(m, t, on, 3), b(m, t, off, 3);
+    // With the rule most hulls are quads, a few boxes (a camera next to a hull); without, boxes.
+    auto proxies_are_checked = [&] {
+      EXPECT_GT(a.stats().quads, 20 * a.stats().boxes) << t.type;
+      EXPECT_GT(a.stats().boxes, 0u) << t.type;
+      EXPECT_EQ(b.stats().quads, 0u) << t.type;
+      EXPECT_GT(b.stats().boxes, a.stats().quads + a.stats().boxes) << t.type;
+    };
     std::vector<uint8_t> ia(a.width() * a.height()), ib(ia.size());
     for (int frame = 0; frame < 2; ++frame) {
-      const std::vector<RobotPose> scene = swarm_scene(rng);
+      std::vector<RobotPose> scene = swarm_scene(rng);
+      // And one more whose hull all but touches robot 1's cameras (1 mm off, beside them):
+      // too near for a quad, so drawn as its box.
+      const RobotPose& r1 = scene[1];
+      const Eigen::Vector3d cam1 = r1.position_m + rot_z(r1.yaw_rad) * m.cameras[0].position_m;
+      scene.push_back({50, cam1 + Eigen::Vector3d(0.0, 0.5 * m.hull_width_m + 0.001, 0.0) -
+                               m.hull_center_m,
+                       0.0, true});
       a.set_scene(scene);
       b.set_scene(scene);
       for (const RobotPose& rp : scene) {
@@ -566,8 +581,9 @@ TEST(Render, CullingChangesNoPixel) {
         }
       }
     }
+    proxies_are_checked();
   }
-  EXPECT_EQ(images, 2 * 2 * 50 * 2);  // tanks, frames, robots, cameras
+  EXPECT_EQ(images, 2 * 2 * 51 * 2);  // tanks, frames, robots, cameras
   EXPECT_FALSE(load_render_params(ConfigNode::load_string("cull: false\n", "r.yaml")).cull);
   EXPECT_TRUE(load_render_params(ConfigNode::load_string("face_px: 64\n", "r.yaml")).cull);
 }

@@ -53,15 +53,18 @@ struct RenderParams {
   std::vector<Lamp> lamps;       // at most kMaxLamps; none by default
   double noise_std = 0.0;        // sensor noise, gray levels (Gaussian, seeded), <= 30; 0 = off
   double exposure = 1.0;         // gain on every brightness before the 8-bit clamp
-  // Culling, exact: a hull (or its mirror image) is left out of a cube face when its bounding
-  // sphere lies wholly outside the face's frustum (then no fragment of it falls in the face),
-  // and a mirror hull wholly above the surface and wholly inside the critical cone is drawn
-  // nowhere (every texel it would cover shows Snell's window all the same; a texel's margin
-  // covers the rasteriser's snapping). false draws every hull and mirror hull into every face:
-  // the same bytes, slower (for tests and checks). Nothing is culled by size or brightness:
-  // with the default levels a hull in front of a wall or the floor at range D differs from it
-  // by at least 15 exp(-D / visibility_m) gray levels (3 at 6.3 m, the farthest wall of the 6 m
-  // x 2 m cylinder), and even the farthest hull covers whole texels.
+  // Culling, exact. Each hull is drawn as a quad round its silhouette rather than as its
+  // bounding box, where the camera is not too near it (either covers every ray that can meet
+  // the hull, which is the exact ellipsoid in both: see renderer.cc). A hull (or its mirror
+  // image) is left out of a cube face when its bounding sphere lies wholly outside the face's
+  // frustum (then no fragment of it falls in the face), and a mirror hull wholly above the
+  // surface and wholly inside the critical cone is drawn nowhere (every texel it would cover
+  // shows Snell's window all the same; a texel's margin covers the rasteriser's snapping).
+  // false draws every hull and mirror hull into every face, as its box: the same bytes, slower
+  // (for tests and checks). Nothing is culled by size or brightness: with the default levels a
+  // hull in front of a wall or the floor at range D differs from it by at least
+  // 15 exp(-D / visibility_m) gray levels (3 at 6.3 m, the farthest wall of the 6 m x 2 m
+  // cylinder), and even the farthest hull covers whole texels.
   bool cull = true;
   // Renderers working at once in a RenderFarm (the engine's), each on whole robots on a thread
   // of its own, the caller's included (1: the caller alone); the images are the same bytes for
@@ -88,6 +91,8 @@ struct RenderStats {
   uint64_t images = 0;
   double gl_s = 0.0;       // drawing the cube faces, reading them back, shading the texels
   double compose_s = 0.0;  // lookup-table gather, LEDs, reflections, noise
+  uint64_t quads = 0;      // hulls drawn into a cube face as their silhouette's quad...
+  uint64_t boxes = 0;      // ...and as their bounding box (culling off, or the camera near)
 };
 
 class Renderer {
