@@ -101,13 +101,18 @@ layout(location = 1) in float a_code;
 layout(location = 2) in vec3 a_center;
 layout(location = 3) in vec2 a_yaw;
 uniform mat4 u_view_proj;
+uniform vec3 u_cam;
+uniform vec3 u_inv_half;
 flat out float v_code;
-flat out vec3 v_center;
 flat out vec2 v_yaw;
+flat out vec3 v_cam;   // the camera in the hull's frame scaled to a unit sphere
+flat out float v_c;    // |v_cam|^2 - 1
 void main() {
   v_code = a_code;
-  v_center = a_center;
   v_yaw = a_yaw;
+  vec3 o = u_cam - a_center;
+  v_cam = vec3(a_yaw.x * o.x + a_yaw.y * o.y, a_yaw.x * o.y - a_yaw.y * o.x, o.z) * u_inv_half;
+  v_c = dot(v_cam, v_cam) - 1.0;
   gl_Position = u_view_proj * vec4(a_pos, 1.0);
 }
 )";
@@ -115,13 +120,14 @@ void main() {
 // Per fragment: the texel's ray from the cube's centre (u_ray0 at the face's corner texel edge
 // u_px0, u_ray_dx and u_ray_dy per texel, world frame; the same rays as the tank's table), in
 // the hull's frame scaled to a unit sphere (yaw only: robots never pitch or roll, and a mirror
-// image in the surface is the same ellipsoid about the mirrored centre); the nearer root, as a
-// window depth of the face's projection (u_depth: f / (f - n) and f n / (f - n)).
+// image in the surface is the same ellipsoid about the mirrored centre); the nearer root t, as
+// a window depth of the face's projection (u_depth: f / (f - n) and f n / (f - n)) of the eye
+// depth t (d . forward), with one division.
 const char* kFragmentShader = R"(#version 330 core
 flat in float v_code;
-flat in vec3 v_center;
 flat in vec2 v_yaw;
-uniform vec3 u_cam;
+flat in vec3 v_cam;
+flat in float v_c;
 uniform vec3 u_forward;
 uniform vec3 u_ray0;
 uniform vec3 u_ray_dx;
@@ -133,19 +139,17 @@ out vec4 o_color;
 void main() {
   vec2 px = gl_FragCoord.xy - u_px0;
   vec3 d = u_ray0 + px.x * u_ray_dx + px.y * u_ray_dy;
-  vec3 o = u_cam - v_center;
   vec3 dl = vec3(v_yaw.x * d.x + v_yaw.y * d.y, v_yaw.x * d.y - v_yaw.y * d.x, d.z) * u_inv_half;
-  vec3 ol = vec3(v_yaw.x * o.x + v_yaw.y * o.y, v_yaw.x * o.y - v_yaw.y * o.x, o.z) * u_inv_half;
   float a = dot(dl, dl);
-  float b = dot(ol, dl);
-  float c = dot(ol, ol) - 1.0;
-  float disc = b * b - a * c;
+  float b = dot(v_cam, dl);
+  float disc = b * b - a * v_c;
   if (disc <= 0.0) discard;
-  float t = (-b - sqrt(disc)) / a;
-  if (t <= 0.0) discard;  // the camera is inside the hull: it sees none of it, as from inside a shell
-  float eye = t * dot(d, u_forward);
-  if (eye <= 0.0) discard;
-  gl_FragDepth = u_depth.x - u_depth.y / eye;
+  // t = root / a; eye = t (d . forward) = root (d . forward) / a.
+  float root = -b - sqrt(disc);
+  if (root <= 0.0) discard;  // the camera is inside the hull: it sees none of it, as from inside a shell
+  float eye_a = root * dot(d, u_forward);
+  if (eye_a <= 0.0) discard;
+  gl_FragDepth = u_depth.x - u_depth.y * a / eye_a;
   o_color = vec4(v_code / 255.0, 0.0, 0.0, 1.0);
 }
 )";
