@@ -269,7 +269,14 @@ const uint8_t* Engine::image(int id, int camera) {
     for (int r : due_) {
       if (is_follower(r)) add(r);
     }
-    farm_->render(render_batch_, render_out_.data());
+    if (images_done_ && !batch_done_) {
+      batch_done_ = [this](int index) {
+        const size_t r = static_cast<size_t>(render_batch_[static_cast<size_t>(index)]);
+        images_done_(static_cast<int>(r), images_[2 * r].data(), images_[2 * r + 1].data());
+      };
+    }
+    farm_->render(render_batch_, render_out_.data(),
+                  images_done_ ? batch_done_ : std::function<void(int)>());
   }
   return images_[k].data();
 }

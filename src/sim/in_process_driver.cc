@@ -65,6 +65,16 @@ RunStats run_in_process(const Scenario& s, const RunOptions& opt, PerceptionMode
     if (r.role == Role::kFollower) visions[static_cast<size_t>(r.id)] = std::make_unique<vision::Vision>(s.robot, vp);
     ctrls.push_back(controller::Controller::from_scenario(s, r.id));
   }
+  // Rendered: each follower's vision runs on the render thread that made its images, right
+  // after them (Engine::on_images), so the visions of a stop share the render threads; its
+  // estimate is published in the robots' order below, as before. Its time is in "render".
+  std::vector<const LeaderEstimate*> estimates(s.robots.size(), nullptr);
+  if (e.rendered()) {
+    e.on_images([&](int id, const uint8_t* left, const uint8_t* right) {
+      estimates[static_cast<size_t>(id)] =
+          &visions[static_cast<size_t>(id)]->process(left, right, e.time_us(), e.tick());
+    });
+  }
   Scratch sc;
   vision_blobs_t blobs_msg;  // as shoal-vision publishes after each image cycle's estimate
   Progress progress(opt.progress, s.duration_s);
@@ -85,8 +95,11 @@ RunStats run_in_process(const Scenario& s, const RunOptions& opt, PerceptionMode
         vision::Vision& v = *visions[static_cast<size_t>(id)];
         StageTimer t(&st, "vision");
         if (e.rendered()) {
-          // Same two images the vision process would pair: left and right of this tick.
-          est = &v.process(e.image(id, 0), e.image(id, 1), e.time_us(), e.tick());
+          // The same two images the vision process would pair, left and right of this tick,
+          // seen on the render thread (send_sensors rendered them).
+          est = estimates[static_cast<size_t>(id)];
+          estimates[static_cast<size_t>(id)] = nullptr;
+          if (est == nullptr) throw std::logic_error("in-process vision: no estimate this stop");
         } else {
           const auto& rays = e.led_rays(id);
           est = &v.process_rays(rays.data(), static_cast<int>(rays.size()), e.time_us(), e.tick());

@@ -160,6 +160,7 @@ void RenderFarm::render_item(Worker& w, int index) {
     w.renderer->render_frame(id, camera, frame, job_out_[2 * index + camera]);
     ++frame;
   }
+  if (*job_done_fn_) (*job_done_fn_)(index);
 }
 
 void RenderFarm::finish_item(std::exception_ptr error) {
@@ -206,12 +207,14 @@ void RenderFarm::work(Worker* w) {
   w->renderer.reset();  // on this thread, whose context holds its objects
 }
 
-void RenderFarm::render(const std::vector<int>& robots, uint8_t* const* out) {
+void RenderFarm::render(const std::vector<int>& robots, uint8_t* const* out,
+                        const std::function<void(int index)>& done) {
   if (robots.empty()) return;
   {
     std::lock_guard<std::mutex> lock(m_);
     job_robots_ = &robots;
     job_out_ = out;
+    job_done_fn_ = &done;
     job_next_ = 0;
     job_done_ = 0;
     job_size_ = static_cast<int>(robots.size());
@@ -235,6 +238,7 @@ void RenderFarm::render(const std::vector<int>& robots, uint8_t* const* out) {
     error = job_error_;
     job_robots_ = nullptr;
     job_out_ = nullptr;
+    job_done_fn_ = nullptr;
   }
   if (error) std::rethrow_exception(error);
 }
@@ -247,6 +251,8 @@ RenderStats RenderFarm::stats() const {
     s.images += r.images;
     s.gl_s += r.gl_s;
     s.compose_s += r.compose_s;
+    s.quads += r.quads;
+    s.boxes += r.boxes;
   }
   return s;
 }

@@ -47,6 +47,11 @@ class Engine {
   // Rendered mode. The first image asked for at a stop renders both cameras of every due
   // follower at once (RenderFarm: on render.threads threads).
   const uint8_t* image(int id, int camera);
+  // Rendered mode: `f` is called on the render thread that rendered follower id's two images,
+  // right after them, once per follower and stop: work on those images that may run in
+  // parallel with the other followers' rendering (the in-process vision). Empty: none.
+  using ImagesDone = std::function<void(int id, const uint8_t* left, const uint8_t* right)>;
+  void on_images(ImagesDone f) { images_done_ = std::move(f); }
   const std::vector<Eigen::Vector3d>& led_rays(int id);          // analytic mode
   int image_width() const;
   int image_height() const;
@@ -80,6 +85,8 @@ class Engine {
   std::vector<int64_t> image_tick_;                // tick each image was rendered for
   std::vector<int> render_batch_;                  // scratch: the robots image() renders
   std::vector<uint8_t*> render_out_;               // scratch: their images
+  ImagesDone images_done_;
+  std::function<void(int)> batch_done_;            // images_done_ for render_batch_[index]
   std::vector<std::vector<Eigen::Vector3d>> rays_;  // [robot]
   std::vector<int64_t> rays_tick_;                  // [robot]: tick rays_ was computed for
 };

@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -37,8 +38,12 @@ class RenderFarm {
   void set_scene(const std::vector<RobotPose>& robots);
   // Renders both cameras of each robot robots[i] of the scene, right then left, into
   // out[2 i + camera] (width() x height() bytes each). Returns when all are done; rethrows the
-  // first error a renderer raised. Call from the thread that made the farm.
-  void render(const std::vector<int>& robots, uint8_t* const* out);
+  // first error a renderer raised. Call from the thread that made the farm. `done`, if set, is
+  // called with i on the thread that rendered robots[i], right after its two images (work on
+  // them that may run in parallel, such as the in-process vision); what it throws is rethrown
+  // as a renderer's error.
+  void render(const std::vector<int>& robots, uint8_t* const* out,
+              const std::function<void(int index)>& done = {});
 
   int width() const { return self_.renderer->width(); }
   int height() const { return self_.renderer->height(); }
@@ -81,6 +86,7 @@ class RenderFarm {
   bool stop_ = false;
   const std::vector<int>* job_robots_ = nullptr;
   uint8_t* const* job_out_ = nullptr;
+  const std::function<void(int)>* job_done_fn_ = nullptr;
   int job_next_ = 0, job_done_ = 0, job_size_ = 0;
   std::exception_ptr job_error_;
 };
