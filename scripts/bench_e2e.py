@@ -651,9 +651,10 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     P("## Wall time by stage")
     P("")
     P("Median seconds of wall time per simulated second (ms per s), from the sim's "
-      "`wall time by stage` line. In-process, vision and controller run inside shoal-sim; in "
-      "multi-process runs they run in their own processes (not in these columns) and the sim "
-      "instead waits for fin commands.")
+      "`wall time by stage` line. In-process, vision and controller run inside shoal-sim "
+      "(rendered, each follower's vision runs on the render thread that made its images, right "
+      "after them, so its time is in `render`); in multi-process runs they run in their own "
+      "processes (not in these columns) and the sim instead waits for fin commands.")
     P("")
     shown = ["physics", "render", "analytic rays", "publish", "vision", "controller",
              "waiting for fin commands"]
