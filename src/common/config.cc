@@ -152,6 +152,20 @@ void ConfigNode::fail(const std::string& key, const std::string& problem) const 
   raise(line_of(at), key_path(key), problem);
 }
 
+ConfigNode& ConfigNode::operator=(const ConfigNode& other) {
+  if (this == &other) return *this;
+  try {
+    node_.reset(other.node_);  // rebinds: no write-through, no merge of memory pools
+  } catch (const YAML::InvalidNode&) {
+    node_ = other.node_;  // a zombie node (never made by ConfigNode itself)
+  }
+  file_ = other.file_;
+  path_ = other.path_;
+  used_ = other.used_;
+  origins_ = other.origins_;
+  return *this;
+}
+
 bool ConfigNode::has(const std::string& key) const {
   const YAML::Node& self = node_;
   return self.IsMap() && self[key] && !self[key].IsNull();

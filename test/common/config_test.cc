@@ -132,5 +132,24 @@ TEST(Bluebot, ZeroAreaIsNamed) {
   }
 }
 
+// Assigning a ConfigNode rebinds it to the other's node. (Through yaml-cpp's own Node
+// assignment, the assigned node would be overwritten in its tree, and each assignment would
+// copy an index of the source tree's every node: megabytes for a 50-robot scenario.)
+TEST(Config, AssignmentRebindsAndLeavesTheTreeAlone) {
+  ConfigNode root = ConfigNode::load_string("a: {k: 1}\nb: {k: 2}\n", "t.yaml");
+  ConfigNode x = root.child("a");
+  x = root.child("b");
+  int k = 0;
+  x.get("k", &k);
+  EXPECT_EQ(k, 2);
+  ConfigNode a = root.child("a");
+  a.get("k", &k);
+  EXPECT_EQ(k, 1);
+  ConfigNode moved;
+  moved = std::move(x);
+  moved.get("k", &k);
+  EXPECT_EQ(k, 2);
+}
+
 }  // namespace
 }  // namespace shoal

@@ -84,6 +84,15 @@ class ConfigNode {
   ConfigNode(YAML::Node node, std::string file, std::string path,
              std::shared_ptr<const KeyOrigins> origins = nullptr);
   ConfigNode() : ConfigNode(YAML::Node(YAML::NodeType::Map), "", "") {}
+  // A copy, or a ConfigNode assigned another, refers to the other's YAML node. (yaml-cpp's own
+  // Node assignment writes through to the node assigned to instead, and merges the two trees'
+  // memory pools, copying an index of every node of the source's tree: for swarm_50.yaml's 50
+  // robots, 3.3 MB held by each process that loads the scenario.)
+  ConfigNode(const ConfigNode&) = default;
+  ConfigNode(ConfigNode&&) = default;
+  ConfigNode& operator=(const ConfigNode& other);
+  ConfigNode& operator=(ConfigNode&& other) { return *this = static_cast<const ConfigNode&>(other); }
+  ~ConfigNode() = default;
 
   bool has(const std::string& key) const;
 
