@@ -131,6 +131,26 @@ class BusRun {
     const auto t_start = SteadyClock::now();
     Progress progress(opt_.progress, s_.duration_s);
     Scratch sc;
+    // Rendered, with every follower's images on a camera bus of its own (the default): a
+    // follower's images and its tick copy go out from the render thread that made them, right
+    // after them, so that its vision starts while the others' images are rendered, and the
+    // sends share the render threads. The driver's thread logs them in the robots' order.
+    bool early = e_.rendered();
+    for (const RobotSpec& r : s_.robots) {
+      if (r.role == Role::kFollower && !out_->camera_bus(r.id)) early = false;
+    }
+    if (early) {
+      e_.on_images([this, &sc](int id, const uint8_t* left, const uint8_t* right) {
+        thread_local image_t image;
+        thread_local std::vector<uint8_t> buf;
+        Bus* cb = out_->camera_bus(id);
+        fill_image(e_, id, 1, right, &image);
+        Outbox::publish_from_thread(cb, channels::cam_right(id), image, &buf);
+        fill_image(e_, id, 0, left, &image);
+        Outbox::publish_from_thread(cb, channels::cam_left(id), image, &buf);
+        Outbox::publish_from_thread(cb, channels::kTick, sc.tick, &buf);
+      });
+    }
     while (true) {
       {
         // Real time: the physics keeps pace with the wall clock step by step, and a fin command
@@ -146,11 +166,11 @@ class BusRun {
       if (opt_.mode == RunMode::kRealtime) wait_for_wall_time(e_.time_us());
       make_tick(sc, false);
       for (int id : e_.due()) {
-        send_sensors(e_, id, *out_, sc, &st_);
+        send_sensors(e_, id, *out_, sc, &st_, early);
         // The vision closes its cycle on the tick: on its camera bus it follows the robot's
         // images at once, so that one wake-up reads all three.
         StageTimer t(&st_, "publish");
-        out_->send_camera_copy(id, channels::kTick, sc.tick);
+        if (!early || !e_.is_follower(id)) out_->send_camera_copy(id, channels::kTick, sc.tick);
       }
       {
         StageTimer t(&st_, "publish");

@@ -47,6 +47,10 @@ run_summary_t make_summary(const Scenario& s, const RunStats& st, int64_t utime)
 
 
 void fill_image(Engine& e, int id, int cam, image_t* m) {
+  fill_image(e, id, cam, e.image(id, cam), m);
+}
+
+void fill_image(const Engine& e, int id, int cam, const uint8_t* px, image_t* m) {
   m->utime = e.time_us();
   m->tick = e.tick();
   m->robot_id = id;
@@ -55,7 +59,6 @@ void fill_image(Engine& e, int id, int cam, image_t* m) {
   m->height = static_cast<int16_t>(e.image_height());
   m->pixel_format = image_t::FORMAT_GRAY8;
   m->size = m->width * m->height;
-  const uint8_t* px = e.image(id, cam);
   m->data.assign(px, px + m->size);
 }
 
@@ -69,7 +72,8 @@ void fill_rays(const std::vector<Eigen::Vector3d>& rays, Engine& e, int id, led_
 }
 
 // Publishes the sensors of one due robot; returns its depth reading.
-double send_sensors(Engine& e, int id, Outbox& out, Scratch& sc, RunStats* st) {
+double send_sensors(Engine& e, int id, Outbox& out, Scratch& sc, RunStats* st,
+                    bool images_sent) {
   if (e.is_follower(id)) {
     StageTimer t(st, e.rendered() ? "render" : "analytic rays");
     if (e.rendered()) {
@@ -82,7 +86,13 @@ double send_sensors(Engine& e, int id, Outbox& out, Scratch& sc, RunStats* st) {
   StageTimer t(st, "publish");
   if (e.is_follower(id) && out.active()) {
     if (e.rendered()) {
-      if (out.wants_images()) {
+      if (images_sent) {
+        for (int cam : {1, 0}) {
+          const std::string channel = cam ? channels::cam_right(id) : channels::cam_left(id);
+          if (out.logs_images()) fill_image(e, id, cam, &sc.image);
+          out.log_sent_image(channel, sc.image, e.time_us());
+        }
+      } else if (out.wants_images()) {
         // The robot's cameras are captured right, then left.
         fill_image(e, id, 1, &sc.image);
         out.send_image(id, channels::cam_right(id), sc.image, e.time_us());

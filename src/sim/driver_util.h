@@ -59,9 +59,13 @@ std::string run_id_for(const Scenario& s);
 run_info_t make_run_info(const Scenario& s, const RunOptions& opt, PerceptionMode perception);
 run_summary_t make_summary(const Scenario& s, const RunStats& st, int64_t utime);
 void fill_image(Engine& e, int id, int cam, image_t* m);
+// The same from the image's pixels (a render thread's, Engine::on_images).
+void fill_image(const Engine& e, int id, int cam, const uint8_t* px, image_t* m);
 void fill_rays(const std::vector<Eigen::Vector3d>& rays, Engine& e, int id, led_rays_t* m);
-// Publishes the sensors of one due robot; returns its depth reading.
-double send_sensors(Engine& e, int id, Outbox& out, Scratch& sc, RunStats* st);
+// Publishes the sensors of one due robot; returns its depth reading. With images_sent, its
+// camera images went to its camera bus already (from the render thread): they are only logged.
+double send_sensors(Engine& e, int id, Outbox& out, Scratch& sc, RunStats* st,
+                    bool images_sent = false);
 // "vision R3", "controller R0": a robot-side process by role and robot.
 std::string proc_name(const char* role, int id);
 

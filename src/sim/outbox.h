@@ -23,6 +23,7 @@ class Outbox {
   void set_log_images(bool on) { log_images_ = on; }
   // False when a camera image would go nowhere.
   bool wants_images() const { return bus_ || (rec_ && log_images_); }
+  bool logs_images() const { return rec_ && log_images_; }
   // Robot `id`'s own buses (nullptr: the main bus). Owned by the caller.
   void set_robot_buses(int id, Bus* robot_bus, Bus* camera_bus) {
     const size_t i = static_cast<size_t>(id);
@@ -64,6 +65,30 @@ class Outbox {
     copy_buf_.resize(static_cast<size_t>(size));
     m.encode(copy_buf_.data(), 0, size);
     cb->publish_raw(channel, copy_buf_.data(), size);
+  }
+  // Robot `id`'s camera bus, nullptr when it has none of its own (it uses the main bus).
+  Bus* camera_bus(int id) const { return at(camera_, id); }
+  // Encodes m into `buf` and publishes it on `bus` (one robot's camera bus, from a render
+  // thread: nothing else of the outbox is touched). Neither logged nor counted: the driver's
+  // thread does both, in order, with log_sent_image.
+  template <class M>
+  static void publish_from_thread(Bus* bus, const std::string& channel, const M& m,
+                                  std::vector<uint8_t>* buf) {
+    const int size = m.getEncodedSize();
+    buf->resize(static_cast<size_t>(size));
+    m.encode(buf->data(), 0, size);
+    bus->publish_raw(channel, buf->data(), size);
+  }
+  // An image publish_from_thread sent: logged where images are, and counted.
+  void log_sent_image(const std::string& channel, const image_t& m, int64_t utime) {
+    if (logs_images()) {
+      const int size = m.getEncodedSize();
+      buf_.resize(static_cast<size_t>(size));
+      m.encode(buf_.data(), 0, size);
+      last_channel_ = channel;
+      rec_->write(channel, buf_.data(), size, utime);
+    }
+    ++st_->sent;
   }
   // Publishes the last message sent once more on robot `id`'s camera bus and, with
   // `robot_bus_too`, its robot bus, where it has them (not logged again).
