@@ -269,16 +269,19 @@ const uint8_t* Engine::image(int id, int camera) {
     for (int r : due_) {
       if (is_follower(r)) add(r);
     }
-    if (images_done_ && !batch_done_) {
-      batch_done_ = [this](int index) {
-        const size_t r = static_cast<size_t>(render_batch_[static_cast<size_t>(index)]);
-        images_done_(static_cast<int>(r), images_[2 * r].data(), images_[2 * r + 1].data());
-      };
-    }
-    farm_->render(render_batch_, render_out_.data(),
-                  images_done_ ? batch_done_ : std::function<void(int)>());
+    farm_->render(render_batch_, render_out_.data(), batch_done_);
   }
   return images_[k].data();
+}
+
+void Engine::on_images(ImagesDone f) {
+  images_done_ = std::move(f);
+  batch_done_ = nullptr;
+  if (!images_done_) return;
+  batch_done_ = [this](int index) {
+    const size_t r = static_cast<size_t>(render_batch_[static_cast<size_t>(index)]);
+    images_done_(static_cast<int>(r), images_[2 * r].data(), images_[2 * r + 1].data());
+  };
 }
 
 Renderer* Engine::renderer() {

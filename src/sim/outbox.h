@@ -61,10 +61,7 @@ class Outbox {
   void send_camera_copy(int id, const std::string& channel, const M& m) {
     Bus* cb = at(camera_, id);
     if (!cb) return;
-    const int size = m.getEncodedSize();
-    copy_buf_.resize(static_cast<size_t>(size));
-    m.encode(copy_buf_.data(), 0, size);
-    cb->publish_raw(channel, copy_buf_.data(), size);
+    cb->publish_raw(channel, copy_buf_.data(), encode(m, &copy_buf_));
   }
   // Robot `id`'s camera bus, nullptr when it has none of its own (it uses the main bus).
   Bus* camera_bus(int id) const { return at(camera_, id); }
@@ -74,19 +71,13 @@ class Outbox {
   template <class M>
   static void publish_from_thread(Bus* bus, const std::string& channel, const M& m,
                                   std::vector<uint8_t>* buf) {
-    const int size = m.getEncodedSize();
-    buf->resize(static_cast<size_t>(size));
-    m.encode(buf->data(), 0, size);
-    bus->publish_raw(channel, buf->data(), size);
+    bus->publish_raw(channel, buf->data(), encode(m, buf));
   }
   // An image publish_from_thread sent: logged where images are, and counted.
   void log_sent_image(const std::string& channel, const image_t& m, int64_t utime) {
     if (logs_images()) {
-      const int size = m.getEncodedSize();
-      buf_.resize(static_cast<size_t>(size));
-      m.encode(buf_.data(), 0, size);
       last_channel_ = channel;
-      rec_->write(channel, buf_.data(), size, utime);
+      rec_->write(channel, buf_.data(), encode(m, &buf_), utime);
     }
     ++st_->sent;
   }
@@ -99,6 +90,14 @@ class Outbox {
   }
 
  private:
+  // m's encoding into *buf, which it fills; returns its size.
+  template <class M>
+  static int encode(const M& m, std::vector<uint8_t>* buf) {
+    const int size = m.getEncodedSize();
+    buf->resize(static_cast<size_t>(size));
+    m.encode(buf->data(), 0, size);
+    return size;
+  }
   static Bus* at(const std::vector<Bus*>& v, int id) {
     return static_cast<size_t>(id) < v.size() ? v[static_cast<size_t>(id)] : nullptr;
   }
@@ -106,9 +105,7 @@ class Outbox {
   void send_on(Bus* bus, const std::string& channel, const M& m, int64_t utime,
                bool to_log = true) {
     if (!bus && !(rec_ && to_log)) return;
-    const int size = m.getEncodedSize();
-    buf_.resize(static_cast<size_t>(size));
-    m.encode(buf_.data(), 0, size);
+    const int size = encode(m, &buf_);
     last_channel_ = channel;
     if (bus) bus->publish_raw(channel, buf_.data(), size);
     if (rec_ && to_log) rec_->write(channel, buf_.data(), size, utime);

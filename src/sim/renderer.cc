@@ -182,6 +182,19 @@ void hull_box(const BluebotModel& m, std::vector<Eigen::Vector3d>* verts,
   }
 }
 
+// One vertex as the vertex shader reads it (kFloats): position, material, the hull's centre
+// and yaw; returns the position after it.
+float* put_vertex(float* out, const Eigen::Vector3d& pos, float code,
+                  const Eigen::Vector3d& center, float yaw_c, float yaw_s) {
+  for (const float v : {static_cast<float>(pos.x()), static_cast<float>(pos.y()),
+                        static_cast<float>(pos.z()), code, static_cast<float>(center.x()),
+                        static_cast<float>(center.y()), static_cast<float>(center.z()), yaw_c,
+                        yaw_s}) {
+    *out++ = v;
+  }
+  return out;
+}
+
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
@@ -528,18 +541,11 @@ struct Renderer::Impl {
     for (const Robot& r : robots) {
       const float yaw_c = static_cast<float>(r.rot(0, 0)), yaw_s = static_cast<float>(r.rot(1, 0));
       for (int mirror = 0; mirror < 2; ++mirror) {
-        const double flip = mirror ? -1.0 : 1.0;
+        const Eigen::Vector3d flip(1.0, 1.0, mirror ? -1.0 : 1.0);
+        const Eigen::Vector3d center = r.hull_center.cwiseProduct(flip);
         for (const Eigen::Vector3d& v : hull_verts) {
-          const Eigen::Vector3d w = r.pose.position_m + r.rot * v;
-          *out++ = static_cast<float>(w.x());
-          *out++ = static_cast<float>(w.y());
-          *out++ = static_cast<float>(flip * w.z());
-          *out++ = mirror ? kHull | kMirrored : kHull;
-          *out++ = static_cast<float>(r.hull_center.x());
-          *out++ = static_cast<float>(r.hull_center.y());
-          *out++ = static_cast<float>(flip * r.hull_center.z());
-          *out++ = yaw_c;
-          *out++ = yaw_s;
+          out = put_vertex(out, (r.pose.position_m + r.rot * v).cwiseProduct(flip),
+                           mirror ? kHull | kMirrored : kHull, center, yaw_c, yaw_s);
         }
       }
     }
@@ -936,16 +942,7 @@ struct Renderer::Impl {
     const Eigen::Vector3d corners[4] = {-p1 - p2, p1 - p2, p1 + p2, p2 - p1};
     const float yaw_c = static_cast<float>(rot(0, 0)), yaw_s = static_cast<float>(rot(1, 0));
     for (const Eigen::Vector3d& q : corners) {
-      const Eigen::Vector3d w = center + rot * q.cwiseProduct(hull_half);
-      *out++ = static_cast<float>(w.x());
-      *out++ = static_cast<float>(w.y());
-      *out++ = static_cast<float>(w.z());
-      *out++ = code;
-      *out++ = static_cast<float>(center.x());
-      *out++ = static_cast<float>(center.y());
-      *out++ = static_cast<float>(center.z());
-      *out++ = yaw_c;
-      *out++ = yaw_s;
+      out = put_vertex(out, center + rot * q.cwiseProduct(hull_half), code, center, yaw_c, yaw_s);
     }
     return true;
   }

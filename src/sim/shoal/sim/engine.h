@@ -51,7 +51,7 @@ class Engine {
   // right after them, once per follower and stop: work on those images that may run in
   // parallel with the other followers' rendering (the in-process vision). Empty: none.
   using ImagesDone = std::function<void(int id, const uint8_t* left, const uint8_t* right)>;
-  void on_images(ImagesDone f) { images_done_ = std::move(f); }
+  void on_images(ImagesDone f);
   const std::vector<Eigen::Vector3d>& led_rays(int id);          // analytic mode
   int image_width() const;
   int image_height() const;
