@@ -25,6 +25,7 @@
 #include "shoal/bus.h"
 #include "shoal/overrides.h"
 #include "shoal/scenario.h"
+#include "shoal/shm_images.h"
 
 namespace {
 
@@ -32,6 +33,7 @@ const char* kUsage =
     "usage: shoal-run --scenario FILE [--seed N] [--duration S] [--perception analytic|rendered]\n"
     "                 [--realtime [--rate X]] [--log FILE] [--out DIR] [--lcm-url URL]\n"
     "                 [--robot-bus per-robot|shared] [--metrics] [--quiet] [--no-log-images]\n"
+    "                 [--image-transport shm|udp]\n"
     "                 [--profile NAME|FILE] [--set PATH=VALUE ...]\n"
     "                 [--controller ID=CMD ...] [--vision ID=CMD ...]\n"
     "                 [--handshake-timeout S] [--response-timeout S] [--view [--view-port P]]\n"
@@ -44,6 +46,9 @@ const char* kUsage =
     "that has one; an id beats *) start `sh -c CMD` in that robot's place, with SHOAL_ROBOT_ID,\n"
     "SHOAL_LCM_URL, SHOAL_ROBOT_BUS_URL, SHOAL_CAMERA_BUS_URL, SHOAL_SCENARIO (with --profile\n"
     "and --set applied), SHOAL_ROBOT_BUS and SHOAL_SEED in its environment.\n"
+    "--image-transport: how the sim's camera frames reach the shoal-visions it starts: shm\n"
+    "(default: shared memory on this host, with per-robot buses) or udp (image_t messages on\n"
+    "each camera bus); a --vision ID=CMD robot always gets image_t messages.\n"
     "--view starts the live viewer (shoal-view live) beside the run, at http://127.0.0.1:P\n"
     "(default 9090); the bus then stays on this host's loopback rather than in a namespace.\n";
 
@@ -247,7 +252,7 @@ int run(int argc, char** argv) {
                  {"realtime", false}, {"rate", true}, {"log", true}, {"out", true},
                  {"lcm-url", true}, {"robot-bus", true}, {"metrics", false}, {"quiet", false},
                  {"no-log-images", false}, {"handshake-timeout", true}, {"view", false},
-                 {"view-port", true},
+                 {"view-port", true}, {"image-transport", true},
                  {"response-timeout", true},
                  {"controller", shoal::app::Arg::kRepeated},
                  {"vision", shoal::app::Arg::kRepeated},
@@ -347,6 +352,13 @@ int run(int argc, char** argv) {
   if (f.has("perception")) sim.insert(sim.end(), {"--perception", f.get("perception")});
   if (f.has("quiet")) sim.push_back("--quiet");
   if (f.has("no-log-images")) sim.push_back("--no-log-images");
+  const std::string transport = f.get("image-transport", "shm");
+  try {
+    shoal::parse_image_transport(transport);
+  } catch (const std::invalid_argument& e) {
+    throw shoal::app::UsageError(std::string("--image-transport: ") + e.what());
+  }
+  sim.insert(sim.end(), {"--image-transport", transport});
   for (const char* flag : {"handshake-timeout", "response-timeout"}) {
     if (f.has(flag)) sim.insert(sim.end(), {std::string("--") + flag, f.get(flag)});
   }

@@ -9,6 +9,7 @@
 #include "app_util.h"
 #include "shoal/bus.h"
 #include "shoal/scenario.h"
+#include "shoal/shm_images.h"
 #include "shoal/sim/run.h"
 
 namespace {
@@ -17,13 +18,16 @@ const char* kUsage =
     "usage: shoal-sim --scenario FILE [--lockstep | --realtime [--rate X] | --in-process]\n"
     "                 [--duration S] [--seed N] [--perception analytic|rendered]\n"
     "                 [--lcm-url URL] [--robot-bus per-robot|shared] [--log FILE]\n"
-    "                 [--no-log-images]\n"
+    "                 [--no-log-images] [--image-transport udp|shm]\n"
     "                 [--handshake-timeout S]\n"
     "                 [--response-timeout S] [--quiet] [--report FILE]\n"
     "                 [--controller-name ID=TEXT ...] [--vision-name ID=TEXT ...]\n"
     "                 [--profile NAME|FILE] [--set PATH=VALUE ...]\n"
     "       shoal-sim --scenario FILE --snapshot DIR [--at S] [--seed N]\n"
     "  --no-log-images      keep the camera images out of the log (every other channel stays)\n"
+    "  --image-transport T  how camera frames reach the visions on their camera buses: udp\n"
+    "                       (default: image_t messages, any host, any listener) or shm (shared\n"
+    "                       memory, for shoal-vision on this host; not for --vision-name robots)\n"
     "  --report FILE        at the end (also after an error): a line per event (`event TEXT`),\n"
     "                       per process that stopped answering (`failed NAME`), and `error TEXT`\n"
     "  --controller-name ID=TEXT, --vision-name ID=TEXT\n"
@@ -55,7 +59,7 @@ int run(int argc, char** argv) {
                  {"in-process", false}, {"duration", true}, {"seed", true}, {"perception", true},
                  {"lcm-url", true}, {"robot-bus", true}, {"log", true}, {"snapshot", true}, {"at", true},
                  {"handshake-timeout", true}, {"response-timeout", true}, {"quiet", false},
-                 {"no-log-images", false}, {"report", true},
+                 {"no-log-images", false}, {"report", true}, {"image-transport", true},
                  {"controller-name", shoal::app::Arg::kRepeated},
                  {"vision-name", shoal::app::Arg::kRepeated},
                  {shoal::app::kSetFlag, shoal::app::Arg::kRepeated},
@@ -87,6 +91,11 @@ int run(int argc, char** argv) {
   }
   opt.lcm_url = shoal::Bus::resolve_url(f.get("lcm-url"));
   opt.robot_bus = shoal::parse_robot_bus(f.get("robot-bus", "per-robot"));
+  try {
+    opt.image_transport = shoal::parse_image_transport(f.get("image-transport", "udp"));
+  } catch (const std::invalid_argument& e) {
+    throw shoal::app::UsageError(std::string("--image-transport: ") + e.what());
+  }
   opt.log_path = f.get("log");
   if (f.has("no-log-images") && opt.log_path.empty()) {
     throw shoal::app::UsageError("--no-log-images goes with --log");

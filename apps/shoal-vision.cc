@@ -7,6 +7,10 @@
 // built-in defaults apply. The robot model: --robot-model FILE, else the scenario's, else
 // config/bluebot.yaml next to the build or install tree, else the built-in defaults.
 //
+// Frames arrive as image_t messages (CAM_LEFT, CAM_RIGHT, paired by tick) or, from a sim on this
+// host run with --image-transport shm, in shared memory (CAMS_SHM: both frames, read in place);
+// it takes either without being told.
+//
 // It listens only on the robot's camera bus (see RobotBus in shoal/bus.h): by default the robot's
 // own (--robot-bus per-robot, the simulator's default), or the main bus (--robot-bus shared: a
 // real robot, or lcm-logplayer). It publishes its estimates and announcements on the main bus,
@@ -29,6 +33,8 @@
 #include "shoal/hello_t.hpp"
 #include "shoal/image_t.hpp"
 #include "shoal/scenario.h"
+#include "shoal/shm_images.h"
+#include "shoal/shm_images_t.hpp"
 #include "shoal/tick_t.hpp"
 #include "shoal/version.h"
 #include "shoal/vision/cycle.h"
@@ -150,8 +156,17 @@ int run(int argc, char** argv) {
     if (robot_bus) robot_bus->publish(leader_channel, out_msg);
     bus.publish(leader_channel, out_msg);
   };
+  // Frames read in place from shared memory: checked again once processed (the sim may have
+  // written their slot meanwhile, in real time), and not published if it had.
+  ShmImageReader shm;
+  const shm_images_t* shm_ref = nullptr;
+  uint64_t shm_stale = 0;
   auto on_cycle = [&](const vision::Cycle& c) {
     const LeaderEstimate& e = vision.process(c.left, c.right, c.utime, c.tick);
+    if (shm_ref && !shm.unchanged(*shm_ref)) {
+      ++shm_stale;
+      return;
+    }
     to_message(e, &out_msg);
     publish_estimate();
     // For viewers only (the controller does not read it): the main bus.
@@ -196,6 +211,47 @@ int run(int argc, char** argv) {
         }));
   }
 
+  // Both frames of a cycle in shared memory (shoal-sim --image-transport shm): a whole cycle,
+  // processed on arrival.
+  shm_images_t shm_msg;
+  std::string shm_error;
+  bool stop = false;
+  subs.push_back(in.subscribe_raw(
+      channels::cams_shm(robot_id), [&](const std::string&, const void* data, int size) {
+        if (shm_msg.decode(data, 0, size) != size) return false;
+        vision::ImageError err = vision::ImageError::kNone;
+        if (shm_msg.robot_id != robot_id) err = vision::ImageError::kRobot;
+        if (shm_msg.width != model.lens.width_px || shm_msg.height != model.lens.height_px) {
+          err = vision::ImageError::kSize;
+        }
+        if (err != vision::ImageError::kNone) {
+          ++bad_images[static_cast<int>(err)];
+          ++bad_total;
+          return true;
+        }
+        const uint8_t *left = nullptr, *right = nullptr;
+        try {
+          if (shm.view(shm_msg, &left, &right) == ShmImageReader::Status::kStale) {
+            ++shm_stale;
+            return true;
+          }
+        } catch (const ShmError& e) {
+          shm_error = e.what();  // cannot see anything: the run is told by this process's exit
+          stop = true;
+          return true;
+        }
+        if (pairer.pending()) pairer.flush();  // a half cycle of image_t messages: alone, first
+        vision::Cycle c;
+        c.utime = shm_msg.utime;
+        c.tick = shm_msg.tick;
+        c.left = left;
+        c.right = right;
+        shm_ref = &shm_msg;
+        on_cycle(c);
+        shm_ref = nullptr;
+        return true;
+      }));
+
   // Analytic perception: the simulator sends the exact LED directions instead of images.
   led_rays_t rays_msg;
   std::vector<Eigen::Vector3d> rays;
@@ -225,7 +281,6 @@ int run(int argc, char** argv) {
   hello.version = kVersion;
   hello.robot_bus_url = in_url;
   std::set<std::string> sim_runs;
-  bool stop = false;
   subs.push_back(in.subscribe<hello_t>(channels::kHello, [&](const std::string&, const hello_t& h) {
     if (h.role != hello_t::ROLE_SIM || sim_runs.count(h.run_id)) return;
     sim_runs.insert(h.run_id);
@@ -258,12 +313,13 @@ int run(int argc, char** argv) {
       last_report = now;
       const BusStats& bs = in.stats();
       const uint64_t problems = bad_total + pairer.stats().incomplete + pairer.stats().stale +
-                                bs.dropped();
+                                shm_stale + bs.dropped();
       if (problems != reported) {
         reported = problems;
         std::fprintf(stderr,
                      "shoal-vision: robot %d: bad images %llu (format %llu, size %llu, length "
-                     "%llu, camera %llu, robot %llu), one-camera cycles %llu, stale %llu, decode "
+                     "%llu, camera %llu, robot %llu), one-camera cycles %llu, stale %llu, shared-memory "
+                     "frames overwritten %llu, decode "
                      "errors %llu, handler errors %llu, lost %llu\n",
                      robot_id, static_cast<unsigned long long>(bad_total),
                      static_cast<unsigned long long>(bad_images[1]),
@@ -273,6 +329,7 @@ int run(int argc, char** argv) {
                      static_cast<unsigned long long>(bad_images[5]),
                      static_cast<unsigned long long>(pairer.stats().incomplete),
                      static_cast<unsigned long long>(pairer.stats().stale),
+                     static_cast<unsigned long long>(shm_stale),
                      static_cast<unsigned long long>(bs.decode_errors),
                      static_cast<unsigned long long>(bs.handler_errors),
                      static_cast<unsigned long long>(bs.kernel_drops + bs.bad_packets +
@@ -280,17 +337,22 @@ int run(int argc, char** argv) {
       }
     }
   }
+  if (!shm_error.empty()) {
+    throw std::runtime_error("robot " + std::to_string(robot_id) + ": " + shm_error);
+  }
   pairer.flush();
   std::printf(
       "shoal-vision: robot %d: %llu cycles, seen %.3f, mean %.3f ms/cycle, %llu one-camera, "
-      "%llu bad images, %llu decode errors, %llu lost (receive buffer full)\n",
+      "%llu bad images, %llu decode errors, %llu lost (receive buffer full), %llu shared-memory "
+      "frames overwritten before use\n",
       robot_id, static_cast<unsigned long long>(cycles),
       cycles ? static_cast<double>(seen) / static_cast<double>(cycles) : 0.0,
       cycles ? total_ms / static_cast<double>(cycles) : 0.0,
       static_cast<unsigned long long>(pairer.stats().incomplete),
       static_cast<unsigned long long>(bad_total),
       static_cast<unsigned long long>(in.stats().decode_errors + in.stats().bad_packets),
-      static_cast<unsigned long long>(in.stats().kernel_drops + in.stats().incomplete));
+      static_cast<unsigned long long>(in.stats().kernel_drops + in.stats().incomplete),
+      static_cast<unsigned long long>(shm_stale));
   return 0;
 }
 

@@ -2,10 +2,11 @@
 set(SHOAL_LCM_FILES
   shoal_image_t.lcm shoal_depth_t.lcm shoal_fin_cmd_t.lcm shoal_leader_obs_t.lcm
   shoal_leader_estimate_t.lcm shoal_tick_t.lcm shoal_hello_t.lcm shoal_run_info_t.lcm
-  shoal_truth_t.lcm shoal_led_rays_t.lcm shoal_run_summary_t.lcm shoal_vision_blobs_t.lcm)
+  shoal_truth_t.lcm shoal_led_rays_t.lcm shoal_run_summary_t.lcm shoal_vision_blobs_t.lcm
+  shoal_shm_images_t.lcm)
 set(SHOAL_LCM_TYPES
   image_t depth_t fin_cmd_t leader_obs_t leader_estimate_t tick_t hello_t run_info_t
-  robot_truth_t truth_t led_rays_t run_summary_t vision_blob_t vision_blobs_t)
+  robot_truth_t truth_t led_rays_t run_summary_t vision_blob_t vision_blobs_t shm_images_t)
 
 set(cpp_dir ${PROJECT_BINARY_DIR}/lcmtypes/cpp)
 set(py_dir ${PROJECT_BINARY_DIR}/python)

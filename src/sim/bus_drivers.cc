@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -36,6 +37,8 @@
 #include "shoal/leader_estimate_t.hpp"
 #include "shoal/run_info_t.hpp"
 #include "shoal/run_summary_t.hpp"
+#include "shoal/shm_images.h"
+#include "shoal/shm_images_t.hpp"
 #include "shoal/sim/engine.h"
 #include "shoal/sim/renderer.h"
 #include "shoal/tick_t.hpp"
@@ -140,10 +143,19 @@ class BusRun {
       if (r.role == Role::kFollower && !out_->camera_bus(r.id)) early = false;
     }
     if (early) {
+      make_shm_writers();
       e_.on_images([this, &sc](int id, const uint8_t* left, const uint8_t* right) {
         thread_local image_t image;
+        thread_local shm_images_t ref;
         thread_local std::vector<uint8_t> buf;
         Bus* cb = out_->camera_bus(id);
+        if (ShmImageWriter* w = shm_[static_cast<size_t>(id)].get()) {
+          // Through shared memory: one small message, which its vision processes on arrival (no
+          // tick copy to wait for).
+          w->write(e_.time_us(), e_.tick(), left, right, &ref);
+          Outbox::publish_from_thread(cb, channels::cams_shm(id), ref, &buf);
+          return;
+        }
         fill_image(e_, id, 1, right, &image);
         Outbox::publish_from_thread(cb, channels::cam_right(id), image, &buf);
         fill_image(e_, id, 0, left, &image);
@@ -231,6 +243,25 @@ class BusRun {
   static std::string custom_suffix(const std::map<size_t, std::string>& names, size_t i) {
     const auto it = names.find(i);
     return it != names.end() ? " (" + it->second + ")" : "";
+  }
+
+  // Shared-memory frames (RunOptions::image_transport): a segment per follower whose vision is
+  // ours, made before the first stop; the others get image_t messages.
+  void make_shm_writers() {
+    shm_.resize(s_.robots.size());
+    if (opt_.image_transport != ImageTransport::kSharedMemory) return;
+    static std::atomic<int> runs{0};
+    const int run = runs++;
+    const int removed = remove_stale_shm_segments();
+    if (removed > 0) {
+      std::fprintf(stderr, "shoal-sim: removed %d shared-memory segments of sims no longer running\n",
+                   removed);
+    }
+    for (const RobotSpec& r : s_.robots) {
+      if (r.role != Role::kFollower || vision_names_.count(static_cast<size_t>(r.id))) continue;
+      shm_[static_cast<size_t>(r.id)] = std::make_unique<ShmImageWriter>(
+          shm_segment_name(getpid(), run, r.id), r.id, e_.image_width(), e_.image_height());
+    }
   }
 
   void on_hello(const hello_t& m) {
@@ -500,6 +531,7 @@ class BusRun {
   std::unique_ptr<LogWriter> rec_;
   std::unique_ptr<Outbox> out_;
   std::vector<std::unique_ptr<Bus>> robot_buses_;
+  std::vector<std::unique_ptr<ShmImageWriter>> shm_;  // per robot id; null: image_t messages
   run_info_t run_info_;
   int64_t next_run_info_us_ = 0;
   std::vector<std::string> robot_bus_url_;   // per robot id: where its controller listens

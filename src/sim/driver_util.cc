@@ -74,6 +74,16 @@ void fill_rays(const std::vector<Eigen::Vector3d>& rays, Engine& e, int id, led_
 // Publishes the sensors of one due robot; returns its depth reading.
 double send_sensors(Engine& e, int id, Outbox& out, Scratch& sc, RunStats* st,
                     bool images_sent) {
+  {
+    // The depth first: its controller reads it while the images are made, not in the way of
+    // its vision's wake-up that follows them.
+    StageTimer t(st, "publish");
+    sc.depth.utime = e.time_us();
+    sc.depth.tick = e.tick();
+    sc.depth.robot_id = id;
+    sc.depth.depth_m = e.depth_reading(id);
+    out.send_robot(id, channels::depth(id), sc.depth, e.time_us());
+  }
   if (e.is_follower(id)) {
     StageTimer t(st, e.rendered() ? "render" : "analytic rays");
     if (e.rendered()) {
@@ -104,11 +114,6 @@ double send_sensors(Engine& e, int id, Outbox& out, Scratch& sc, RunStats* st,
       out.send_camera(id, channels::led_rays(id), sc.rays, e.time_us());
     }
   }
-  sc.depth.utime = e.time_us();
-  sc.depth.tick = e.tick();
-  sc.depth.robot_id = id;
-  sc.depth.depth_m = e.depth_reading(id);
-  out.send_robot(id, channels::depth(id), sc.depth, e.time_us());
   return sc.depth.depth_m;
 }
 

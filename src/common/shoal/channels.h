@@ -22,5 +22,7 @@ inline std::string leader(int id) { return robot(id, "LEADER"); }
 inline std::string blobs(int id) { return robot(id, "BLOBS"); }  // the vision's blob record
 inline std::string fins(int id) { return robot(id, "FINS"); }
 inline std::string led_rays(int id) { return robot(id, "LED_RAYS"); }
+// Both frames of a cycle in shared memory (shm_images_t), on the robot's camera bus.
+inline std::string cams_shm(int id) { return robot(id, "CAMS_SHM"); }
 
 }  // namespace shoal::channels

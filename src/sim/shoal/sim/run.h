@@ -11,6 +11,7 @@
 
 #include "shoal/bus.h"
 #include "shoal/scenario.h"
+#include "shoal/shm_images.h"
 
 namespace shoal::sim {
 
@@ -26,6 +27,10 @@ struct RunOptions {
   double duration_s = -1.0;        // < 0: the scenario's
   std::string lcm_url;             // resolved URL (not used in process)
   RobotBus robot_bus = RobotBus::kPerRobot;  // see RobotBus in bus.h
+  // Rendered, over LCM with per-robot buses: how a follower's frames reach its vision (see
+  // shm_images.h). kSharedMemory applies to the robots whose vision is ours (not in
+  // vision_names); the others get image_t messages.
+  ImageTransport image_transport = ImageTransport::kUdp;
   std::string log_path;            // LCM log to write; empty: none
   bool log_images = true;          // false: camera images are not logged (they still go out)
   double handshake_timeout_s = 30.0;  // lockstep: wait this long for every process to announce

@@ -1,0 +1,106 @@
+// Camera frames through shared memory, when the sim and a robot's vision share a host
+// (--image-transport shm). The sim writes each follower's two frames into a POSIX shared-memory
+// segment of its own and sends only a small shm_images_t naming where they lie; the vision reads
+// them in place. Over UDP each 49 KB frame is copied into the kernel by the sim and out of it by
+// the vision; here it is copied once, into the segment.
+//
+// Segment layout (all fields native-endian: both ends are on one host):
+//   SegmentHeader, kHeaderBytes long
+//   `slots` slots, slot_stride bytes apart, each: SlotHeader (kSlotHeaderBytes), then the left
+//   frame, then the right frame, width * height bytes each (GRAY8, row-major)
+// Writing a slot is a sequence lock: its sequence number is odd while the frames are written and
+// even once they are whole, one more each time, so a reader that sees the same even number before
+// and after reading knows it read one whole write, and a reader holding an older number knows the
+// slot was written again since. The n-th write (n = 0, 1, ...) goes to slot n % slots with the
+// final sequence number 2n + 2: a slot is only overwritten `slots` writes later.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "shoal/shm_images_t.hpp"
+
+namespace shoal {
+
+// How camera frames travel from the sim to a robot's vision: inside image_t messages on the
+// robot's camera bus (kUdp: any host, any listener), or through shared memory on this host
+// (kSharedMemory: shoal-vision only; see above).
+enum class ImageTransport { kUdp, kSharedMemory };
+// "udp" or "shm"; throws std::invalid_argument naming the accepted values.
+ImageTransport parse_image_transport(const std::string& name);
+const char* image_transport_name(ImageTransport t);
+
+// A segment that cannot be made, opened or read, named, with what to do about it.
+class ShmError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+constexpr size_t kShmHeaderBytes = 64;
+constexpr size_t kShmSlotHeaderBytes = 64;
+constexpr int kShmSlots = 4;
+
+// The segment's name for robot `robot_id` in run number `run` (of the runs the process made) of
+// the sim with process id `pid`: "/shoal-PID-RUN-RID".
+std::string shm_segment_name(int pid, int run, int robot_id);
+
+// The sim's side: makes the segment (a new one: throws if the name exists) and removes it when
+// destroyed.
+class ShmImageWriter {
+ public:
+  ShmImageWriter(const std::string& name, int robot_id, int width, int height,
+                 int slots = kShmSlots);
+  ~ShmImageWriter();
+  ShmImageWriter(const ShmImageWriter&) = delete;
+  ShmImageWriter& operator=(const ShmImageWriter&) = delete;
+
+  // Copies both frames into the next slot and fills `ref` (every field) to say where they are.
+  void write(int64_t utime, int64_t tick, const uint8_t* left, const uint8_t* right,
+             shm_images_t* ref);
+  const std::string& name() const { return name_; }
+
+ private:
+  std::string name_;
+  int robot_id_, width_, height_, slots_;
+  size_t stride_ = 0, bytes_ = 0;
+  uint8_t* base_ = nullptr;
+  uint64_t writes_ = 0;
+};
+
+// The vision's side: maps the segment a reference names (kept mapped until another is named) and
+// checks the reference against it.
+class ShmImageReader {
+ public:
+  ShmImageReader() = default;
+  ~ShmImageReader();
+  ShmImageReader(const ShmImageReader&) = delete;
+  ShmImageReader& operator=(const ShmImageReader&) = delete;
+
+  enum class Status { kOk, kStale };
+  // The frames `ref` names, read in place: `left` and `right` point into the mapping, valid
+  // until the next call. kStale: the slot was written again since `ref` was sent (the frames
+  // are gone). Throws ShmError for a segment that cannot be opened, is not one, or disagrees
+  // with `ref` (robot, size, slot), and for a reference that is not consistent.
+  Status view(const shm_images_t& ref, const uint8_t** left, const uint8_t** right);
+  // After the frames of the last kOk view were used: true if the slot was not written meanwhile,
+  // so what was read is the frames `ref` named, whole.
+  bool unchanged(const shm_images_t& ref) const;
+
+ private:
+  void map(const shm_images_t& ref);
+  void unmap();
+
+  std::string name_;
+  const uint8_t* base_ = nullptr;
+  size_t bytes_ = 0;
+  int slots_ = 0, width_ = 0, height_ = 0, robot_id_ = -1;
+  size_t stride_ = 0;
+};
+
+// Removes the segments in /dev/shm that a sim which no longer runs left behind (a sim killed
+// before it could remove its own); returns how many.
+int remove_stale_shm_segments();
+
+}  // namespace shoal
