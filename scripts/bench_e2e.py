@@ -360,6 +360,15 @@ def main():
                                 "perception": perc, "mode": mode, "duration": a.duration,
                                 "image": "256x192", "face_px": 96, "scenario": SWARM})
 
+        # The rendered multi-process runs above with the frames in image_t messages
+        # (--image-transport udp) instead of shared memory (shoal-run's default).
+        for base in [c for c in configs if c["perception"] == "rendered" and
+                     c["mode"] == "multi-process" and
+                     (c["kind"] in ("paper", "swarm") or
+                      (c["kind"] == "matrix" and c["followers"] == 6))]:
+            configs.append(dict(base, kind="udp-frames", base_kind=base["kind"],
+                                extra=base.get("extra", []) + ["--image-transport", "udp"]))
+
         # The paper's hexagon in lockstep with the six followers' controllers in Python
         # (examples/python/follower.py through shoal-run --controller), beside shoal-controller.
         hexagon = os.path.join(ROOT, "config", "scenarios", "5_2_hexagon.yaml")
@@ -385,6 +394,8 @@ def main():
                 label = f"{c['followers']:>2} followers {c['perception']:<8} {c['mode']:<13} {c['image']}"
                 if c["kind"] == "byo":
                     label += f" paper hexagon, {c['lang']} controllers"
+                if c["kind"] == "udp-frames":
+                    label += f" {c['base_kind']}, --image-transport udp"
                 if c["face_px"] != 96:
                     label += f" face {c['face_px']}"
                 if r is None:
@@ -647,6 +658,28 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
         P(f"| {perc} | {own['rtf']:.1f}x | {sh['rtf']:.1f}x | {median(rs):.2f}x |")
     P("")
 
+    P("Camera frames (README, `Camera frames in shared memory`): the rendered multi-process runs "
+      "with the frames in shared memory (the default) and in `image_t` messages "
+      "(`--image-transport udp`), in the same repetitions.")
+    P("")
+    P("| run | shared memory | image_t messages | udp / shm loop wall |")
+    P("|---|---:|---:|---:|")
+    names = {"matrix": "hexagon, 6 followers, 5 Hz", "paper": "`5_2_hexagon.yaml` (paper's clocks)",
+             "swarm": "`swarm_50.yaml`, 49 followers"}
+    for j, c in enumerate(configs):
+        if c["kind"] != "udp-frames":
+            continue
+        i = next(k for k, b in enumerate(configs) if b["kind"] == c["base_kind"] and
+                 b["followers"] == c["followers"] and b["perception"] == "rendered" and
+                 b["mode"] == "multi-process")
+        own = m_of(kind=c["base_kind"], followers=c["followers"], perception="rendered",
+                   mode="multi-process")
+        udp = next(m for m in med if m["kind"] == "udp-frames" and m["followers"] == c["followers"]
+                   and m.get("base_kind") == c["base_kind"])
+        rs = [d[j]["loop_wall_s"] / d[i]["loop_wall_s"] for d in by_rep.values() if i in d and j in d]
+        P(f"| {names[c['base_kind']]} | {own['rtf']:.1f}x | {udp['rtf']:.1f}x | {median(rs):.2f}x |")
+    P("")
+
     # Stage table
     P("## Wall time by stage")
     P("")
@@ -663,7 +696,8 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     for m in med:
         vals = [1e3 * m[STAGE_COL[s]] / m["duration"] for s in shown]
         extra = {"matrix": "", "paper": " (5_2_hexagon.yaml)", "swarm": " (swarm_50.yaml)",
-                 "shared-bus": " (--robot-bus shared)"}.get(
+                 "shared-bus": " (--robot-bus shared)",
+                 "udp-frames": " (--image-transport udp)"}.get(
             m["kind"], f" ({m['image']}, face {m['face_px']} px)")
         P(f"| {m['followers']} | {m['perception']}{extra} | {m['mode']} | "
           + " | ".join(f"{v:.1f}" for v in vals)

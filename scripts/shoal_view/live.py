@@ -9,12 +9,15 @@ import json
 import math
 import select
 import statistics
+import sys
 import threading
 import time
 
 import lcm
+from shoal import image_t, shm_images_t
 
 from .bridge import Bridge
+from .shm import Frames
 
 CAMERA_PORT_OFFSET = 200
 ORDER = ('SHOAL_RUN_INFO', 'SHOAL_TRUTH')  # handed over first in each round
@@ -43,6 +46,7 @@ class Receiver(threading.Thread):
         self.buses = [lcm.LCM(url)]
         self.buses[0].subscribe('.*', self.on_message)
         self.camera_ids = set()
+        self.frames = Frames(shm_images_t, image_t)   # frames in shared memory, as image_t
         self.stop = threading.Event()
 
     def on_message(self, channel, data):
@@ -52,12 +56,27 @@ class Receiver(threading.Thread):
                 self.skipped[channel] = self.skipped.get(channel, 0) + 1
             self.pending[channel] = (data, time.monotonic())
 
+    def on_shm(self, channel, data):
+        # Copied out now: the sim writes the slot again a few cycles later.
+        known = len(self.frames.errors)
+        try:
+            images = self.frames.images(data)
+        except Exception:  # a foreign or broken reference: counted as a skipped frame
+            self.frames.stale += 1
+            return
+        if len(self.frames.errors) > known:
+            print('shoal-view: %s' % list(self.frames.errors.values())[-1], file=sys.stderr,
+                  flush=True)
+        for ch, img in images:
+            self.on_message(ch, img)
+
     def add_camera_bus(self, robot_id):
         if robot_id in self.camera_ids or self.shared:
             return
         self.camera_ids.add(robot_id)
         bus = lcm.LCM(camera_bus_url(self.url, robot_id, False))
         bus.subscribe('SHOAL_R%d_CAM_(LEFT|RIGHT)' % robot_id, self.on_message)
+        bus.subscribe('SHOAL_R%d_CAMS_SHM' % robot_id, self.on_shm)
         with self.lock:
             self.buses.append(bus)
 
@@ -135,7 +154,9 @@ class Live:
                 'handling_max_s': max(handling) if handling else None,
                 'lag_median_s': statistics.median(lags) if lags else None,
                 'lag_p99_s': q(lags, 0.99), 'lag_max_s': max(lags) if lags else None,
-                'camera_buses': sorted(self.rx.camera_ids)}
+                'camera_buses': sorted(self.rx.camera_ids),
+                'images': self.bridge.counts.get('image', 0),
+                'shm_stale': self.rx.frames.stale, 'shm_errors': self.rx.frames.errors}
 
     def write_stats(self, path):
         with open(path, 'w') as f:
