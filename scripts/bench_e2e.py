@@ -695,9 +695,11 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     P("|---:|---|---|" + "---:|" * (len(shown) + 2))
     for m in med:
         vals = [1e3 * m[STAGE_COL[s]] / m["duration"] for s in shown]
+        base = {"matrix": "", "paper": "5_2_hexagon.yaml", "swarm": "swarm_50.yaml"}
         extra = {"matrix": "", "paper": " (5_2_hexagon.yaml)", "swarm": " (swarm_50.yaml)",
                  "shared-bus": " (--robot-bus shared)",
-                 "udp-frames": " (--image-transport udp)"}.get(
+                 "udp-frames": " (" + ", ".join(filter(None, [base.get(m.get("base_kind"), ""),
+                                                             "--image-transport udp"])) + ")"}.get(
             m["kind"], f" ({m['image']}, face {m['face_px']} px)")
         P(f"| {m['followers']} | {m['perception']}{extra} | {m['mode']} | "
           + " | ".join(f"{v:.1f}" for v in vals)

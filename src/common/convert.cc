@@ -1,5 +1,7 @@
 #include "shoal/convert.h"
 
+#include <cstring>
+
 namespace shoal {
 
 void to_message(const LeaderEstimate& in, leader_estimate_t* out) {
@@ -68,6 +70,44 @@ FinCommand from_message(const fin_cmd_t& in) {
   c.hz[kPectoralRight] = in.pectoral_right_hz;
   c.hz[kDorsal] = in.dorsal_hz;
   return c;
+}
+
+namespace {
+
+// The header's encoding with size 0 and no data: everything but the pixels and the size field,
+// which are its last 4 bytes.
+image_t bare(const image_t& header) {
+  image_t h;
+  h.utime = header.utime;
+  h.tick = header.tick;
+  h.robot_id = header.robot_id;
+  h.camera = header.camera;
+  h.width = header.width;
+  h.height = header.height;
+  h.pixel_format = header.pixel_format;
+  h.size = 0;
+  return h;
+}
+
+}  // namespace
+
+int encoded_image_size(const image_t& header) {
+  return bare(header).getEncodedSize() + header.width * header.height;
+}
+
+int encode_image(const image_t& header, const uint8_t* pixels, uint8_t* out) {
+  const image_t h = bare(header);
+  const int head = h.getEncodedSize();
+  h.encode(out, 0, head);
+  const int32_t n = header.width * header.height;
+  // The size field, big-endian as LCM writes it, then the pixels.
+  const uint32_t be = static_cast<uint32_t>(n);
+  out[head - 4] = static_cast<uint8_t>(be >> 24);
+  out[head - 3] = static_cast<uint8_t>(be >> 16);
+  out[head - 2] = static_cast<uint8_t>(be >> 8);
+  out[head - 1] = static_cast<uint8_t>(be);
+  std::memcpy(out + head, pixels, static_cast<size_t>(n));
+  return head + n;
 }
 
 }  // namespace shoal

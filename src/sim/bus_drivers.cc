@@ -145,7 +145,6 @@ class BusRun {
     if (early) {
       make_shm_writers();
       e_.on_images([this, &sc](int id, const uint8_t* left, const uint8_t* right) {
-        thread_local image_t image;
         thread_local shm_images_t ref;
         thread_local std::vector<uint8_t> buf;
         Bus* cb = out_->camera_bus(id);
@@ -156,10 +155,10 @@ class BusRun {
           Outbox::publish_from_thread(cb, channels::cams_shm(id), ref, &buf);
           return;
         }
-        fill_image(e_, id, 1, right, &image);
-        Outbox::publish_from_thread(cb, channels::cam_right(id), image, &buf);
-        fill_image(e_, id, 0, left, &image);
-        Outbox::publish_from_thread(cb, channels::cam_left(id), image, &buf);
+        Outbox::publish_image_from_thread(cb, channels::cam_right(id), image_header(e_, id, 1),
+                                          right, &buf);
+        Outbox::publish_image_from_thread(cb, channels::cam_left(id), image_header(e_, id, 0),
+                                          left, &buf);
         Outbox::publish_from_thread(cb, channels::kTick, sc.tick, &buf);
       });
     }

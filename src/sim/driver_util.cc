@@ -46,20 +46,17 @@ run_summary_t make_summary(const Scenario& s, const RunStats& st, int64_t utime)
 }
 
 
-void fill_image(Engine& e, int id, int cam, image_t* m) {
-  fill_image(e, id, cam, e.image(id, cam), m);
-}
-
-void fill_image(const Engine& e, int id, int cam, const uint8_t* px, image_t* m) {
-  m->utime = e.time_us();
-  m->tick = e.tick();
-  m->robot_id = id;
-  m->camera = static_cast<int8_t>(cam);
-  m->width = static_cast<int16_t>(e.image_width());
-  m->height = static_cast<int16_t>(e.image_height());
-  m->pixel_format = image_t::FORMAT_GRAY8;
-  m->size = m->width * m->height;
-  m->data.assign(px, px + m->size);
+image_t image_header(const Engine& e, int id, int cam) {
+  image_t m;
+  m.utime = e.time_us();
+  m.tick = e.tick();
+  m.robot_id = id;
+  m.camera = static_cast<int8_t>(cam);
+  m.width = static_cast<int16_t>(e.image_width());
+  m.height = static_cast<int16_t>(e.image_height());
+  m.pixel_format = image_t::FORMAT_GRAY8;
+  m.size = m.width * m.height;
+  return m;
 }
 
 void fill_rays(const std::vector<Eigen::Vector3d>& rays, Engine& e, int id, led_rays_t* m) {
@@ -96,18 +93,14 @@ double send_sensors(Engine& e, int id, Outbox& out, Scratch& sc, RunStats* st,
   StageTimer t(st, "publish");
   if (e.is_follower(id) && out.active()) {
     if (e.rendered()) {
-      if (images_sent) {
-        for (int cam : {1, 0}) {
-          const std::string channel = cam ? channels::cam_right(id) : channels::cam_left(id);
-          if (out.logs_images()) fill_image(e, id, cam, &sc.image);
-          out.log_sent_image(channel, sc.image, e.time_us());
+      // The robot's cameras are captured right, then left.
+      for (int cam : {1, 0}) {
+        const std::string channel = cam ? channels::cam_right(id) : channels::cam_left(id);
+        if (images_sent) {
+          out.log_sent_image(channel, image_header(e, id, cam), e.image(id, cam), e.time_us());
+        } else if (out.wants_images()) {
+          out.send_image(id, channel, image_header(e, id, cam), e.image(id, cam), e.time_us());
         }
-      } else if (out.wants_images()) {
-        // The robot's cameras are captured right, then left.
-        fill_image(e, id, 1, &sc.image);
-        out.send_image(id, channels::cam_right(id), sc.image, e.time_us());
-        fill_image(e, id, 0, &sc.image);
-        out.send_image(id, channels::cam_left(id), sc.image, e.time_us());
       }
     } else {
       fill_rays(e.led_rays(id), e, id, &sc.rays);

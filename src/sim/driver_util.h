@@ -47,7 +47,6 @@ class StageTimer {
 
 // Messages reused every stop: nothing is allocated per tick once they have grown.
 struct Scratch {
-  image_t image;
   depth_t depth;
   led_rays_t rays;
   truth_t truth;
@@ -58,9 +57,9 @@ struct Scratch {
 std::string run_id_for(const Scenario& s);
 run_info_t make_run_info(const Scenario& s, const RunOptions& opt, PerceptionMode perception);
 run_summary_t make_summary(const Scenario& s, const RunStats& st, int64_t utime);
-void fill_image(Engine& e, int id, int cam, image_t* m);
-// The same from the image's pixels (a render thread's, Engine::on_images).
-void fill_image(const Engine& e, int id, int cam, const uint8_t* px, image_t* m);
+// Robot id's camera `cam` image at this stop, every field but its pixels (data left empty: the
+// outbox encodes straight from the engine's image).
+image_t image_header(const Engine& e, int id, int cam);
 void fill_rays(const std::vector<Eigen::Vector3d>& rays, Engine& e, int id, led_rays_t* m);
 // Publishes the sensors of one due robot; returns its depth reading. With images_sent, its
 // camera images went to its camera bus already (from the render thread): they are only logged.

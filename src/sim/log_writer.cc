@@ -16,18 +16,29 @@ LogWriter::LogWriter(const std::string& path) : path_(path), log_(path, "w") {
 LogWriter::~LogWriter() { stop(); }
 
 void LogWriter::write(const std::string& channel, const void* data, int size, int64_t utime) {
-  std::unique_lock<std::mutex> lock(mu_);
-  not_full_.wait(lock, [&] { return queued_bytes_ < kMaxQueuedBytes || !error_.empty(); });
-  if (!error_.empty()) throw std::runtime_error(error_);
+  const auto* bytes = static_cast<const uint8_t*>(data);
+  write_with(channel, size, utime,
+             [&](uint8_t* out) { std::memcpy(out, bytes, static_cast<size_t>(size)); });
+}
+
+void LogWriter::write_with(const std::string& channel, int size, int64_t utime,
+                           const std::function<void(uint8_t*)>& fill) {
   Event ev;
-  if (!spare_.empty()) {
-    ev = std::move(spare_.back());
-    spare_.pop_back();
+  {
+    std::unique_lock<std::mutex> lock(mu_);
+    not_full_.wait(lock, [&] { return queued_bytes_ < kMaxQueuedBytes || !error_.empty(); });
+    if (!error_.empty()) throw std::runtime_error(error_);
+    if (!spare_.empty()) {
+      ev = std::move(spare_.back());
+      spare_.pop_back();
+    }
   }
+  // Filled outside the lock: the writer thread does not wait for a 49 KB copy.
   ev.channel.assign(channel);
   ev.utime = utime;
-  const auto* bytes = static_cast<const uint8_t*>(data);
-  ev.data.assign(bytes, bytes + size);
+  ev.data.resize(static_cast<size_t>(size));
+  if (size > 0) fill(ev.data.data());
+  std::unique_lock<std::mutex> lock(mu_);
   queued_bytes_ += static_cast<size_t>(size);
   queue_.push_back(std::move(ev));
   // Wake the writer for a batch, not for every message (a wake-up costs more than a write).

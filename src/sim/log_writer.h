@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -29,6 +30,10 @@ class LogWriter {
 
   // Queues one event (copied); waits while the queue is full. Throws after a failed write.
   void write(const std::string& channel, const void* data, int size, int64_t utime);
+  // The same for an event of `size` bytes that `fill` writes in place (a message encoded
+  // straight into the queue, not first elsewhere and then copied).
+  void write_with(const std::string& channel, int size, int64_t utime,
+                  const std::function<void(uint8_t*)>& fill);
   // Writes out everything queued and closes the file. Throws naming the file when a write failed.
   void finish();
 

@@ -9,6 +9,7 @@
 
 #include "log_writer.h"
 #include "shoal/bus.h"
+#include "shoal/convert.h"
 #include "shoal/image_t.hpp"
 #include "shoal/sim/run.h"
 
@@ -50,10 +51,19 @@ class Outbox {
     Bus* cb = at(camera_, id);
     send_on(cb ? cb : bus_, channel, m, utime);
   }
-  // A camera image: like send_camera, logged only when images are (set_log_images).
-  void send_image(int id, const std::string& channel, const image_t& m, int64_t utime) {
+  // A camera image, `header` (its data empty) and the pixels apart: like send_camera, logged only
+  // when images are (set_log_images). Encoded straight from the pixels.
+  void send_image(int id, const std::string& channel, const image_t& header,
+                  const uint8_t* pixels, int64_t utime) {
     Bus* cb = at(camera_, id);
-    send_on(cb ? cb : bus_, channel, m, utime, log_images_);
+    Bus* bus = cb ? cb : bus_;
+    const bool to_log = rec_ && log_images_;
+    if (!bus && !to_log) return;
+    const int size = encode_image_into(header, pixels, &buf_);
+    last_channel_ = channel;
+    if (bus) bus->publish_raw(channel, buf_.data(), size);
+    if (to_log) rec_->write(channel, buf_.data(), size, utime);
+    ++st_->sent;
   }
   // To robot `id`'s camera bus, where it has one of its own; not logged (the main bus's copy
   // is) and not counted.
@@ -73,11 +83,20 @@ class Outbox {
                                   std::vector<uint8_t>* buf) {
     bus->publish_raw(channel, buf->data(), encode(m, buf));
   }
-  // An image publish_from_thread sent: logged where images are, and counted.
-  void log_sent_image(const std::string& channel, const image_t& m, int64_t utime) {
+  // The same for an image, `header` (its data empty) and the pixels apart.
+  static void publish_image_from_thread(Bus* bus, const std::string& channel,
+                                        const image_t& header, const uint8_t* pixels,
+                                        std::vector<uint8_t>* buf) {
+    bus->publish_raw(channel, buf->data(), encode_image_into(header, pixels, buf));
+  }
+  // An image that went out from a render thread (publish_image_from_thread, or its frames in
+  // shared memory): logged where images are, encoded straight into the log's queue, and counted.
+  void log_sent_image(const std::string& channel, const image_t& header, const uint8_t* pixels,
+                      int64_t utime) {
     if (logs_images()) {
       last_channel_ = channel;
-      rec_->write(channel, buf_.data(), encode(m, &buf_), utime);
+      rec_->write_with(channel, encoded_image_size(header), utime,
+                       [&](uint8_t* out) { encode_image(header, pixels, out); });
     }
     ++st_->sent;
   }
@@ -97,6 +116,11 @@ class Outbox {
     buf->resize(static_cast<size_t>(size));
     m.encode(buf->data(), 0, size);
     return size;
+  }
+  static int encode_image_into(const image_t& header, const uint8_t* pixels,
+                               std::vector<uint8_t>* buf) {
+    buf->resize(static_cast<size_t>(encoded_image_size(header)));
+    return encode_image(header, pixels, buf->data());
   }
   static Bus* at(const std::vector<Bus*>& v, int id) {
     return static_cast<size_t>(id) < v.size() ? v[static_cast<size_t>(id)] : nullptr;

@@ -2,8 +2,10 @@
 // rejected by decode instead of being misread.
 #include <gtest/gtest.h>
 
+#include <utility>
 #include <vector>
 
+#include "shoal/convert.h"
 #include "shoal/depth_t.hpp"
 #include "shoal/fin_cmd_t.hpp"
 #include "shoal/hello_t.hpp"
@@ -47,6 +49,34 @@ TEST(Messages, ImageRoundTripsAndFitsOneDatagram) {
   EXPECT_EQ(r.data, m.data);
   // LCM splits messages above 65,499 bytes (channel name and header included) into fragments.
   EXPECT_LT(m.getEncodedSize() + 64, 65499);
+}
+
+TEST(Messages, ImageEncodedFromItsPixelsIsImageTsEncoding) {
+  for (const auto& [w, h] : {std::pair{256, 192}, std::pair{3, 2}, std::pair{0, 0}}) {
+    image_t m;
+    m.utime = -98765432101;
+    m.tick = 1LL << 40;
+    m.robot_id = 49;
+    m.camera = image_t::CAMERA_LEFT;
+    m.width = static_cast<int16_t>(w);
+    m.height = static_cast<int16_t>(h);
+    m.pixel_format = image_t::FORMAT_GRAY8;
+    m.size = w * h;
+    m.data.resize(static_cast<size_t>(m.size));
+    for (size_t i = 0; i < m.data.size(); ++i) m.data[i] = static_cast<uint8_t>(i * 13 + 5);
+    std::vector<uint8_t> want(static_cast<size_t>(m.getEncodedSize()));
+    m.encode(want.data(), 0, static_cast<int>(want.size()));
+
+    image_t header = m;
+    header.data.clear();
+    header.size = 12345;  // ignored: the pixels' count is width * height
+    ASSERT_EQ(encoded_image_size(header), static_cast<int>(want.size()));
+    std::vector<uint8_t> got(want.size() + 1, 0xAB);
+    EXPECT_EQ(encode_image(header, m.data.data(), got.data()), static_cast<int>(want.size()));
+    EXPECT_EQ(got.back(), 0xAB);  // not a byte past its end
+    got.pop_back();
+    EXPECT_EQ(got, want) << w << "x" << h;
+  }
 }
 
 TEST(Messages, DepthRoundTrips) {
