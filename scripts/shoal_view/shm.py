@@ -19,7 +19,23 @@ SEQUENCE = struct.Struct('=Q')
 
 
 class ShmError(Exception):
-    pass
+    def __init__(self, text, gone=False):
+        super().__init__(text)
+        self.gone = gone        # the segment's sim no longer runs
+
+
+def sim_ended(name):
+    """True if `name` (/shoal-PID-RUN-RID) is a segment of a process that no longer runs."""
+    try:
+        pid = int(name.split('-')[1])
+        os.kill(pid, 0)
+    except (IndexError, ValueError):
+        return False
+    except ProcessLookupError:
+        return True
+    except PermissionError:
+        return False
+    return False
 
 
 class Segment:
@@ -33,7 +49,8 @@ class Segment:
             fd = os.open(path, os.O_RDONLY)
         except OSError as e:
             raise ShmError('cannot open the shared-memory segment %s: %s (the viewer must run on '
-                           "the sim's host)" % (name, e.strerror))
+                           "the sim's host)" % (name, e.strerror),
+                           gone=isinstance(e, FileNotFoundError) and sim_ended(name))
         try:
             size = os.fstat(fd).st_size
             if size < HEADER_BYTES:
@@ -81,7 +98,10 @@ class Frames:
                 seg = self.segments[ref.robot_id] = Segment(ref.segment)
             got = seg.frames(ref.slot, ref.sequence)
         except ShmError as e:
-            self.errors.setdefault(ref.segment, str(e))
+            if e.gone:
+                self.stale += 1  # its sim has ended and removed it: the last frames are lost
+            else:
+                self.errors.setdefault(ref.segment, str(e))
             return []
         if got is None:
             self.stale += 1

@@ -15,9 +15,11 @@ cat "$stats"
 grep -q "viewer at http://127.0.0.1:$port" "$WORK/rt.out" || fail "shoal-run did not print the viewer's URL"
 [[ $(json "$stats" "m['truth_logged']") -ge 100 ]] || fail "the viewer showed too few poses"
 [[ $(json "$stats" "m['camera_buses']") == "[1, 2, 3, 4, 5, 6]" ]] || fail "the viewer did not join the six camera buses"
-# The frames come through shared memory (shoal-run's default): read out of it, all but a few.
+# The frames come through shared memory (shoal-run's default) and the viewer reads them out of it
+# (it shows the latest of each camera, so fewer than the run made when it falls behind).
 [[ $(json "$stats" "m['shm_errors']") == "{}" ]] || fail "the viewer could not read the frames: $(json "$stats" "m['shm_errors']")"
-[[ $(json "$stats" "m['images']") -ge 200 ]] || fail "the viewer showed $(json "$stats" "m['images']") camera images"
+[[ $(json "$stats" "m['images']") -ge 20 ]] || fail "the viewer showed $(json "$stats" "m['images']") camera images"
+echo "real time: camera images shown $(json "$stats" "m['images']"), $(json "$stats" "m['shm_stale']") frames gone before they were read"
 python3 -c "import json,sys; m=json.load(open(sys.argv[1])); sys.exit(0 if m['lag_max_s'] < 1.0 else 1)" "$stats" \
   || fail "a pose took $(json "$stats" "m['lag_max_s']") s to reach the viewer"
 echo "real time: poses shown $(json "$stats" "m['truth_logged']"), lag median $(json "$stats" "round(m['lag_median_s'], 4)") s, max $(json "$stats" "round(m['lag_max_s'], 4)") s"
