@@ -564,6 +564,8 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
       f"{ok(sw_ip['rtf'] >= 10)} |")
     P(f"| lockstep overhead, the same 50 robots, multi-process / in-process loop wall | <= 1.3x | "
       f"{ovh_swarm:.2f}x | {ok(ovh_swarm <= 1.3)} |")
+    P(f"| lockstep overhead at the paper's clocks (`5_2_hexagon.yaml`, issue 17) | <= 1.3x | "
+      f"{ovh_paper:.2f}x | {ok(ovh_paper <= 1.3)} |")
     P("")
     # What lockstep costs per stop: the sim publishes a due robot's sensors, then waits for its
     # fin command, which takes three processes in series (sim -> vision -> controller -> sim).
