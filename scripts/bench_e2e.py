@@ -727,6 +727,8 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
         kind, fol, perc, name = key
         if kind == "paper":
             perc += " (5_2_hexagon.yaml)"
+        elif kind in ("udp-frames", "shared-bus"):
+            perc += " (--image-transport udp)" if kind == "udp-frames" else " (--robot-bus shared)"
         e = memory[key]
         i = max(range(len(e["hwm"])), key=lambda j: e["hwm"][j])
         hwm = e["hwm"][i] / 1024
