@@ -30,7 +30,7 @@ def camera_bus_url(url, robot_id, shared):
         return url
     addr, q, opts = rest.partition('?')
     host, _, port = addr.partition(':')
-    return '%s://%s:%d%s%s' % (scheme, host, int(port or 7667) + CAMERA_PORT_OFFSET + robot_id,
+    return '%s://%s:%d%s%s' % (scheme, host, int(port or "7667", 0) + CAMERA_PORT_OFFSET + robot_id,
                                q, opts)
 
 

@@ -74,19 +74,14 @@ std::string per_robot_url(const std::string& main_url, int robot_id, int offset,
   const std::string query = q == std::string::npos ? "" : main_url.substr(q);
   const size_t colon = address.rfind(':');
   const std::string group = colon == std::string::npos ? address : address.substr(0, colon);
-  long port = kLcmDefaultPort;
-  if (colon != std::string::npos) {
-    const std::string digits = address.substr(colon + 1);
-    char* end = nullptr;
-    port = std::strtol(digits.c_str(), &end, 10);
-    if (digits.empty() || *end != '\0' || port <= 0 || port > 65535) {
-      throw BusError("cannot read the port of the LCM URL '" + main_url + "'");
-    }
-  }
   if (group.empty()) {
     throw BusError("the LCM URL '" + main_url + "' names no multicast group; a bus per robot "
                    "needs one (e.g. udpm://239.255.76.67:7668)");
   }
+  // The port as LCM reads it (and shoal's receiver, which reads it the same way), so that the
+  // robots' buses are offsets of the port the main bus is really on (0x1df4 is 7668).
+  const long port = parse_udpm_url(main_url).port;
+  if (port <= 0) throw BusError("cannot read the port of the LCM URL '" + main_url + "'");
   const long cam_port = port + offset + robot_id;
   if (cam_port > 65535) {
     throw BusError("robot " + std::to_string(robot_id) + "'s bus would need port " +

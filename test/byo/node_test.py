@@ -20,6 +20,13 @@ class EnvTest(unittest.TestCase):
         self.assertEqual(e.robot_bus_url, 'udpm://239.255.76.67:7771?ttl=0&recv_buf_size=8388608')
         self.assertEqual(e.camera_bus_url, 'udpm://239.255.76.67:7871?ttl=0&recv_buf_size=8388608')
 
+    def test_port_read_as_lcm_reads_it(self):
+        # strtol with base 0, as LCM and shoal::robot_bus_url: 0x1df4 is 7668.
+        self.assertEqual(node.offset_url('udpm://239.255.76.67:0x1df4?ttl=0', 1, 100),
+                         'udpm://239.255.76.67:7769?ttl=0')
+        self.assertEqual(node.offset_url('udpm://239.255.76.67', 2, 200),
+                         'udpm://239.255.76.67:7869')
+
     def test_explicit_urls_and_flags_win(self):
         e = node.RobotEnv.from_env(argv=['--robot', '2'], environ={
             'SHOAL_ROBOT_ID': '1', 'SHOAL_LCM_URL': MAIN, 'SHOAL_ROBOT_BUS_URL': 'memq://'})

@@ -7,6 +7,7 @@
 
 #include "shoal/bus.h"
 #include "shoal/channels.h"
+#include "shoal/udpm.h"
 #include "shoal/depth_t.hpp"
 #include "shoal/fin_cmd_t.hpp"
 
@@ -97,6 +98,13 @@ TEST(Bus, RobotBusIsTheMainGroupOnAPortPerRobot) {
             "file:///tmp/x.lcmlog?mode=r");
   EXPECT_THROW(robot_bus_url("udpm://239.255.76.67:65500", 1, RobotBus::kPerRobot), BusError);
   EXPECT_THROW(robot_bus_url("udpm://239.255.76.67:port", 1, RobotBus::kPerRobot), BusError);
+  // The port read as LCM reads it (strtol, base 0): the robots' buses follow the main bus's.
+  EXPECT_EQ(robot_bus_url("udpm://239.255.76.67:0x1df4?ttl=0", 1, RobotBus::kPerRobot),
+            "udpm://239.255.76.67:7769?ttl=0");
+  EXPECT_EQ(parse_udpm_url("udpm://239.255.76.67:0x1df4").port, 7668);
+  // "07668" would be octal to LCM, and not a number: refused, not read as 7668.
+  EXPECT_THROW(robot_bus_url("udpm://239.255.76.67:07668", 1, RobotBus::kPerRobot), BusError);
+  EXPECT_THROW(robot_bus_url("udpm://239.255.76.67:0", 1, RobotBus::kPerRobot), BusError);
   EXPECT_THROW(robot_bus_url("udpm://:7667", 1, RobotBus::kPerRobot), BusError);
   EXPECT_EQ(parse_robot_bus("shared"), RobotBus::kShared);
   EXPECT_EQ(parse_robot_bus("per-robot"), RobotBus::kPerRobot);

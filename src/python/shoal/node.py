@@ -91,7 +91,7 @@ def offset_url(url, robot_id, offset):
         return url  # memq:// and the like carry everything on one bus
     addr, q, opts = rest.partition('?')
     host, _, port = addr.partition(':')
-    port = int(port) if port else 7667
+    port = int(port, 0) if port else 7667  # as LCM reads it (strtol, base 0): 0x1df4 is 7668
     return '%s://%s:%d%s%s' % (scheme, host, port + offset + robot_id, q, opts)
 
 
