@@ -79,12 +79,15 @@ ShmImageWriter::ShmImageWriter(const std::string& name, int robot_id, int width,
   bytes_ = kShmHeaderBytes + static_cast<size_t>(slots) * stride_;
   const int fd = shm_open(name.c_str(), O_CREAT | O_EXCL | O_RDWR | O_CLOEXEC, 0644);
   if (fd < 0) throw ShmError("cannot make the shared-memory segment " + name + ": " + errno_text());
-  if (ftruncate(fd, static_cast<off_t>(bytes_)) != 0) {
-    const std::string err = errno_text();
+  // Allocated now, not page by page as written: a full /dev/shm is an error here, not a SIGBUS
+  // in the middle of a run.
+  const int err_alloc = posix_fallocate(fd, 0, static_cast<off_t>(bytes_));
+  if (err_alloc != 0) {
     ::close(fd);
     shm_unlink(name.c_str());
-    throw ShmError("cannot size the shared-memory segment " + name + " to " +
-                   std::to_string(bytes_) + " bytes: " + err);
+    throw ShmError("cannot allocate " + std::to_string(bytes_) +
+                   " bytes for the shared-memory segment " + name + ": " +
+                   std::strerror(err_alloc));
   }
   void* p = mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
   ::close(fd);

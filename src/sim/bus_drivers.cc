@@ -245,7 +245,8 @@ class BusRun {
   }
 
   // Shared-memory frames (RunOptions::image_transport): a segment per follower whose vision is
-  // ours, made before the first stop; the others get image_t messages.
+  // ours, made before the first stop; the others get image_t messages, and so do all from the
+  // first segment that cannot be made (a full or missing /dev/shm), said once.
   void make_shm_writers() {
     shm_.resize(s_.robots.size());
     if (opt_.image_transport != ImageTransport::kSharedMemory) return;
@@ -258,8 +259,15 @@ class BusRun {
     }
     for (const RobotSpec& r : s_.robots) {
       if (r.role != Role::kFollower || vision_names_.count(static_cast<size_t>(r.id))) continue;
-      shm_[static_cast<size_t>(r.id)] = std::make_unique<ShmImageWriter>(
-          shm_segment_name(getpid(), run, r.id), r.id, e_.image_width(), e_.image_height());
+      try {
+        shm_[static_cast<size_t>(r.id)] = std::make_unique<ShmImageWriter>(
+            shm_segment_name(getpid(), run, r.id), r.id, e_.image_width(), e_.image_height());
+      } catch (const ShmError& e) {
+        // The run goes on: this robot and the rest get image_t messages (the same run).
+        event(std::string(e.what()) + ": robot " + std::to_string(r.id) +
+              " and the robots after it get their frames in image_t messages");
+        break;
+      }
     }
   }
 

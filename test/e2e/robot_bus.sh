@@ -16,6 +16,21 @@ s=$SCEN/4_1_side_by_side.yaml
   --log "$WORK/udp.lcmlog"
 "$BIN/shoal-log" compare "$WORK/own.lcmlog" "$WORK/udp.lcmlog" ||
   fail "the run with frames in image_t messages differs from the one with frames in shared memory"
+# A /dev/shm too small for the frames (its own tmpfs, in a mount namespace of its own): the sim
+# says so and the run goes on with image_t messages, the same run.
+if unshare -m true 2>/dev/null; then
+  unshare -m sh -c 'mount -t tmpfs -o size=64k tmpfs /dev/shm && exec "$@"' sh \
+    "$BIN/shoal-run" --scenario $s --duration 10 --quiet --out "$WORK" \
+    --log "$WORK/small_shm.lcmlog" > "$WORK/small_shm.out" 2>&1 ||
+    { cat "$WORK/small_shm.out"; fail "the run failed with a /dev/shm too small for its frames"; }
+  grep -F "get their frames in image_t messages" "$WORK/small_shm.out" ||
+    { cat "$WORK/small_shm.out"; fail "the sim did not say that the frames went in image_t messages"; }
+  "$BIN/shoal-log" compare "$WORK/own.lcmlog" "$WORK/small_shm.lcmlog" ||
+    fail "the run with a full /dev/shm differs"
+else
+  echo "SKIP: no mount namespace here (needs root): the full /dev/shm case is not run"
+fi
+
 # Every sim removes its segments (those of sims still running, in parallel tests, stay).
 for seg in /dev/shm/shoal-*; do
   [[ -e $seg ]] || continue
