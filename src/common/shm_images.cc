@@ -214,7 +214,7 @@ ShmImageReader::Status ShmImageReader::view(const shm_images_t& ref, const uint8
                    std::to_string(slots_) + ", sequence " + std::to_string(ref.sequence) +
                    ", format " + std::to_string(ref.pixel_format) + ")");
   }
-  const uint8_t* s = base_ + kShmHeaderBytes + static_cast<size_t>(ref.slot) * stride_;
+  const uint8_t* s = slot_at(ref.slot);
   const auto* hdr = reinterpret_cast<const SlotHeader*>(s);
   if (__atomic_load_n(&hdr->sequence, __ATOMIC_ACQUIRE) != static_cast<uint64_t>(ref.sequence)) {
     return Status::kStale;
@@ -227,8 +227,7 @@ ShmImageReader::Status ShmImageReader::view(const shm_images_t& ref, const uint8
 
 bool ShmImageReader::unchanged(const shm_images_t& ref) const {
   if (!base_ || ref.segment != name_ || ref.slot < 0 || ref.slot >= slots_) return false;
-  const uint8_t* s = base_ + kShmHeaderBytes + static_cast<size_t>(ref.slot) * stride_;
-  const auto* hdr = reinterpret_cast<const SlotHeader*>(s);
+  const auto* hdr = reinterpret_cast<const SlotHeader*>(slot_at(ref.slot));
   __atomic_thread_fence(__ATOMIC_ACQUIRE);  // the frames' reads happen before this load
   return __atomic_load_n(&hdr->sequence, __ATOMIC_RELAXED) ==
          static_cast<uint64_t>(ref.sequence);

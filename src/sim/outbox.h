@@ -56,14 +56,8 @@ class Outbox {
   void send_image(int id, const std::string& channel, const image_t& header,
                   const uint8_t* pixels, int64_t utime) {
     Bus* cb = at(camera_, id);
-    Bus* bus = cb ? cb : bus_;
-    const bool to_log = rec_ && log_images_;
-    if (!bus && !to_log) return;
-    const int size = encode_image_into(header, pixels, &buf_);
-    last_channel_ = channel;
-    if (bus) bus->publish_raw(channel, buf_.data(), size);
-    if (to_log) rec_->write(channel, buf_.data(), size, utime);
-    ++st_->sent;
+    send_encoded(cb ? cb : bus_, channel, utime, log_images_,
+                 [&] { return encode_image_into(header, pixels, &buf_); });
   }
   // To robot `id`'s camera bus, where it has one of its own; not logged (the main bus's copy
   // is) and not counted.
@@ -128,8 +122,14 @@ class Outbox {
   template <class M>
   void send_on(Bus* bus, const std::string& channel, const M& m, int64_t utime,
                bool to_log = true) {
+    send_encoded(bus, channel, utime, to_log, [&] { return encode(m, &buf_); });
+  }
+  // `encode_into_buf` fills buf_ and returns the size, only when the message goes somewhere.
+  template <class Encode>
+  void send_encoded(Bus* bus, const std::string& channel, int64_t utime, bool to_log,
+                    const Encode& encode_into_buf) {
     if (!bus && !(rec_ && to_log)) return;
-    const int size = encode(m, &buf_);
+    const int size = encode_into_buf();
     last_channel_ = channel;
     if (bus) bus->publish_raw(channel, buf_.data(), size);
     if (rec_ && to_log) rec_->write(channel, buf_.data(), size, utime);

@@ -91,6 +91,9 @@ class ShmImageReader {
  private:
   void map(const shm_images_t& ref);
   void unmap();
+  const uint8_t* slot_at(int slot) const {
+    return base_ + kShmHeaderBytes + static_cast<size_t>(slot) * stride_;
+  }
 
   std::string name_;
   const uint8_t* base_ = nullptr;
