@@ -1,8 +1,10 @@
 // shoal-run: one scenario end to end as separate processes: shoal-sim, one shoal-vision per
 // follower and one shoal-controller per robot, on a private bus, recorded to an LCM log.
 #include <fcntl.h>
+#include <poll.h>
 #include <sched.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -23,6 +25,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "shoal/bus.h"
+#include "shoal/cpu.h"
 #include "shoal/overrides.h"
 #include "shoal/scenario.h"
 #include "shoal/shm_images.h"
@@ -52,20 +55,29 @@ const char* kUsage =
     "--view starts the live viewer (shoal-view live) beside the run, at http://127.0.0.1:P\n"
     "(default 9090); the bus then stays on this host's loopback rather than in a namespace.\n";
 
+// What a child is to the run: its CPU time is reported by role.
+enum class Role { kSim, kVision, kController, kViewer };
+
 struct Child {
   std::string name;
   std::string log;  // where its output goes ("" = inherited)
+  Role role = Role::kController;
   pid_t pid = -1;
   bool done = false;
   int status = 0;
+  double cpu_at_loop_start = -1.0;  // s, it and its children when the sim's loop started; < 0: not read
+  double cpu_at_exit = 0.0;         // s, with the children it reaped (wait4)
 };
 
 using Env = std::vector<std::pair<std::string, std::string>>;
 
-pid_t spawn(const std::vector<std::string>& args, const std::string& log_path, const Env& env = {}) {
+// `keep_fd` (>= 0): a descriptor the child inherits (every other one of ours is close-on-exec).
+pid_t spawn(const std::vector<std::string>& args, const std::string& log_path, const Env& env = {},
+            int keep_fd = -1) {
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
   if (pid == 0) {
+    if (keep_fd >= 0) fcntl(keep_fd, F_SETFD, 0);
     for (const auto& [k, v] : env) setenv(k.c_str(), v.c_str(), 1);
     if (!log_path.empty()) {
       const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -149,9 +161,11 @@ void reap(std::vector<Child>& kids) {
   for (Child& c : kids) {
     if (c.done) continue;
     int st = 0;
-    if (waitpid(c.pid, &st, WNOHANG) == c.pid) {
+    struct rusage ru {};
+    if (wait4(c.pid, &st, WNOHANG, &ru) == c.pid) {
       c.done = true;
       c.status = st;
+      c.cpu_at_exit = shoal::rusage_cpu_s(ru);
     }
   }
 }
@@ -229,6 +243,7 @@ std::string write_resolved_scenario(const shoal::Scenario& s, const std::string&
 struct SimReport {
   std::vector<std::string> events, failed;
   std::string error;
+  double loop_wall_s = 0.0, loop_cpu_s = 0.0;  // its loop's wall time and its own CPU time
 };
 
 SimReport read_report(const std::string& path) {
@@ -241,8 +256,46 @@ SimReport read_report(const std::string& path) {
     if (kind == "event") r.events.push_back(text);
     if (kind == "failed") r.failed.push_back(text);
     if (kind == "error") r.error = text;
+    if (kind == "loop") std::sscanf(text.c_str(), "%lf %lf", &r.loop_wall_s, &r.loop_cpu_s);
   }
   return r;
+}
+
+// Where the loop's CPU time went: the sim's own (its report) and each robot-side process's from
+// the loop's start to its exit (with any processes it started and reaped: a command of one's
+// own run by `sh -c`). One line on stdout; a line per process in `tsv`.
+void report_loop_cpu(const std::vector<Child>& kids, const SimReport& rep, const std::string& tsv) {
+  std::ofstream out(tsv);
+  auto cell = [](std::string s) {  // a command of one's own may hold tabs and newlines
+    for (char& ch : s) {
+      if (ch == '\t' || ch == '\n' || ch == '\r') ch = ' ';
+    }
+    return s;
+  };
+  out << "process\trole\tcpu_s\n";
+  out << "shoal-sim\tsim\t" << rep.loop_cpu_s << "\n";
+  double vision_s = 0.0, controller_s = 0.0;
+  int visions = 0, controllers = 0, unmeasured = 0;
+  for (const Child& c : kids) {
+    if (c.role != Role::kVision && c.role != Role::kController) continue;
+    if (!c.done || c.cpu_at_loop_start < 0) {
+      ++unmeasured;
+      continue;
+    }
+    const double cpu = c.cpu_at_exit - c.cpu_at_loop_start;
+    const bool vision = c.role == Role::kVision;
+    (vision ? vision_s : controller_s) += cpu;
+    ++(vision ? visions : controllers);
+    out << cell(c.name) << "\t" << (vision ? "vision" : "controller") << "\t" << cpu << "\n";
+  }
+  const int cores = shoal::usable_cores();
+  const double total = rep.loop_cpu_s + vision_s + controller_s;
+  std::printf("shoal-run: CPU time in the loop (%.2f s wall, %d cores): shoal-sim %.2f s, %d "
+              "visions %.2f s, %d controllers %.2f s; %.2f of %d cores busy%s (per process: %s)\n",
+              rep.loop_wall_s, cores, rep.loop_cpu_s, visions, vision_s, controllers,
+              controller_s, total / rep.loop_wall_s, cores,
+              unmeasured ? (", " + std::to_string(unmeasured) + " processes not measured").c_str() : "",
+              tsv.c_str());
 }
 
 int run(int argc, char** argv) {
@@ -373,12 +426,13 @@ int run(int argc, char** argv) {
 
   shoal::app::install_stop_handlers();
   std::vector<Child> kids;
-  auto start = [&](const std::string& name, const std::string& log_name,
-                   const std::vector<std::string>& args, const Env& env) {
+  auto start = [&](Role role, const std::string& name, const std::string& log_name,
+                   const std::vector<std::string>& args, const Env& env, int keep_fd = -1) {
     Child c;
     c.name = name;
+    c.role = role;
     c.log = log_name.empty() ? "" : proc_dir + "/" + log_name + ".log";
-    c.pid = spawn(args, c.log, env);
+    c.pid = spawn(args, c.log, env, keep_fd);
     kids.push_back(c);
   };
   // Robot-side processes first, so that they are listening when the sim announces itself.
@@ -387,10 +441,10 @@ int run(int argc, char** argv) {
     if (r.role == shoal::Role::kFollower) {
       const auto own = own_visions.find(r.id);
       if (own != own_visions.end()) {
-        start(own_name("vision", r.id, own->second), "vision_R" + id, {"/bin/sh", "-c", own->second},
+        start(Role::kVision, own_name("vision", r.id, own->second), "vision_R" + id, {"/bin/sh", "-c", own->second},
               with_python(robot_env(r.id)));
       } else {
-        start("shoal-vision R" + id, "shoal-vision_R" + id,
+        start(Role::kVision, "shoal-vision R" + id, "shoal-vision_R" + id,
               with_overrides({bin + "/shoal-vision", "--robot", id, "--config", scenario_path,
                               "--lcm-url", url, "--robot-bus", robot_bus}),
               robot_env(r.id));
@@ -398,10 +452,10 @@ int run(int argc, char** argv) {
     }
     const auto own = own_controllers.find(r.id);
     if (own != own_controllers.end()) {
-      start(own_name("controller", r.id, own->second), "controller_R" + id,
+      start(Role::kController, own_name("controller", r.id, own->second), "controller_R" + id,
             {"/bin/sh", "-c", own->second}, with_python(robot_env(r.id)));
     } else {
-      start("shoal-controller R" + id, "shoal-controller_R" + id,
+      start(Role::kController, "shoal-controller R" + id, "shoal-controller_R" + id,
             with_overrides({bin + "/shoal-controller", "--robot", id, "--scenario", scenario_path,
                             "--lcm-url", url, "--robot-bus", robot_bus, "--seed",
                             std::to_string(s.seed)}),
@@ -416,13 +470,42 @@ int run(int argc, char** argv) {
     std::vector<std::string> args = {bin + "/shoal-view", "live", "--lcm-url", url, "--robot-bus",
                                      robot_bus, "--port", port, "--stats", proc_dir + "/viewer.json"};
     if (f.has("realtime") && f.has("rate")) args.insert(args.end(), {"--rate", f.get("rate")});
-    start("shoal-view", "shoal-view", args, {});
+    start(Role::kViewer, "shoal-view", "shoal-view", args, {});
     std::printf("shoal-run: viewer at http://127.0.0.1:%s (output in %s/shoal-view.log)\n",
                 port.c_str(), proc_dir.c_str());
     std::fflush(stdout);
   }
-  start("shoal-sim", "", sim, {});
+  // The sim says when its loop starts (after the handshake): the robots' CPU clocks are read
+  // then, so that what they report is the loop's, not their start-up's.
+  int loop_pipe[2] = {-1, -1};
+  if (pipe2(loop_pipe, O_CLOEXEC) != 0) {
+    throw std::runtime_error(std::string("pipe failed: ") + std::strerror(errno));
+  }
+  sim.insert(sim.end(), {"--loop-fd", std::to_string(loop_pipe[1])});
+  start(Role::kSim, "shoal-sim", "", sim, {}, loop_pipe[1]);
+  close(loop_pipe[1]);
   const size_t sim_index = kids.size() - 1;
+  bool loop_started = false;
+  auto wait_for_loop_start = [&](int ms) {
+    if (loop_pipe[0] < 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+      return;
+    }
+    pollfd p{loop_pipe[0], POLLIN, 0};
+    if (poll(&p, 1, ms) <= 0) return;
+    char buf[16];
+    const ssize_t n = read(loop_pipe[0], buf, sizeof buf);
+    if (n > 0 && std::string(buf, static_cast<size_t>(n)).rfind("start", 0) == 0) {
+      loop_started = true;
+      for (Child& c : kids) {
+        if (c.role == Role::kVision || c.role == Role::kController) {
+          c.cpu_at_loop_start = shoal::process_tree_cpu_s(c.pid).value_or(-1.0);
+        }
+      }
+    }
+    close(loop_pipe[0]);  // it is said once (or the sim has gone)
+    loop_pipe[0] = -1;
+  };
 
   bool interrupted = false;
   bool aborted = false;
@@ -445,8 +528,9 @@ int run(int argc, char** argv) {
       }
     }
     if (aborted) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    wait_for_loop_start(20);
   }
+  if (loop_pipe[0] >= 0) close(loop_pipe[0]);
   if (aborted) stop_all(kids, 2.0);
   if (interrupted) {
     std::printf("shoal-run: interrupted; stopping every process\n");
@@ -498,6 +582,9 @@ int run(int argc, char** argv) {
     for (const std::string& e : rep.events) {
       if (e.compare(0, name.size(), name) == 0) std::printf("    %s\n", e.c_str());
     }
+  }
+  if (loop_started && rep.loop_wall_s > 0 && !interrupted && !aborted) {
+    report_loop_cpu(kids, rep, proc_dir + "/cpu.tsv");
   }
   std::printf("shoal-run: log %s (lcm-logplayer, lcm-spy, shoal-log); process output in %s/\n",
               log.c_str(), proc_dir.c_str());

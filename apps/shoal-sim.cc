@@ -1,5 +1,9 @@
 // shoal-sim: the tank world, the cameras and the clock. Runs a scenario in lockstep with the
 // robot-side processes (default), in real time (hardware in the loop), or in process.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -20,7 +24,7 @@ const char* kUsage =
     "                 [--lcm-url URL] [--robot-bus per-robot|shared] [--log FILE]\n"
     "                 [--no-log-images] [--image-transport udp|shm]\n"
     "                 [--handshake-timeout S]\n"
-    "                 [--response-timeout S] [--quiet] [--report FILE]\n"
+    "                 [--response-timeout S] [--quiet] [--report FILE] [--loop-fd FD]\n"
     "                 [--controller-name ID=TEXT ...] [--vision-name ID=TEXT ...]\n"
     "                 [--profile NAME|FILE] [--set PATH=VALUE ...]\n"
     "       shoal-sim --scenario FILE --snapshot DIR [--at S] [--seed N]\n"
@@ -29,7 +33,10 @@ const char* kUsage =
     "                       (default: image_t messages, any host, any listener) or shm (shared\n"
     "                       memory, for shoal-vision on this host; not for --vision-name robots)\n"
     "  --report FILE        at the end (also after an error): a line per event (`event TEXT`),\n"
-    "                       per process that stopped answering (`failed NAME`), and `error TEXT`\n"
+    "                       per process that stopped answering (`failed NAME`), `error TEXT`, and\n"
+    "                       `loop WALL_S CPU_S` (the loop's wall time and this process's CPU time)\n"
+    "  --loop-fd FD         write `start` to file descriptor FD when the loop starts (after the\n"
+    "                       handshake), then close it: shoal-run reads its processes' CPU clocks then\n"
     "  --controller-name ID=TEXT, --vision-name ID=TEXT\n"
     "                       what the messages call robot ID's process when it is not ours\n"
     "                       (shoal-run --controller and --vision set them)\n"
@@ -49,6 +56,7 @@ void write_report(const std::string& path, const shoal::sim::RunStats& st, const
   for (const std::string& e : st.events) out << "event " << one_line(e) << "\n";
   for (const std::string& n : st.failed) out << "failed " << one_line(n) << "\n";
   if (!error.empty()) out << "error " << one_line(error) << "\n";
+  if (st.wall_time_s > 0) out << "loop " << st.wall_time_s << " " << st.cpu_s << "\n";
   if (!out) std::fprintf(stderr, "shoal-sim: cannot write the report %s\n", path.c_str());
 }
 
@@ -59,7 +67,8 @@ int run(int argc, char** argv) {
                  {"in-process", false}, {"duration", true}, {"seed", true}, {"perception", true},
                  {"lcm-url", true}, {"robot-bus", true}, {"log", true}, {"snapshot", true}, {"at", true},
                  {"handshake-timeout", true}, {"response-timeout", true}, {"quiet", false},
-                 {"no-log-images", false}, {"report", true}, {"image-transport", true},
+                 {"no-log-images", false}, {"report", true}, {"loop-fd", true},
+                 {"image-transport", true},
                  {"controller-name", shoal::app::Arg::kRepeated},
                  {"vision-name", shoal::app::Arg::kRepeated},
                  {shoal::app::kSetFlag, shoal::app::Arg::kRepeated},
@@ -128,6 +137,19 @@ int run(int argc, char** argv) {
   }
   shoal::app::install_stop_handlers();
   opt.should_stop = [] { return shoal::app::stop_requested(); };
+  if (f.has("loop-fd")) {
+    const int fd = f.get_int("loop-fd", -1);
+    if (fd < 0 || fcntl(fd, F_GETFD) < 0) {
+      throw shoal::app::UsageError("--loop-fd " + f.get("loop-fd") + " is not an open file descriptor");
+    }
+    opt.on_loop_start = [fd] {
+      // The one who asked may have gone: no SIGPIPE, the run goes on.
+      std::signal(SIGPIPE, SIG_IGN);
+      const ssize_t n = write(fd, "start\n", 6);
+      (void)n;
+      close(fd);
+    };
+  }
   const std::string report = f.get("report");
   shoal::sim::RunStats st;
   try {

@@ -131,7 +131,7 @@ class BusRun {
     run_info_ = make_run_info(s_, opt_, perception_);
     out_->send(channels::kRunInfo, run_info_, 0);
     if (opt_.mode == RunMode::kLockstep) handshake();
-    const auto t_start = SteadyClock::now();
+    const LoopClock loop(opt_);
     Progress progress(opt_.progress, s_.duration_s);
     Scratch sc;
     // Rendered, with every follower's images on a camera bus of its own (the default): a
@@ -209,12 +209,12 @@ class BusRun {
     out_->send(channels::kTick, sc.tick, e_.time_us());
     // Every robot's processes listen on their own buses: the final tick goes there too.
     for (const RobotSpec& r : s_.robots) out_->repeat_on_robot_buses(r.id, true);
-    // The loop's wall time ends here: what follows is not simulation.
+    // The loop's wall and CPU time end here: what follows is not simulation.
+    loop.finish(&st_);
     const auto t_end = SteadyClock::now();
     // Let the processes see the final tick and drain their last messages into the log.
     while (std::chrono::duration<double>(SteadyClock::now() - t_end).count() < 0.2) bus_.handle(20);
     st_.sim_time_s = static_cast<double>(e_.time_us()) * 1e-6;
-    st_.wall_time_s = std::chrono::duration<double>(t_end - t_start).count();
     st_.received = bus_.stats().received;
     st_.dropped = bus_.stats().dropped();
     st_.clamped = e_.world().clamped_commands();

@@ -1,5 +1,7 @@
 #include "driver_util.h"
 
+#include "shoal/cpu.h"
+
 #include "shoal/channels.h"
 #include "shoal/version.h"
 
@@ -110,6 +112,17 @@ double send_sensors(Engine& e, int id, Outbox& out, Scratch& sc, RunStats* st,
   return sc.depth.depth_m;
 }
 
+
+LoopClock::LoopClock(const RunOptions& opt) {
+  if (opt.on_loop_start) opt.on_loop_start();
+  t0_ = SteadyClock::now();
+  cpu0_ = process_cpu_s();
+}
+
+void LoopClock::finish(RunStats* st) const {
+  st->wall_time_s = seconds_since(t0_);
+  st->cpu_s = process_cpu_s() - cpu0_;
+}
 
 std::string proc_name(const char* role, int id) { return std::string(role) + " R" + std::to_string(id); }
 

@@ -31,6 +31,18 @@ inline double seconds_since(SteadyClock::time_point t0) {
   return std::chrono::duration<double>(SteadyClock::now() - t0).count();
 }
 
+// The loop's wall and CPU time: from its construction (the loop's start, when
+// RunOptions::on_loop_start is called) to finish().
+class LoopClock {
+ public:
+  explicit LoopClock(const RunOptions& opt);
+  void finish(RunStats* st) const;
+
+ private:
+  SteadyClock::time_point t0_;
+  double cpu0_;
+};
+
 // Accumulates wall time into one of RunStats' stages while in scope.
 class StageTimer {
  public:

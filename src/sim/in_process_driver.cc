@@ -78,7 +78,7 @@ RunStats run_in_process(const Scenario& s, const RunOptions& opt, PerceptionMode
   Scratch sc;
   vision_blobs_t blobs_msg;  // as shoal-vision publishes after each image cycle's estimate
   Progress progress(opt.progress, s.duration_s);
-  const auto t0 = SteadyClock::now();
+  const LoopClock loop(opt);
   while (true) {
     {
       StageTimer t(&st, "physics");
@@ -134,7 +134,7 @@ RunStats run_in_process(const Scenario& s, const RunOptions& opt, PerceptionMode
     progress.update(static_cast<double>(e.time_us()) * 1e-6);
   }
   st.sim_time_s = static_cast<double>(e.time_us()) * 1e-6;
-  st.wall_time_s = seconds_since(t0);
+  loop.finish(&st);
   st.clamped = e.world().clamped_commands();
   st.final_hash = e.world().state_hash();
   out.send(channels::kRunSummary, make_summary(s, st, e.time_us()), e.time_us());

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "drivers.h"
+#include "shoal/cpu.h"
 #include "shoal/sim/engine.h"
 #include "shoal/sim/renderer.h"
 
@@ -63,6 +64,14 @@ std::string format_summary(const Scenario& s, const RunOptions& opt, const RunSt
                 "  simulated %.1f s in %.2f s wall: %.1fx real time, %lld ticks\n", st.sim_time_s,
                 st.wall_time_s, st.real_time_factor(), static_cast<long long>(st.ticks));
   o << b;
+  if (st.wall_time_s > 0) {
+    const int cores = usable_cores();
+    std::snprintf(b, sizeof b,
+                  "  CPU time in the loop: %.2f s, this process's threads: %.2f of %d cores busy%s\n",
+                  st.cpu_s, st.cpu_s / st.wall_time_s, cores,
+                  opt.mode == RunMode::kInProcess ? "" : " (the robots' processes not counted)");
+    o << b;
+  }
   std::snprintf(b, sizeof b,
                 "  messages: %llu sent, %llu received, %llu dropped; fin commands: %llu late, "
                 "%llu missing; %llu fin values clamped\n",

@@ -8,6 +8,7 @@ shoal_netns_test(e2e_replay TIMEOUT 600 COMMAND bash ${e2e}/replay.sh)
 shoal_netns_test(e2e_robot_bus TIMEOUT 300 COMMAND bash ${e2e}/robot_bus.sh)
 shoal_netns_test(e2e_realtime TIMEOUT 300 COMMAND bash ${e2e}/realtime.sh)
 shoal_netns_test(e2e_overrides TIMEOUT 300 COMMAND bash ${e2e}/overrides.sh)
+shoal_netns_test(e2e_cpu_report TIMEOUT 300 COMMAND bash ${e2e}/cpu_report.sh)
 # Wall-clock sensitive: replay feeds standalone processes in real time (a controller that gets a
 # depth reading before the vision's estimate of the same tick commands otherwise), realtime
 # paces the physics to the clock. They failed beside the shoal-sweep studies, which keep both

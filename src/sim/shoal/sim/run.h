@@ -37,6 +37,9 @@ struct RunOptions {
   double response_timeout_s = 5.0;    // lockstep: wait this long for a tick's fin commands
   bool progress = true;               // a progress line on stderr
   std::function<bool()> should_stop;  // polled each tick (e.g. Ctrl-C); the run ends cleanly
+  // Called once when the loop starts (after the handshake, before the first stop): shoal-run
+  // reads its processes' CPU clocks then (shoal-sim --loop-fd).
+  std::function<void()> on_loop_start;
   // What the messages call robot id's controller or vision when it is not ours (shoal-run
   // --controller ID=CMD); absent: "shoal-controller --robot ID", "shoal-vision --robot ID".
   std::map<int, std::string> controller_names, vision_names;
@@ -45,6 +48,7 @@ struct RunOptions {
 struct RunStats {
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
+  double cpu_s = 0.0;  // this process's CPU time over the loop's wall time, all its threads
   int64_t ticks = 0;
   uint64_t sent = 0, received = 0, dropped = 0;  // messages; dropped = did not decode or were lost (BusStats::dropped)
   uint64_t late = 0, missing = 0, stale = 0;     // fin commands

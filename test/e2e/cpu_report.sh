@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# shoal-run reports where the loop's CPU time went: the sim's own, each vision's and each
+# controller's from the loop's start (their start-up is not counted), in one line and in
+# DIR/<run>.procs/cpu.tsv.
+source "$(dirname "$0")/lib.sh"
+s=$SCEN/5_2_hexagon.yaml
+# Robot 3's controller spends 1 s of CPU before it starts, as a slow start-up would: that is
+# before the loop, and not in its figure.
+slow="python3 -c \"import os, time
+t = time.process_time()
+while time.process_time() - t < 1.0: pass
+e = os.environ
+os.execv('$BIN/shoal-controller', ['shoal-controller', '--robot', '3', '--scenario', e['SHOAL_SCENARIO'],
+         '--lcm-url', e['SHOAL_LCM_URL'], '--robot-bus', e['SHOAL_ROBOT_BUS'], '--seed', e['SHOAL_SEED']])\""
+"$BIN/shoal-run" --scenario $s --duration 20 --perception rendered --quiet --out "$WORK" \
+  --controller "3=$slow" >"$WORK/out.txt" 2>&1 || { cat "$WORK/out.txt"; fail "the run failed"; }
+line=$(grep '^shoal-run: CPU time in the loop' "$WORK/out.txt") || { cat "$WORK/out.txt"; fail "no CPU line"; }
+echo "$line"
+tsv=$(ls "$WORK"/*.procs/cpu.tsv)
+python3 - "$tsv" "$line" <<'PY'
+import csv, re, sys
+rows = list(csv.DictReader(open(sys.argv[1]), delimiter="\t"))
+m = re.search(r"\(([\d.]+) s wall, (\d+) cores\): shoal-sim ([\d.]+) s, (\d+) visions ([\d.]+) s, "
+              r"(\d+) controllers ([\d.]+) s; ([\d.]+) of \d+ cores busy", sys.argv[2])
+assert m, "the CPU line does not parse"
+wall, cores, sim, nv, vis, nc, ctl, busy = (float(x) for x in m.groups())
+roles = [r["role"] for r in rows]
+assert roles.count("sim") == 1 and roles.count("vision") == 6 and roles.count("controller") == 7, roles
+cpu = {r["process"]: float(r["cpu_s"]) for r in rows}
+assert (nv, nc) == (6, 7), (nv, nc)
+# The line sums the file.
+for role, total in (("vision", vis), ("controller", ctl)):
+    s = sum(float(r["cpu_s"]) for r in rows if r["role"] == role)
+    assert abs(s - total) < 0.011, (role, s, total)
+assert abs(sim + vis + ctl - busy * wall) < 0.02 * wall + 0.01, (sim, vis, ctl, busy, wall)
+# Every process worked in the loop, none more than the cores allow.
+for name, c in cpu.items():
+    assert 0 < c <= cores * wall + 0.01, (name, c, wall)
+slow = [n for n in cpu if n.startswith("controller R3")]
+assert len(slow) == 1, cpu.keys()
+# Its second of start-up is not the loop's: it spent about what the others did.
+others = max(c for n, c in cpu.items() if n.startswith("shoal-controller"))
+assert cpu[slow[0]] < 0.5, cpu[slow[0]]
+print(f"robot 3's controller: {cpu[slow[0]]:.3f} s in the loop after a 1 s start-up; "
+      f"the other controllers at most {others:.3f} s")
+PY
+echo "PASS"
