@@ -100,6 +100,11 @@ def small_camera_model(path):
 SIM_RE = re.compile(r"simulated ([\d.]+) s in ([\d.]+) s wall: ([\d.]+)x real time, (\d+) ticks")
 MSG_RE = re.compile(r"(\d+) dropped; fin commands: (\d+) late, (\d+) missing")
 STAGE_RE = re.compile(r"([a-z ]+?) ([\d.]+) s \(")
+# CPU time in the loop: shoal-sim's own (its summary), and shoal-run's line for every process.
+SIM_CPU_RE = re.compile(r"CPU time in the loop: ([\d.]+) s, this process's threads")
+RUN_CPU_RE = re.compile(r"CPU time in the loop \([\d.]+ s wall, \d+ cores\): shoal-sim ([\d.]+) s, "
+                        r"\d+ visions ([\d.]+) s, \d+ controllers ([\d.]+) s")
+CPU_COLS = ["cpu_sim_s", "cpu_vision_s", "cpu_controller_s", "cpu_s"]
 
 
 def parse_summary(text):
@@ -119,6 +124,14 @@ def parse_summary(text):
         sm = STAGE_RE.search(part.strip())
         if sm and sm.group(1).strip() in STAGE_COL:
             r[STAGE_COL[sm.group(1).strip()]] = float(sm.group(2))
+    rm, sm = RUN_CPU_RE.search(text), SIM_CPU_RE.search(text)
+    if rm:
+        r["cpu_sim_s"], r["cpu_vision_s"], r["cpu_controller_s"] = (float(g) for g in rm.groups())
+    elif sm:
+        r["cpu_sim_s"], r["cpu_vision_s"], r["cpu_controller_s"] = float(sm.group(1)), 0.0, 0.0
+    else:
+        return None
+    r["cpu_s"] = r["cpu_sim_s"] + r["cpu_vision_s"] + r["cpu_controller_s"]
     return r
 
 
@@ -412,7 +425,7 @@ def main():
 
     os.makedirs(a.results, exist_ok=True)
     cols = ["kind", "followers", "robots", "perception", "mode", "image", "face_px", "duration"]
-    num = ["rtf", "loop_wall_s", "process_wall_s"] + [STAGE_COL[s] for s in STAGES]
+    num = ["rtf", "loop_wall_s", "process_wall_s"] + [STAGE_COL[s] for s in STAGES] + CPU_COLS
     with open(os.path.join(a.results, "e2e_runs.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["rep"] + cols + ["sim_s", "ticks", "dropped", "late", "missing"] + num)
@@ -682,6 +695,16 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
         P(f"| {names[c['base_kind']]} | {own['rtf']:.1f}x | {udp['rtf']:.1f}x | {median(rs):.2f}x |")
     P("")
 
+    def run_label(m):
+        """A run's perception and what sets it apart from the hexagon at 5 Hz."""
+        base = {"matrix": "", "paper": "5_2_hexagon.yaml", "swarm": "swarm_50.yaml"}
+        extra = {"matrix": "", "paper": " (5_2_hexagon.yaml)", "swarm": " (swarm_50.yaml)",
+                 "shared-bus": " (--robot-bus shared)",
+                 "udp-frames": " (" + ", ".join(filter(None, [base.get(m.get("base_kind"), ""),
+                                                             "--image-transport udp"])) + ")"}.get(
+            m["kind"], f" ({m['image']}, face {m['face_px']} px)")
+        return m["perception"] + extra
+
     # Stage table
     P("## Wall time by stage")
     P("")
@@ -697,16 +720,32 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     P("|---:|---|---|" + "---:|" * (len(shown) + 2))
     for m in med:
         vals = [1e3 * m[STAGE_COL[s]] / m["duration"] for s in shown]
-        base = {"matrix": "", "paper": "5_2_hexagon.yaml", "swarm": "swarm_50.yaml"}
-        extra = {"matrix": "", "paper": " (5_2_hexagon.yaml)", "swarm": " (swarm_50.yaml)",
-                 "shared-bus": " (--robot-bus shared)",
-                 "udp-frames": " (" + ", ".join(filter(None, [base.get(m.get("base_kind"), ""),
-                                                             "--image-transport udp"])) + ")"}.get(
-            m["kind"], f" ({m['image']}, face {m['face_px']} px)")
-        P(f"| {m['followers']} | {m['perception']}{extra} | {m['mode']} | "
+        P(f"| {m['followers']} | {run_label(m)} | {m['mode']} | "
           + " | ".join(f"{v:.1f}" for v in vals)
           + f" | {1e3 * m['loop_wall_s'] / m['duration'] - sum(vals):.1f}"
           + f" | {1e3 * m['loop_wall_s'] / m['duration']:.1f} |")
+    P("")
+
+    # CPU time
+    P("## CPU time by process")
+    P("")
+    P("Median CPU ms per simulated s over the loop: in process, shoal-sim's own CPU clock (its "
+      "summary's `CPU time in the loop`: render threads, vision and controller included); multi-"
+      "process, shoal-run's `CPU time in the loop` line: the sim's own clock, and each vision's and "
+      "controller's CPU time from the loop's start to its exit (their start-up not counted). "
+      f"`cores busy` is all of it over the loop's wall time ({info['cores']} cores here): near "
+      f"{info['cores']} a run is CPU-bound, and the extra CPU of running the robots apart is its "
+      "overhead; well below, it waits on the hand-offs between processes.")
+    P("")
+    P("| followers | perception | mode | sim | visions | controllers | all | cores busy | loop wall |")
+    P("|---:|---|---|---:|---:|---:|---:|---:|---:|")
+    for m in med:
+        d = m["duration"]
+        busy = m["cpu_s"] / m["loop_wall_s"] if m["loop_wall_s"] > 0 else float("nan")
+        P(f"| {m['followers']} | {run_label(m)} | {m['mode']} | "
+          f"{1e3 * m['cpu_sim_s'] / d:.1f} | {1e3 * m['cpu_vision_s'] / d:.1f} | "
+          f"{1e3 * m['cpu_controller_s'] / d:.1f} | {1e3 * m['cpu_s'] / d:.1f} | {busy:.2f} | "
+          f"{1e3 * m['loop_wall_s'] / d:.1f} |")
     P("")
 
     # Memory
@@ -748,14 +787,37 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
       "publish, vision, analytic rays: each follower sees the others); for the render stage also "
       f"`per follower, {RENDER_THREADS} threads` t = (n - 1)(a + b n) / min({RENDER_THREADS}, n - 1), "
       "the followers due at a stop rendered that many at a time. The table shows the form "
-      "with the smaller largest relative residual (`max res`). The 50-robot prediction sums the "
-      "stages; in-process the render stage runs on the sim's render threads (`sim.render.threads`, "
-      "2: both cores) and everything else on one core; in multi-process runs the sim's stages are "
-      "its critical path only while the robots' processes keep up (here they share 2 cores). "
+      "with the smaller largest relative residual (`max res`). The stages' predictions at 50 "
+      "robots sum to the sim's critical path. `CPU, all processes` fits the CPU time of every "
+      "process of the run (the table above) the same way: over the cores "
+      f"({info['cores']}), it bounds the wall time from below, and the prediction is the larger "
+      "of the two (a run with its cores saturated waits on CPU, not on its critical path: at "
+      "50 robots the robots' processes share the cores with the sim's stages). "
       "`measured` is `config/scenarios/swarm_50.yaml` (1 leader + 49 followers on three rings, "
       "the same 5 Hz common clock) in the same repetitions.")
     P("")
-    per_follower_ok = {"render", "publish", "vision", "analytic rays", "waiting for fin commands"}
+    per_follower_ok = {"render", "publish", "vision", "analytic rays", "waiting for fin commands",
+                       "CPU, all processes"}
+
+    def best_fit(s, xs, ys):
+        """The form of the smaller largest relative residual: (form, a, b, res, at 50 robots)."""
+        fits = [("linear",) + linfit(xs, ys)]
+        if s in per_follower_ok:
+            # The per-follower forms: t k / (n - 1) = a + b n, k the followers rendered at once.
+            par = {"per follower": [1] * len(xs)}
+            if s == "render":
+                par[f"per follower, {RENDER_THREADS} threads"] = [min(RENDER_THREADS, x - 1)
+                                                                  for x in xs]
+            for form, ks in par.items():
+                c, d, _ = linfit(xs, [y * k / (x - 1) for x, y, k in zip(xs, ys, ks)])
+                res = max((abs((x - 1) * (c + d * x) / k - y) / y
+                           for x, y, k in zip(xs, ys, ks) if y > 0), default=0.0)
+                fits.append((form, c, d, res))
+        form, aa, bb, res = min(fits, key=lambda f: f[3])
+        scale = {"per follower": 49,
+                 f"per follower, {RENDER_THREADS} threads": 49 / min(RENDER_THREADS, 49)}
+        return form, aa, bb, res, max(0.0, (aa + bb * 50) * scale.get(form, 1))
+
     for perc in ("rendered", "analytic"):
         for mode in ("in-process", "multi-process"):
             ms = [m_of(kind="matrix", followers=f, perception=perc, mode=mode) for f in FOLLOWERS]
@@ -767,50 +829,35 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
               "measured, `swarm_50.yaml` (ms/s) |")
             P("|---|---|---:|---:|---:|---:|---:|")
             total50 = 0.0
-            for s in STAGES + ["not in a stage"]:
-                if s == "not in a stage":
-                    ys = [1e3 * (m["loop_wall_s"] - sum(m[STAGE_COL[t]] for t in STAGES))
-                          / m["duration"] for m in ms]
-                else:
-                    ys = [1e3 * m[STAGE_COL[s]] / m["duration"] for m in ms]
+            for s in STAGES + ["not in a stage", "CPU, all processes"]:
+                def value(m):
+                    if s == "not in a stage":
+                        return 1e3 * (m["loop_wall_s"] - sum(m[STAGE_COL[t]] for t in STAGES))
+                    return 1e3 * m["cpu_s" if s == "CPU, all processes" else STAGE_COL[s]]
+                ys = [value(m) / m["duration"] for m in ms]
                 if max(ys) < 0.05:
                     continue
-                fits = [("linear",) + linfit(xs, ys)]
-                if s in per_follower_ok:
-                    c, d, _ = linfit(xs, [y / (x - 1) for x, y in zip(xs, ys)])
-                    res = max((abs((x - 1) * (c + d * x) - y) / y for x, y in zip(xs, ys) if y > 0),
-                              default=0.0)
-                    fits.append(("per follower", c, d, res))
-                if s == "render":
-                    # The followers due at a stop are rendered RENDER_THREADS at a time: the wall
-                    # time is (n - 1)(a + b n) / min(threads, n - 1), a + b n one thread's cost.
-                    par = [min(RENDER_THREADS, x - 1) for x in xs]
-                    c, d, _ = linfit(xs, [y * k / (x - 1) for x, y, k in zip(xs, ys, par)])
-                    res = max((abs((x - 1) * (c + d * x) / k - y) / y
-                               for x, y, k in zip(xs, ys, par) if y > 0), default=0.0)
-                    fits.append((f"per follower, {RENDER_THREADS} threads", c, d, res))
-                form, aa, bb, res = min(fits, key=lambda f: f[3])
-                scale = {"per follower": 49,
-                         f"per follower, {RENDER_THREADS} threads": 49 / min(RENDER_THREADS, 49)}
-                p50 = max(0.0, (aa + bb * 50) * scale.get(form, 1))
-                total50 += p50
-                if s == "not in a stage":
-                    meas = 1e3 * (sw["loop_wall_s"] - sum(sw[STAGE_COL[t]] for t in STAGES))
+                form, aa, bb, res, p50 = best_fit(s, xs, ys)
+                if s == "CPU, all processes":
+                    cpu50 = p50
                 else:
-                    meas = 1e3 * sw[STAGE_COL[s]]
+                    total50 += p50
                 P(f"| {s} | {form} | {aa:.3g} | {bb:.3g} | {100 * res:.0f} % | {p50:.0f} | "
-                  f"{meas / sw['duration']:.0f} |")
+                  f"{value(sw) / sw['duration']:.0f} |")
             ys = [1e3 * m["loop_wall_s"] / m["duration"] for m in ms]
             aa, bb, res = linfit(xs, ys)
             sw_ms = 1e3 * sw["loop_wall_s"] / sw["duration"]
             P(f"| (loop wall, for comparison) | linear | {aa:.3g} | {bb:.3g} | {100 * res:.0f} % | "
               f"{aa + bb * 50:.0f} | {sw_ms:.0f} |")
             P("")
-            P(f"Predicted for 50 robots ({perc}, {mode}): {total50:.0f} ms per simulated s, "
-              f"{1e3 / total50 if total50 > 0 else float('inf'):.1f}x real time; measured "
-              f"(`swarm_50.yaml`): {sw_ms:.0f} ms per simulated s, {sw['rtf']:.1f}x "
-              f"({sw_ms / total50 if total50 > 0 else float('nan'):.2f}x the prediction's wall "
-              "time).")
+            bound = cpu50 / info["cores"]
+            pred = max(total50, bound)
+            P(f"Predicted for 50 robots ({perc}, {mode}): the critical path {total50:.0f} ms per "
+              f"simulated s, the CPU bound {cpu50:.0f} / {info['cores']} = {bound:.0f} ms: "
+              f"{pred:.0f} ms per simulated s, {1e3 / pred if pred > 0 else float('inf'):.1f}x "
+              f"real time; measured (`swarm_50.yaml`): {sw_ms:.0f} ms per simulated s, "
+              f"{sw['rtf']:.1f}x ({sw_ms / pred if pred > 0 else float('nan'):.2f}x the "
+              "prediction's wall time).")
             P("")
 
     # Image size
