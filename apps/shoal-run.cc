@@ -65,8 +65,9 @@ struct Child {
   pid_t pid = -1;
   bool done = false;
   int status = 0;
-  double cpu_at_loop_start = -1.0;  // s, it and its children when the sim's loop started; < 0: not read
-  double cpu_at_exit = 0.0;         // s, with the children it reaped (wait4)
+  // s, it and its children when the sim's loop started and ended (< 0: not read), and at its
+  // exit with the children it reaped (wait4): the loop's end is its exit when it left first.
+  double cpu_at_loop_start = -1.0, cpu_at_loop_end = -1.0, cpu_at_exit = 0.0;
 };
 
 using Env = std::vector<std::pair<std::string, std::string>>;
@@ -262,8 +263,8 @@ SimReport read_report(const std::string& path) {
 }
 
 // Where the loop's CPU time went: the sim's own (its report) and each robot-side process's from
-// the loop's start to its exit (with any processes it started and reaped: a command of one's
-// own run by `sh -c`). One line on stdout; a line per process in `tsv`.
+// the loop's start to its end (or its exit, if it left first), with the processes it started
+// (a command of one's own run by `sh -c`). One line on stdout; a line per process in `tsv`.
 void report_loop_cpu(const std::vector<Child>& kids, const SimReport& rep, const std::string& tsv) {
   std::ofstream out(tsv);
   auto cell = [](std::string s) {  // a command of one's own may hold tabs and newlines
@@ -282,7 +283,8 @@ void report_loop_cpu(const std::vector<Child>& kids, const SimReport& rep, const
       ++unmeasured;
       continue;
     }
-    const double cpu = c.cpu_at_exit - c.cpu_at_loop_start;
+    const double end = c.cpu_at_loop_end >= 0 ? c.cpu_at_loop_end : c.cpu_at_exit;
+    const double cpu = end - c.cpu_at_loop_start;
     const bool vision = c.role == Role::kVision;
     (vision ? vision_s : controller_s) += cpu;
     ++(vision ? visions : controllers);
@@ -290,8 +292,8 @@ void report_loop_cpu(const std::vector<Child>& kids, const SimReport& rep, const
   }
   const int cores = shoal::usable_cores();
   const double total = rep.loop_cpu_s + vision_s + controller_s;
-  std::printf("shoal-run: CPU time in the loop (%.2f s wall, %d cores): shoal-sim %.2f s, %d "
-              "visions %.2f s, %d controllers %.2f s; %.2f of %d cores busy%s (per process: %s)\n",
+  std::printf("shoal-run: CPU time in the loop (%.3f s wall, %d cores): shoal-sim %.3f s, %d "
+              "visions %.3f s, %d controllers %.3f s; %.2f of %d cores busy%s (per process: %s)\n",
               rep.loop_wall_s, cores, rep.loop_cpu_s, visions, vision_s, controllers,
               controller_s, total / rep.loop_wall_s, cores,
               unmeasured ? (", " + std::to_string(unmeasured) + " processes not measured").c_str() : "",
@@ -475,8 +477,8 @@ int run(int argc, char** argv) {
                 port.c_str(), proc_dir.c_str());
     std::fflush(stdout);
   }
-  // The sim says when its loop starts (after the handshake): the robots' CPU clocks are read
-  // then, so that what they report is the loop's, not their start-up's.
+  // The sim says when its loop starts (after the handshake) and ends: the robots' CPU clocks are
+  // read then, so that what they report is the loop's, not their start-up's or exit's.
   int loop_pipe[2] = {-1, -1};
   if (pipe2(loop_pipe, O_CLOEXEC) != 0) {
     throw std::runtime_error(std::string("pipe failed: ") + std::strerror(errno));
@@ -485,26 +487,34 @@ int run(int argc, char** argv) {
   start(Role::kSim, "shoal-sim", "", sim, {}, loop_pipe[1]);
   close(loop_pipe[1]);
   const size_t sim_index = kids.size() - 1;
-  bool loop_started = false;
-  auto wait_for_loop_start = [&](int ms) {
+  bool loop_started = false, loop_ended = false;
+  std::string notices;
+  auto wait_for_loop_notice = [&](int ms) {
     if (loop_pipe[0] < 0) {
       std::this_thread::sleep_for(std::chrono::milliseconds(ms));
       return;
     }
     pollfd p{loop_pipe[0], POLLIN, 0};
     if (poll(&p, 1, ms) <= 0) return;
-    char buf[16];
+    char buf[64];
     const ssize_t n = read(loop_pipe[0], buf, sizeof buf);
-    if (n > 0 && std::string(buf, static_cast<size_t>(n)).rfind("start", 0) == 0) {
-      loop_started = true;
+    if (n <= 0) {  // the sim has closed it (its loop ended, or it has gone)
+      close(loop_pipe[0]);
+      loop_pipe[0] = -1;
+      return;
+    }
+    notices.append(buf, static_cast<size_t>(n));
+    for (size_t eol; (eol = notices.find('\n')) != std::string::npos; notices.erase(0, eol + 1)) {
+      const std::string what = notices.substr(0, eol);
+      const bool start = what == "start";
+      if (!start && what != "end") continue;
+      (start ? loop_started : loop_ended) = true;
       for (Child& c : kids) {
-        if (c.role == Role::kVision || c.role == Role::kController) {
-          c.cpu_at_loop_start = shoal::process_tree_cpu_s(c.pid).value_or(-1.0);
-        }
+        if (c.role != Role::kVision && c.role != Role::kController) continue;
+        (start ? c.cpu_at_loop_start : c.cpu_at_loop_end) =
+            c.done ? -1.0 : shoal::process_tree_cpu_s(c.pid).value_or(-1.0);
       }
     }
-    close(loop_pipe[0]);  // it is said once (or the sim has gone)
-    loop_pipe[0] = -1;
   };
 
   bool interrupted = false;
@@ -528,8 +538,9 @@ int run(int argc, char** argv) {
       }
     }
     if (aborted) break;
-    wait_for_loop_start(20);
+    wait_for_loop_notice(20);
   }
+  wait_for_loop_notice(0);  // an end said just before the sim left
   if (loop_pipe[0] >= 0) close(loop_pipe[0]);
   if (aborted) stop_all(kids, 2.0);
   if (interrupted) {
@@ -583,7 +594,7 @@ int run(int argc, char** argv) {
       if (e.compare(0, name.size(), name) == 0) std::printf("    %s\n", e.c_str());
     }
   }
-  if (loop_started && rep.loop_wall_s > 0 && !interrupted && !aborted) {
+  if (loop_started && loop_ended && rep.loop_wall_s > 0 && !interrupted && !aborted) {
     report_loop_cpu(kids, rep, proc_dir + "/cpu.tsv");
   }
   std::printf("shoal-run: log %s (lcm-logplayer, lcm-spy, shoal-log); process output in %s/\n",

@@ -36,7 +36,8 @@ const char* kUsage =
     "                       per process that stopped answering (`failed NAME`), `error TEXT`, and\n"
     "                       `loop WALL_S CPU_S` (the loop's wall time and this process's CPU time)\n"
     "  --loop-fd FD         write `start` to file descriptor FD when the loop starts (after the\n"
-    "                       handshake), then close it: shoal-run reads its processes' CPU clocks then\n"
+    "                       handshake) and `end` when it ends, then close it: shoal-run reads its\n"
+    "                       processes' CPU clocks then\n"
     "  --controller-name ID=TEXT, --vision-name ID=TEXT\n"
     "                       what the messages call robot ID's process when it is not ours\n"
     "                       (shoal-run --controller and --vision set them)\n"
@@ -142,12 +143,13 @@ int run(int argc, char** argv) {
     if (fd < 0 || fcntl(fd, F_GETFD) < 0) {
       throw shoal::app::UsageError("--loop-fd " + f.get("loop-fd") + " is not an open file descriptor");
     }
-    opt.on_loop_start = [fd] {
-      // The one who asked may have gone: no SIGPIPE, the run goes on.
-      std::signal(SIGPIPE, SIG_IGN);
-      const ssize_t n = write(fd, "start\n", 6);
+    // The one who asked may have gone: no SIGPIPE, the run goes on.
+    std::signal(SIGPIPE, SIG_IGN);
+    opt.on_loop = [fd](shoal::sim::LoopEdge edge) {
+      const bool start = edge == shoal::sim::LoopEdge::kStart;
+      const ssize_t n = start ? write(fd, "start\n", 6) : write(fd, "end\n", 4);
       (void)n;
-      close(fd);
+      if (!start) close(fd);
     };
   }
   const std::string report = f.get("report");

@@ -700,6 +700,7 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
         base = {"matrix": "", "paper": "5_2_hexagon.yaml", "swarm": "swarm_50.yaml"}
         extra = {"matrix": "", "paper": " (5_2_hexagon.yaml)", "swarm": " (swarm_50.yaml)",
                  "shared-bus": " (--robot-bus shared)",
+                 "byo": f" (5_2_hexagon.yaml, {m.get('lang')} controllers)",
                  "udp-frames": " (" + ", ".join(filter(None, [base.get(m.get("base_kind"), ""),
                                                              "--image-transport udp"])) + ")"}.get(
             m["kind"], f" ({m['image']}, face {m['face_px']} px)")

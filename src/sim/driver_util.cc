@@ -113,8 +113,8 @@ double send_sensors(Engine& e, int id, Outbox& out, Scratch& sc, RunStats* st,
 }
 
 
-LoopClock::LoopClock(const RunOptions& opt) {
-  if (opt.on_loop_start) opt.on_loop_start();
+LoopClock::LoopClock(const RunOptions& opt) : opt_(opt) {
+  if (opt_.on_loop) opt_.on_loop(LoopEdge::kStart);
   t0_ = SteadyClock::now();
   cpu0_ = process_cpu_s();
 }
@@ -122,6 +122,7 @@ LoopClock::LoopClock(const RunOptions& opt) {
 void LoopClock::finish(RunStats* st) const {
   st->wall_time_s = seconds_since(t0_);
   st->cpu_s = process_cpu_s() - cpu0_;
+  if (opt_.on_loop) opt_.on_loop(LoopEdge::kEnd);
 }
 
 std::string proc_name(const char* role, int id) { return std::string(role) + " R" + std::to_string(id); }

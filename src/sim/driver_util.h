@@ -31,14 +31,15 @@ inline double seconds_since(SteadyClock::time_point t0) {
   return std::chrono::duration<double>(SteadyClock::now() - t0).count();
 }
 
-// The loop's wall and CPU time: from its construction (the loop's start, when
-// RunOptions::on_loop_start is called) to finish().
+// The loop's wall and CPU time: from its construction (the loop's start) to finish() (its end),
+// each told to RunOptions::on_loop.
 class LoopClock {
  public:
   explicit LoopClock(const RunOptions& opt);
   void finish(RunStats* st) const;
 
  private:
+  const RunOptions& opt_;
   SteadyClock::time_point t0_;
   double cpu0_;
 };

@@ -67,7 +67,7 @@ std::string format_summary(const Scenario& s, const RunOptions& opt, const RunSt
   if (st.wall_time_s > 0) {
     const int cores = usable_cores();
     std::snprintf(b, sizeof b,
-                  "  CPU time in the loop: %.2f s, this process's threads: %.2f of %d cores busy%s\n",
+                  "  CPU time in the loop: %.3f s, this process's threads: %.2f of %d cores busy%s\n",
                   st.cpu_s, st.cpu_s / st.wall_time_s, cores,
                   opt.mode == RunMode::kInProcess ? "" : " (the robots' processes not counted)");
     o << b;

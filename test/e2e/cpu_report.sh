@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # shoal-run reports where the loop's CPU time went: the sim's own, each vision's and each
-# controller's from the loop's start (their start-up is not counted), in one line and in
-# DIR/<run>.procs/cpu.tsv.
+# controller's from the loop's start to its end (their start-up and exit are not counted), in
+# one line and in DIR/<run>.procs/cpu.tsv.
 source "$(dirname "$0")/lib.sh"
 s=$SCEN/5_2_hexagon.yaml
 # Robot 3's controller spends 1 s of CPU before it starts, as a slow start-up would: that is
@@ -12,8 +12,16 @@ while time.process_time() - t < 1.0: pass
 e = os.environ
 os.execv('$BIN/shoal-controller', ['shoal-controller', '--robot', '3', '--scenario', e['SHOAL_SCENARIO'],
          '--lcm-url', e['SHOAL_LCM_URL'], '--robot-bus', e['SHOAL_ROBOT_BUS'], '--seed', e['SHOAL_SEED']])\""
+# Robot 4's is a shell that runs shoal-controller, then spends 1 s of CPU once it has left (a
+# slow exit): after the loop, and not in its figure either.
+burn="python3 -c \"import time
+t = time.process_time()
+while time.process_time() - t < 1.0: pass\""
+late="$BIN/shoal-controller --robot 4 --scenario \$SHOAL_SCENARIO --lcm-url \$SHOAL_LCM_URL \
+--robot-bus \$SHOAL_ROBOT_BUS --seed \$SHOAL_SEED && $burn"
 "$BIN/shoal-run" --scenario $s --duration 20 --perception rendered --quiet --out "$WORK" \
-  --controller "3=$slow" >"$WORK/out.txt" 2>&1 || { cat "$WORK/out.txt"; fail "the run failed"; }
+  --controller "3=$slow" --controller "4=$late" >"$WORK/out.txt" 2>&1 ||
+  { cat "$WORK/out.txt"; fail "the run failed"; }
 line=$(grep '^shoal-run: CPU time in the loop' "$WORK/out.txt") || { cat "$WORK/out.txt"; fail "no CPU line"; }
 echo "$line"
 tsv=$(ls "$WORK"/*.procs/cpu.tsv)
@@ -36,12 +44,13 @@ assert abs(sim + vis + ctl - busy * wall) < 0.02 * wall + 0.01, (sim, vis, ctl, 
 # Every process worked in the loop, none more than the cores allow.
 for name, c in cpu.items():
     assert 0 < c <= cores * wall + 0.01, (name, c, wall)
-slow = [n for n in cpu if n.startswith("controller R3")]
-assert len(slow) == 1, cpu.keys()
-# Its second of start-up is not the loop's: it spent about what the others did.
 others = max(c for n, c in cpu.items() if n.startswith("shoal-controller"))
-assert cpu[slow[0]] < 0.5, cpu[slow[0]]
-print(f"robot 3's controller: {cpu[slow[0]]:.3f} s in the loop after a 1 s start-up; "
-      f"the other controllers at most {others:.3f} s")
+for robot, what in ((3, "start-up"), (4, "exit")):
+    own = [n for n in cpu if n.startswith(f"controller R{robot}")]
+    assert len(own) == 1, cpu.keys()
+    # Its second of start-up or exit is not the loop's: it spent about what the others did.
+    assert cpu[own[0]] < 0.5, (what, cpu[own[0]])
+    print(f"robot {robot}'s controller: {cpu[own[0]]:.3f} s in the loop with a 1 s {what}; "
+          f"the other controllers at most {others:.3f} s")
 PY
 echo "PASS"

@@ -20,6 +20,9 @@ namespace shoal::sim {
 enum class RunMode { kLockstep, kRealtime, kInProcess };
 const char* run_mode_name(RunMode m);  // "lockstep", "realtime", "in-process"
 
+// The two ends of a run's loop, where its wall and CPU time are measured from and to.
+enum class LoopEdge { kStart, kEnd };
+
 struct RunOptions {
   RunMode mode = RunMode::kLockstep;
   std::optional<PerceptionMode> perception;  // empty: the scenario's
@@ -37,9 +40,9 @@ struct RunOptions {
   double response_timeout_s = 5.0;    // lockstep: wait this long for a tick's fin commands
   bool progress = true;               // a progress line on stderr
   std::function<bool()> should_stop;  // polled each tick (e.g. Ctrl-C); the run ends cleanly
-  // Called once when the loop starts (after the handshake, before the first stop): shoal-run
-  // reads its processes' CPU clocks then (shoal-sim --loop-fd).
-  std::function<void()> on_loop_start;
+  // Called when the loop starts (after the handshake, before the first stop) and when it ends
+  // (after the final tick): shoal-run reads its processes' CPU clocks then (shoal-sim --loop-fd).
+  std::function<void(LoopEdge)> on_loop;
   // What the messages call robot id's controller or vision when it is not ours (shoal-run
   // --controller ID=CMD); absent: "shoal-controller --robot ID", "shoal-vision --robot ID".
   std::map<int, std::string> controller_names, vision_names;
