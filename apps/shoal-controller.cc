@@ -119,8 +119,10 @@ class ControllerProcess {
       shoal::controller::Cycle c;
       if (pairer_.on_wall(now, &c)) step(c);
       if (now - last_hello_s_ >= 0.5) say_hello();
-      if (final_tick_ >= 0 &&
-          (pairer_.last_tick() >= final_tick_ || now - final_wall_s_ > timeout_s_ + 0.5)) {
+      // After the final tick: at once when no cycle waits (a depth still waiting for its
+      // estimate, in real time, gets its estimate's timeout).
+      if (final_tick_ >= 0 && (pairer_.last_tick() >= final_tick_ || !pairer_.waiting() ||
+                               now - final_wall_s_ > timeout_s_ + 0.5)) {
         break;
       }
     }
@@ -128,7 +130,7 @@ class ControllerProcess {
     std::fprintf(stderr,
                  "shoal-controller: robot %d (%s): %llu cycles, %llu lost, %llu clamps, "
                  "%llu mirrored headings, %llu estimate timeouts, %llu late inputs, %llu bad messages, "
-                 "%llu lost (receive buffer full)\n",
+                 "%llu lost (receive buffer full)%s\n",
                  id_, follower_ ? "follower" : "leader",
                  static_cast<unsigned long long>(st.cycles),
                  static_cast<unsigned long long>(st.lost_cycles),
@@ -138,11 +140,20 @@ class ControllerProcess {
                  static_cast<unsigned long long>(pairer_.dropped()),
                  static_cast<unsigned long long>(in_.stats().decode_errors + in_.stats().bad_packets +
                                                  bad_estimates_),
-                 static_cast<unsigned long long>(in_.stats().kernel_drops + in_.stats().incomplete));
+                 static_cast<unsigned long long>(in_.stats().kernel_drops + in_.stats().incomplete),
+                 left_after_final().c_str());
     return 0;
   }
 
  private:
+  // ", left 0.001 s after the final tick" (a cycle still waiting holds it up to its timeout).
+  std::string left_after_final() const {
+    if (final_tick_ < 0) return "";
+    char b[64];
+    std::snprintf(b, sizeof b, ", left %.3f s after the final tick", wall_s() - final_wall_s_);
+    return b;
+  }
+
   void on_depth() {
     shoal::controller::Cycle c;
     if (pairer_.on_depth(depth_msg_.utime, depth_msg_.tick, depth_msg_.depth_m, wall_s(), &c)) {

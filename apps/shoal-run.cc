@@ -5,6 +5,7 @@
 #include <sched.h>
 #include <signal.h>
 #include <sys/resource.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -479,28 +480,28 @@ int run(int argc, char** argv) {
   }
   // The sim says when its loop starts (after the handshake) and ends: the robots' CPU clocks are
   // read then, so that what they report is the loop's, not their start-up's or exit's.
-  int loop_pipe[2] = {-1, -1};
-  if (pipe2(loop_pipe, O_CLOEXEC) != 0) {
-    throw std::runtime_error(std::string("pipe failed: ") + std::strerror(errno));
+  int loop_sock[2] = {-1, -1};
+  if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, loop_sock) != 0) {
+    throw std::runtime_error(std::string("socketpair failed: ") + std::strerror(errno));
   }
-  sim.insert(sim.end(), {"--loop-fd", std::to_string(loop_pipe[1])});
-  start(Role::kSim, "shoal-sim", "", sim, {}, loop_pipe[1]);
-  close(loop_pipe[1]);
+  sim.insert(sim.end(), {"--loop-fd", std::to_string(loop_sock[1])});
+  start(Role::kSim, "shoal-sim", "", sim, {}, loop_sock[1]);
+  close(loop_sock[1]);
   const size_t sim_index = kids.size() - 1;
   bool loop_started = false, loop_ended = false;
   std::string notices;
   auto wait_for_loop_notice = [&](int ms) {
-    if (loop_pipe[0] < 0) {
+    if (loop_sock[0] < 0) {
       std::this_thread::sleep_for(std::chrono::milliseconds(ms));
       return;
     }
-    pollfd p{loop_pipe[0], POLLIN, 0};
+    pollfd p{loop_sock[0], POLLIN, 0};
     if (poll(&p, 1, ms) <= 0) return;
     char buf[64];
-    const ssize_t n = read(loop_pipe[0], buf, sizeof buf);
+    const ssize_t n = read(loop_sock[0], buf, sizeof buf);
     if (n <= 0) {  // the sim has closed it (its loop ended, or it has gone)
-      close(loop_pipe[0]);
-      loop_pipe[0] = -1;
+      close(loop_sock[0]);
+      loop_sock[0] = -1;
       return;
     }
     notices.append(buf, static_cast<size_t>(n));
@@ -514,6 +515,7 @@ int run(int argc, char** argv) {
         (start ? c.cpu_at_loop_start : c.cpu_at_loop_end) =
             c.done ? -1.0 : shoal::process_tree_cpu_s(c.pid).value_or(-1.0);
       }
+      (void)!send(loop_sock[0], "ok\n", 3, MSG_NOSIGNAL);  // read: the sim goes on
     }
   };
 
@@ -541,7 +543,7 @@ int run(int argc, char** argv) {
     wait_for_loop_notice(20);
   }
   wait_for_loop_notice(0);  // an end said just before the sim left
-  if (loop_pipe[0] >= 0) close(loop_pipe[0]);
+  if (loop_sock[0] >= 0) close(loop_sock[0]);
   if (aborted) stop_all(kids, 2.0);
   if (interrupted) {
     std::printf("shoal-run: interrupted; stopping every process\n");

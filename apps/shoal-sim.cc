@@ -1,6 +1,7 @@
 // shoal-sim: the tank world, the cameras and the clock. Runs a scenario in lockstep with the
 // robot-side processes (default), in real time (hardware in the loop), or in process.
 #include <fcntl.h>
+#include <poll.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -35,9 +36,10 @@ const char* kUsage =
     "  --report FILE        at the end (also after an error): a line per event (`event TEXT`),\n"
     "                       per process that stopped answering (`failed NAME`), `error TEXT`, and\n"
     "                       `loop WALL_S CPU_S` (the loop's wall time and this process's CPU time)\n"
-    "  --loop-fd FD         write `start` to file descriptor FD when the loop starts (after the\n"
-    "                       handshake) and `end` when it ends, then close it: shoal-run reads its\n"
-    "                       processes' CPU clocks then\n"
+    "  --loop-fd FD         write `start` to the socket FD when the loop starts (after the handshake)\n"
+    "                       and `end` when it ends (before the final tick), each time waiting up to\n"
+    "                       1 s for an answer, then close it: shoal-run reads its processes' CPU\n"
+    "                       clocks meanwhile\n"
     "  --controller-name ID=TEXT, --vision-name ID=TEXT\n"
     "                       what the messages call robot ID's process when it is not ours\n"
     "                       (shoal-run --controller and --vision set them)\n"
@@ -145,10 +147,15 @@ int run(int argc, char** argv) {
     }
     // The one who asked may have gone: no SIGPIPE, the run goes on.
     std::signal(SIGPIPE, SIG_IGN);
+    // Each notice waits (up to 1 s) for the reader's answer, so that it has read the robots'
+    // clocks before any of them goes on: the first stop's inputs, the final tick.
     opt.on_loop = [fd](shoal::sim::LoopEdge edge) {
       const bool start = edge == shoal::sim::LoopEdge::kStart;
-      const ssize_t n = start ? write(fd, "start\n", 6) : write(fd, "end\n", 4);
-      (void)n;
+      if ((start ? write(fd, "start\n", 6) : write(fd, "end\n", 4)) > 0) {
+        pollfd p{fd, POLLIN, 0};
+        char ack[16];
+        if (poll(&p, 1, 1000) > 0) (void)!read(fd, ack, sizeof ack);
+      }
       if (!start) close(fd);
     };
   }

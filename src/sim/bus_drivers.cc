@@ -205,12 +205,13 @@ class BusRun {
       ++st_.ticks;
       progress.update(static_cast<double>(e_.time_us()) * 1e-6);
     }
+    // The loop's wall and CPU time end here, before the final tick (on which the robots'
+    // processes leave): what follows is not simulation.
+    loop.finish(&st_);
     make_tick(sc, true);
     out_->send(channels::kTick, sc.tick, e_.time_us());
     // Every robot's processes listen on their own buses: the final tick goes there too.
     for (const RobotSpec& r : s_.robots) out_->repeat_on_robot_buses(r.id, true);
-    // The loop's wall and CPU time end here: what follows is not simulation.
-    loop.finish(&st_);
     const auto t_end = SteadyClock::now();
     // Let the processes see the final tick and drain their last messages into the log.
     while (std::chrono::duration<double>(SteadyClock::now() - t_end).count() < 0.2) bus_.handle(20);

@@ -79,6 +79,24 @@ class PairerTest(unittest.TestCase):
         # The late estimate of that tick is dropped.
         self.assertIsNone(p.on_estimate(500000, 1, 11.2))
 
+    def test_waiting_is_a_depth_without_its_estimate(self):
+        p = node.InputPairer(True, 1.0)
+        self.assertFalse(p.waiting)
+        self.assertIsNone(p.on_estimate(0, 0, 0.0))  # an estimate alone
+        self.assertFalse(p.waiting)
+        p.on_depth(0, 0, 0.3, 0.1)
+        self.assertFalse(p.waiting)
+        self.assertIsNone(p.on_depth(500000, 1, 0.3, 0.2))
+        self.assertTrue(p.waiting)
+        p.on_estimate(500000, 1, 0.3)
+        self.assertFalse(p.waiting)
+        self.assertIsNone(p.on_depth(1000000, 2, 0.3, 0.4))
+        p.on_wall(1.5)  # timed out into a lost cycle
+        self.assertFalse(p.waiting)
+        leader = node.InputPairer(False, 1.0)
+        leader.on_depth(0, 0, 0.3, 0.0)
+        self.assertFalse(leader.waiting)
+
     def test_leader_steps_on_each_depth(self):
         p = node.InputPairer(False, 1.0)
         self.assertEqual(p.on_depth(0, 0, 0.1, 0.0), (0, 0, False, True, 0.1))

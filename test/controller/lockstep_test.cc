@@ -57,6 +57,27 @@ TEST(InputPairer, MissingEstimateTimesOutIntoALostCycle) {
   EXPECT_FALSE(p.on_wall(20.0, &c));  // nothing pending
 }
 
+TEST(InputPairer, WaitingIsADepthWithoutItsEstimate) {
+  InputPairer p(true, 1.0);
+  Cycle c;
+  EXPECT_FALSE(p.waiting());
+  EXPECT_FALSE(p.on_estimate(0, 0, 0.0, &c));  // an estimate alone: its depth came first or never
+  EXPECT_FALSE(p.waiting());
+  ASSERT_TRUE(p.on_depth(0, 0, 0.3, 0.1, &c));
+  EXPECT_FALSE(p.waiting());
+  EXPECT_FALSE(p.on_depth(200000, 1, 0.3, 0.2, &c));
+  EXPECT_TRUE(p.waiting());
+  ASSERT_TRUE(p.on_estimate(200000, 1, 0.3, &c));
+  EXPECT_FALSE(p.waiting());
+  EXPECT_FALSE(p.on_depth(400000, 2, 0.3, 0.4, &c));
+  ASSERT_TRUE(p.on_wall(1.5, &c));  // timed out into a lost cycle: no longer waiting
+  EXPECT_FALSE(p.waiting());
+  // A leader never waits.
+  InputPairer leader(false, 1.0);
+  ASSERT_TRUE(leader.on_depth(0, 0, 0.3, 0.0, &c));
+  EXPECT_FALSE(leader.waiting());
+}
+
 TEST(InputPairer, HardwareFollowerStepsOnEveryEstimateAndTimesOutOnDepth) {
   InputPairer p(true, 1.0);
   Cycle c;

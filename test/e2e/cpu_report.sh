@@ -53,4 +53,12 @@ for robot, what in ((3, "start-up"), (4, "exit")):
     print(f"robot {robot}'s controller: {cpu[own[0]]:.3f} s in the loop with a 1 s {what}; "
           f"the other controllers at most {others:.3f} s")
 PY
+# Every shoal-controller leaves on the final tick: in lockstep none has a cycle still waiting then
+# (with the paper's clocks most robots are not due at the last stop).
+for f in "$WORK"/*.procs/shoal-controller_R*.log; do
+  left=$(sed -n 's/.*, left \([0-9.]*\) s after the final tick.*/\1/p' "$f")
+  [ -n "$left" ] || { cat "$f"; fail "$f: no exit line"; }
+  python3 -c "import sys; sys.exit(0 if $left < 0.5 else 1)" ||
+    fail "$(basename "$f"): left $left s after the final tick (waited for a timeout)"
+done
 echo "PASS"

@@ -251,6 +251,11 @@ class InputPairer:
         self.est_tick = tick
         return None
 
+    @property
+    def waiting(self):
+        """A follower's depth waits for the estimate of its tick (InputPairer::waiting)."""
+        return self.follower and self.depth_pending
+
     def on_wall(self, wall):
         if not self.follower or not self.depth_pending or wall - self.wait_since <= self.timeout_s:
             return None
@@ -400,7 +405,9 @@ def run_controller(step, env=None, follower=None, on_first=None, estimate_timeou
             c = pairer.on_wall(now)
             if c:
                 do_step(c)
+            # After the final tick: at once when no cycle waits for its estimate.
             if node.final_tick >= 0 and (pairer.last_tick >= node.final_tick or
+                                         not pairer.waiting or
                                          now - node.final_wall > estimate_timeout_s + 0.5):
                 break
     except KeyboardInterrupt:

@@ -29,6 +29,9 @@ class InputPairer {
   bool on_wall(double wall_s, Cycle* out);  // timeouts
   // The wall time at which on_wall would next step a cycle; +infinity when none waits.
   double next_timeout_s() const;
+  // A follower's depth waits for the estimate of its tick. After the simulator's final tick the
+  // shell leaves at once when nothing waits: in lockstep every due robot has answered by then.
+  bool waiting() const { return follower_ && depth_pending_; }
 
   int64_t last_tick() const { return last_tick_; }
   uint64_t timeouts() const { return timeouts_; }
