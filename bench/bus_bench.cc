@@ -5,7 +5,13 @@
 // Run inside test/scripts/in-netns.sh (scripts/bench.sh does): udpm needs a multicast route.
 #include <benchmark/benchmark.h>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <chrono>
+#include <cstring>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -109,6 +115,163 @@ void BM_LockstepRoundTrip(benchmark::State& state) {
   state.SetLabel(rx == shoal::Receiver::kDirect ? "shoal receiver" : "LCM receive thread");
 }
 BENCHMARK(BM_LockstepRoundTrip)->Arg(0)->Arg(1)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+// One stop of the lockstep protocol with no work in it: the transport's own cost per stop, the
+// floor under what multi-process adds to in-process (docs/BENCHMARKS.md, "lockstep adds ... per
+// stop"). Three processes in series, as shoal-run starts them: this one (the sim), a vision and
+// a controller, forked, each on its own buses. The sim sends the vision a frame reference (the
+// frames are in shared memory), the vision answers its controller with an estimate, the
+// controller the sim with a fin command. Range 0: those three messages only. Range 1: every
+// message shoal sends at a stop with one follower due, with its size: before the images the
+// depth to the robot's bus and its copy on the main bus, after them the truth and the tick on
+// the main bus, and after the estimate the vision's copies of it and its blobs on the main bus.
+constexpr int kDepthBytes = 40, kFrameRefBytes = 64, kEstimateBytes = 120, kBlobsBytes = 200,
+              kTruthBytes = 1100, kTickBytes = 60, kFinsBytes = 48;
+
+// A message whose first 8 bytes are the stop's number.
+std::vector<uint8_t> stamped(int size, int64_t stop) {
+  std::vector<uint8_t> m(static_cast<size_t>(size), 0);
+  std::memcpy(m.data(), &stop, sizeof stop);
+  return m;
+}
+int64_t stop_of(const void* data, int size) {
+  int64_t stop = -1;
+  if (size >= 8) std::memcpy(&stop, data, sizeof stop);
+  return stop;
+}
+
+// Runs `body` in a child process that tells `ready` once it listens; returns its pid.
+template <class Body>
+pid_t fork_listener(int ready_fd, Body body) {
+  const pid_t pid = fork();
+  if (pid != 0) return pid;
+  try {
+    body(ready_fd);
+  } catch (...) {
+    _exit(1);
+  }
+  _exit(0);
+}
+
+void BM_LockstepChain(benchmark::State& state) {
+  const bool full = state.range(0) == 1;
+  const std::string robot_url = shoal::robot_bus_url(kUrl, 1, shoal::RobotBus::kPerRobot);
+  const std::string camera_url = shoal::camera_bus_url(kUrl, 1, shoal::RobotBus::kPerRobot);
+  const std::string frames_ch = shoal::channels::cams_shm(1), depth_ch = shoal::channels::depth(1),
+                    leader_ch = shoal::channels::leader(1), blobs_ch = shoal::channels::blobs(1),
+                    fins_ch = shoal::channels::fins(1);
+  int ready[2];
+  if (pipe(ready) != 0) {
+    state.SkipWithError("pipe failed");
+    return;
+  }
+  auto tell_ready = [](int fd) {
+    const char c = 1;
+    if (write(fd, &c, 1) != 1) _exit(1);
+  };
+  // The vision: a frame reference in, an estimate out (and its copies).
+  const pid_t vision = fork_listener(ready[1], [&](int fd) {
+    shoal::Bus in(camera_url), robot(robot_url), main(kUrl);
+    bool stop = false;
+    auto sub = in.subscribe_raw(frames_ch, [&](const std::string&, const void* d, int n) {
+      const int64_t k = stop_of(d, n);
+      if (k < 0) {
+        stop = true;
+        return true;
+      }
+      const std::vector<uint8_t> est = stamped(kEstimateBytes, k);
+      robot.publish_raw(leader_ch, est.data(), kEstimateBytes);
+      if (full) {
+        main.publish_raw(leader_ch, est.data(), kEstimateBytes);
+        const std::vector<uint8_t> blobs = stamped(kBlobsBytes, k);
+        main.publish_raw(blobs_ch, blobs.data(), kBlobsBytes);
+      }
+      return true;
+    });
+    tell_ready(fd);
+    while (!stop) in.handle(100);
+  });
+  // The controller: the stop's depth (range 1) and estimate in, a fin command out.
+  const pid_t controller = fork_listener(ready[1], [&](int fd) {
+    shoal::Bus in(robot_url), main(kUrl);
+    bool stop = false;
+    int64_t depth_stop = -1, estimate_stop = -1, answered = -1;
+    auto answer = [&] {
+      if (estimate_stop > answered && (!full || depth_stop == estimate_stop)) {
+        answered = estimate_stop;
+        const std::vector<uint8_t> fins = stamped(kFinsBytes, answered);
+        main.publish_raw(fins_ch, fins.data(), kFinsBytes);
+      }
+    };
+    auto on_depth = in.subscribe_raw(depth_ch, [&](const std::string&, const void* d, int n) {
+      depth_stop = stop_of(d, n);
+      if (depth_stop < 0) stop = true;
+      answer();
+      return true;
+    });
+    auto on_estimate = in.subscribe_raw(leader_ch, [&](const std::string&, const void* d, int n) {
+      estimate_stop = stop_of(d, n);
+      answer();
+      return true;
+    });
+    tell_ready(fd);
+    while (!stop) in.handle(100);
+  });
+  close(ready[1]);
+  // Both tell once they listen (the pipe ends early if one fails).
+  int told = 0;
+  char c;
+  while (told < 2 && read(ready[0], &c, 1) == 1) ++told;
+  const bool listening = told == 2;
+  close(ready[0]);
+
+  shoal::Bus sim_in(kUrl), camera_out(camera_url), robot_out(robot_url), main_out(kUrl);
+  int64_t answered = -1;
+  auto sub = sim_in.subscribe_raw(fins_ch, [&](const std::string&, const void* d, int n) {
+    answered = std::max(answered, stop_of(d, n));
+    return true;
+  });
+  int64_t k = 0;
+  if (listening) {
+    for (auto _ : state) {
+      if (full) {
+        const std::vector<uint8_t> depth = stamped(kDepthBytes, k);
+        robot_out.publish_raw(depth_ch, depth.data(), kDepthBytes);
+        main_out.publish_raw(depth_ch, depth.data(), kDepthBytes);
+      }
+      const std::vector<uint8_t> frames = stamped(kFrameRefBytes, k);
+      camera_out.publish_raw(frames_ch, frames.data(), kFrameRefBytes);
+      if (full) {
+        const std::vector<uint8_t> truth = stamped(kTruthBytes, k), tick = stamped(kTickBytes, k);
+        main_out.publish_raw(shoal::channels::kTruth, truth.data(), kTruthBytes);
+        main_out.publish_raw(shoal::channels::kTick, tick.data(), kTickBytes);
+      }
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+      while (answered < k && std::chrono::steady_clock::now() < deadline) sim_in.handle(100);
+      if (answered < k) {
+        state.SkipWithError("no fin command within 5 s");
+        break;
+      }
+      ++k;
+    }
+  } else {
+    state.SkipWithError("a listener did not start");
+  }
+  // The end: a negative stop number to both.
+  const std::vector<uint8_t> end = stamped(8, -1);
+  camera_out.publish_raw(frames_ch, end.data(), 8);
+  robot_out.publish_raw(depth_ch, end.data(), 8);
+  for (pid_t pid : {vision, controller}) {
+    int status = 0;
+    for (int i = 0; i < 100 && waitpid(pid, &status, WNOHANG) == 0; ++i) usleep(10000);
+    if (waitpid(pid, &status, WNOHANG) == 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+    }
+  }
+  state.SetLabel(full ? "shoal's messages at a stop" : "frames, estimate, fins only");
+}
+BENCHMARK(BM_LockstepChain)->Arg(0)->Arg(1)->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

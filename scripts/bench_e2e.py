@@ -590,10 +590,24 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
                  and c["perception"] == "rendered" and c["mode"] == "multi-process")
         per_stop = [1e3 * (d[j]["loop_wall_s"] - d[i]["loop_wall_s"]) / d[j]["ticks"]
                     for d in by_rep.values() if i in d and j in d]
+        # What the 1.3x goal allows it to add: 0.3 of the in-process loop per stop.
+        budget = [1e3 * 0.3 * d[i]["loop_wall_s"] / d[j]["ticks"]
+                  for d in by_rep.values() if i in d and j in d]
         stops = median([d[j]["ticks"] / d[j]["sim_s"] for d in by_rep.values() if j in d])
         if per_stop:
-            P(f"- {label}: lockstep adds {median(per_stop):.2f} ms of wall time per stop, at "
-              f"{stops:.1f} stops per simulated s.")
+            P(f"- {label}: lockstep adds {median(per_stop):.3f} ms of wall time per stop, at "
+              f"{stops:.1f} stops per simulated s; at 1.3x it could add {median(budget):.3f} ms.")
+    to_ms = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}
+    chain = {r[1]: r[3] * to_ms.get(r[5], float("nan")) for r in gbench
+             if r[2] == "median" and r[1].startswith("BM_LockstepChain/")}
+    bare, full = chain.get("BM_LockstepChain/0/real_time"), chain.get("BM_LockstepChain/1/real_time")
+    if bare is not None and full is not None:
+        P(f"- the transport alone, three processes and no work (`BM_LockstepChain`, below): "
+          f"{bare:.3f} ms per stop for the frames' reference, the estimate and the fin "
+          f"command; {full:.3f} ms with every message shoal sends at a stop with one "
+          "follower due (its depth and the copies for the main bus's listeners too). This is "
+          "the floor under what lockstep adds, before any cost of its own to the sim, the vision "
+          "or the controller (caches that other processes have used, a CPU that has to wake).")
     P("")
     P("A stop is a round trip through three processes in series: the sim publishes the due "
       "robots' sensors, their visions answer with estimates, their controllers with fin "
