@@ -111,10 +111,11 @@ def parse_summary(text):
     m = SIM_RE.search(text)
     if not m:
         return None
-    # The summary prints the loop wall time to 10 ms; simulated s / RTF keeps 3 digits.
-    sim_s, rtf = float(m.group(1)), float(m.group(3))
-    r = {"sim_s": sim_s, "loop_wall_s": sim_s / rtf if rtf > 0 else float(m.group(2)), "rtf": rtf,
-         "ticks": int(m.group(4))}
+    # The summary prints the loop wall time to 1 ms and the RTF to 0.1: the wall is the finer
+    # from 0.1 s on, simulated s / RTF (4 digits or more) below.
+    sim_s, wall, rtf = float(m.group(1)), float(m.group(2)), float(m.group(3))
+    loop = wall if wall >= 0.1 or rtf <= 0 else sim_s / rtf
+    r = {"sim_s": sim_s, "loop_wall_s": loop, "rtf": rtf, "ticks": int(m.group(4))}
     mm = MSG_RE.search(text)
     r["dropped"], r["late"], r["missing"] = (int(g) for g in mm.groups()) if mm else (0, 0, 0)
     for s in STAGES:
@@ -343,7 +344,7 @@ def main():
                             "perception": perception, "mode": mode, "duration": duration,
                             "image": image, "face_px": face_px or 96, "scenario": path})
 
-        # Analytic in-process runs are so fast that 60 s would be lost in the summary's 10 ms
+        # Analytic in-process runs are so fast that 60 s would be lost in the summary's 1 ms
         # resolution: they simulate the goal's 500 s, and comparisons use wall s per simulated s.
         for fol in FOLLOWERS:
             for perc in ("rendered", "analytic"):

@@ -61,7 +61,7 @@ std::string format_summary(const Scenario& s, const RunOptions& opt, const RunSt
                 perception_name(opt.perception.value_or(s.perception.mode)));
   o << b;
   std::snprintf(b, sizeof b,
-                "  simulated %.1f s in %.2f s wall: %.1fx real time, %lld ticks\n", st.sim_time_s,
+                "  simulated %.1f s in %.3f s wall: %.1fx real time, %lld ticks\n", st.sim_time_s,
                 st.wall_time_s, st.real_time_factor(), static_cast<long long>(st.ticks));
   o << b;
   if (st.wall_time_s > 0) {
@@ -82,7 +82,7 @@ std::string format_summary(const Scenario& s, const RunOptions& opt, const RunSt
   o << b;
   o << "  wall time by stage:";
   for (const auto& [stage, sec] : st.stage_s) {
-    std::snprintf(b, sizeof b, " %s %.2f s (%.0f %%);", stage.c_str(), sec,
+    std::snprintf(b, sizeof b, " %s %.3f s (%.0f %%);", stage.c_str(), sec,
                   st.wall_time_s > 0 ? 100.0 * sec / st.wall_time_s : 0.0);
     o << b;
   }
