@@ -504,6 +504,33 @@ def load_gbench(d):
 # ---------------------------------------------------------------------------------------------
 # The document
 
+# The stages done once per follower's perception cycle (the cost model's per-follower forms).
+per_follower_ok = {"render", "publish", "vision", "analytic rays", "waiting for fin commands",
+                   "CPU, all processes"}
+
+
+def best_fit(s, xs, ys):
+    """The form of the smaller largest relative residual among those whose slope is not
+    negative: (form, a, b, res, at 50 robots)."""
+    fits = [("linear",) + linfit(xs, ys)]
+    if s in per_follower_ok:
+        # The per-follower forms: t k / (n - 1) = a + b n, k the followers rendered at once.
+        par = {"per follower": [1] * len(xs)}
+        if s == "render":
+            par[f"per follower, {RENDER_THREADS} threads"] = [min(RENDER_THREADS, x - 1)
+                                                              for x in xs]
+        for form, ks in par.items():
+            c, d, _ = linfit(xs, [y * k / (x - 1) for x, y, k in zip(xs, ys, ks)])
+            res = max((abs((x - 1) * (c + d * x) / k - y) / y
+                       for x, y, k in zip(xs, ys, ks) if y > 0), default=0.0)
+            fits.append((form, c, d, res))
+    # No stage gets cheaper per robot as robots are added: a form whose slope is negative fits
+    # the small n's noise and extrapolates to nothing at 50.
+    form, aa, bb, res = min([f for f in fits if f[2] >= 0] or fits, key=lambda f: f[3])
+    scale = {"per follower": 49,
+             f"per follower, {RENDER_THREADS} threads": 49 / min(RENDER_THREADS, 49)}
+    return form, aa, bb, res, max(0.0, (aa + bb * 50) * scale.get(form, 1))
+
 
 def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     by_rep = {}  # repetition -> config index -> run
@@ -803,7 +830,9 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
       "publish, vision, analytic rays: each follower sees the others); for the render stage also "
       f"`per follower, {RENDER_THREADS} threads` t = (n - 1)(a + b n) / min({RENDER_THREADS}, n - 1), "
       "the followers due at a stop rendered that many at a time. The table shows the form "
-      "with the smaller largest relative residual (`max res`). The stages' predictions at 50 "
+      "with the smaller largest relative residual (`max res`) among those whose slope b is not "
+      "negative (no stage gets cheaper per robot as robots are added). The stages' predictions "
+      "at 50 "
       "robots sum to the sim's critical path. `CPU, all processes` fits the CPU time of every "
       "process of the run (the table above) the same way: over the cores "
       f"({info['cores']}), it bounds the wall time from below, and the prediction is the larger "
@@ -812,28 +841,6 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
       "`measured` is `config/scenarios/swarm_50.yaml` (1 leader + 49 followers on three rings, "
       "the same 5 Hz common clock) in the same repetitions.")
     P("")
-    per_follower_ok = {"render", "publish", "vision", "analytic rays", "waiting for fin commands",
-                       "CPU, all processes"}
-
-    def best_fit(s, xs, ys):
-        """The form of the smaller largest relative residual: (form, a, b, res, at 50 robots)."""
-        fits = [("linear",) + linfit(xs, ys)]
-        if s in per_follower_ok:
-            # The per-follower forms: t k / (n - 1) = a + b n, k the followers rendered at once.
-            par = {"per follower": [1] * len(xs)}
-            if s == "render":
-                par[f"per follower, {RENDER_THREADS} threads"] = [min(RENDER_THREADS, x - 1)
-                                                                  for x in xs]
-            for form, ks in par.items():
-                c, d, _ = linfit(xs, [y * k / (x - 1) for x, y, k in zip(xs, ys, ks)])
-                res = max((abs((x - 1) * (c + d * x) / k - y) / y
-                           for x, y, k in zip(xs, ys, ks) if y > 0), default=0.0)
-                fits.append((form, c, d, res))
-        form, aa, bb, res = min(fits, key=lambda f: f[3])
-        scale = {"per follower": 49,
-                 f"per follower, {RENDER_THREADS} threads": 49 / min(RENDER_THREADS, 49)}
-        return form, aa, bb, res, max(0.0, (aa + bb * 50) * scale.get(form, 1))
-
     for perc in ("rendered", "analytic"):
         for mode in ("in-process", "multi-process"):
             ms = [m_of(kind="matrix", followers=f, perception=perc, mode=mode) for f in FOLLOWERS]
