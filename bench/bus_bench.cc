@@ -140,7 +140,8 @@ int64_t stop_of(const void* data, int size) {
   return stop;
 }
 
-// Runs `body` in a child process that tells `ready` once it listens; returns its pid.
+// Runs `body` in a child process that tells `ready` once it listens; returns its pid (-1 if
+// fork failed).
 template <class Body>
 pid_t fork_listener(int ready_fd, Body body) {
   const pid_t pid = fork();
@@ -165,10 +166,16 @@ void BM_LockstepChain(benchmark::State& state) {
     state.SkipWithError("pipe failed");
     return;
   }
-  auto tell_ready = [](int fd) {
+  // A child tells once and closes its end, so that the pipe ends (and the read below returns)
+  // when a child dies before telling. It leaves when its parent does.
+  const pid_t parent = getpid();
+  auto tell_ready = [&](int fd) {
+    close(ready[0]);
     const char c = 1;
     if (write(fd, &c, 1) != 1) _exit(1);
+    close(fd);
   };
+  auto parent_alive = [parent] { return getppid() == parent; };
   // The vision: a frame reference in, an estimate out (and its copies).
   const pid_t vision = fork_listener(ready[1], [&](int fd) {
     shoal::Bus in(camera_url), robot(robot_url), main(kUrl);
@@ -189,7 +196,7 @@ void BM_LockstepChain(benchmark::State& state) {
       return true;
     });
     tell_ready(fd);
-    while (!stop) in.handle(100);
+    while (!stop && parent_alive()) in.handle(100);
   });
   // The controller: the stop's depth (range 1) and estimate in, a fin command out.
   const pid_t controller = fork_listener(ready[1], [&](int fd) {
@@ -215,14 +222,14 @@ void BM_LockstepChain(benchmark::State& state) {
       return true;
     });
     tell_ready(fd);
-    while (!stop) in.handle(100);
+    while (!stop && parent_alive()) in.handle(100);
   });
   close(ready[1]);
   // Both tell once they listen (the pipe ends early if one fails).
   int told = 0;
   char c;
   while (told < 2 && read(ready[0], &c, 1) == 1) ++told;
-  const bool listening = told == 2;
+  const bool listening = told == 2 && vision > 0 && controller > 0;
   close(ready[0]);
 
   shoal::Bus sim_in(kUrl), camera_out(camera_url), robot_out(robot_url), main_out(kUrl);
@@ -262,6 +269,7 @@ void BM_LockstepChain(benchmark::State& state) {
   camera_out.publish_raw(frames_ch, end.data(), 8);
   robot_out.publish_raw(depth_ch, end.data(), 8);
   for (pid_t pid : {vision, controller}) {
+    if (pid <= 0) continue;  // fork failed: no child (and kill(-1) would signal everything)
     int status = 0;
     for (int i = 0; i < 100 && waitpid(pid, &status, WNOHANG) == 0; ++i) usleep(10000);
     if (waitpid(pid, &status, WNOHANG) == 0) {
