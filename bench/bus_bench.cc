@@ -128,12 +128,16 @@ BENCHMARK(BM_LockstepRoundTrip)->Arg(0)->Arg(1)->UseRealTime()->Unit(benchmark::
 constexpr int kDepthBytes = 40, kFrameRefBytes = 64, kEstimateBytes = 120, kBlobsBytes = 200,
               kTruthBytes = 1100, kTickBytes = 60, kFinsBytes = 48;
 
-// A message whose first 8 bytes are the stop's number.
-std::vector<uint8_t> stamped(int size, int64_t stop) {
-  std::vector<uint8_t> m(static_cast<size_t>(size), 0);
-  std::memcpy(m.data(), &stop, sizeof stop);
-  return m;
-}
+// A message of `size` bytes whose first 8 are the stop's number, made once and restamped.
+struct Stamped {
+  explicit Stamped(int size) : bytes(static_cast<size_t>(size), 0) {}
+  const uint8_t* at(int64_t stop) {
+    std::memcpy(bytes.data(), &stop, sizeof stop);
+    return bytes.data();
+  }
+  int size() const { return static_cast<int>(bytes.size()); }
+  std::vector<uint8_t> bytes;
+};
 int64_t stop_of(const void* data, int size) {
   int64_t stop = -1;
   if (size >= 8) std::memcpy(&stop, data, sizeof stop);
@@ -180,18 +184,17 @@ void BM_LockstepChain(benchmark::State& state) {
   const pid_t vision = fork_listener(ready[1], [&](int fd) {
     shoal::Bus in(camera_url), robot(robot_url), main(kUrl);
     bool stop = false;
+    Stamped est(kEstimateBytes), blobs(kBlobsBytes);
     auto sub = in.subscribe_raw(frames_ch, [&](const std::string&, const void* d, int n) {
       const int64_t k = stop_of(d, n);
       if (k < 0) {
         stop = true;
         return true;
       }
-      const std::vector<uint8_t> est = stamped(kEstimateBytes, k);
-      robot.publish_raw(leader_ch, est.data(), kEstimateBytes);
+      robot.publish_raw(leader_ch, est.at(k), est.size());
       if (full) {
-        main.publish_raw(leader_ch, est.data(), kEstimateBytes);
-        const std::vector<uint8_t> blobs = stamped(kBlobsBytes, k);
-        main.publish_raw(blobs_ch, blobs.data(), kBlobsBytes);
+        main.publish_raw(leader_ch, est.at(k), est.size());
+        main.publish_raw(blobs_ch, blobs.at(k), blobs.size());
       }
       return true;
     });
@@ -203,11 +206,11 @@ void BM_LockstepChain(benchmark::State& state) {
     shoal::Bus in(robot_url), main(kUrl);
     bool stop = false;
     int64_t depth_stop = -1, estimate_stop = -1, answered = -1;
+    Stamped fins(kFinsBytes);
     auto answer = [&] {
       if (estimate_stop > answered && (!full || depth_stop == estimate_stop)) {
         answered = estimate_stop;
-        const std::vector<uint8_t> fins = stamped(kFinsBytes, answered);
-        main.publish_raw(fins_ch, fins.data(), kFinsBytes);
+        main.publish_raw(fins_ch, fins.at(answered), fins.size());
       }
     };
     auto on_depth = in.subscribe_raw(depth_ch, [&](const std::string&, const void* d, int n) {
@@ -239,19 +242,17 @@ void BM_LockstepChain(benchmark::State& state) {
     return true;
   });
   int64_t k = 0;
+  Stamped depth(kDepthBytes), frames(kFrameRefBytes), truth(kTruthBytes), tick(kTickBytes);
   if (listening) {
     for (auto _ : state) {
       if (full) {
-        const std::vector<uint8_t> depth = stamped(kDepthBytes, k);
-        robot_out.publish_raw(depth_ch, depth.data(), kDepthBytes);
-        main_out.publish_raw(depth_ch, depth.data(), kDepthBytes);
+        robot_out.publish_raw(depth_ch, depth.at(k), depth.size());
+        main_out.publish_raw(depth_ch, depth.at(k), depth.size());
       }
-      const std::vector<uint8_t> frames = stamped(kFrameRefBytes, k);
-      camera_out.publish_raw(frames_ch, frames.data(), kFrameRefBytes);
+      camera_out.publish_raw(frames_ch, frames.at(k), frames.size());
       if (full) {
-        const std::vector<uint8_t> truth = stamped(kTruthBytes, k), tick = stamped(kTickBytes, k);
-        main_out.publish_raw(shoal::channels::kTruth, truth.data(), kTruthBytes);
-        main_out.publish_raw(shoal::channels::kTick, tick.data(), kTickBytes);
+        main_out.publish_raw(shoal::channels::kTruth, truth.at(k), truth.size());
+        main_out.publish_raw(shoal::channels::kTick, tick.at(k), tick.size());
       }
       const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
       while (answered < k && std::chrono::steady_clock::now() < deadline) sim_in.handle(100);
@@ -265,9 +266,9 @@ void BM_LockstepChain(benchmark::State& state) {
     state.SkipWithError("a listener did not start");
   }
   // The end: a negative stop number to both.
-  const std::vector<uint8_t> end = stamped(8, -1);
-  camera_out.publish_raw(frames_ch, end.data(), 8);
-  robot_out.publish_raw(depth_ch, end.data(), 8);
+  Stamped end(8);
+  camera_out.publish_raw(frames_ch, end.at(-1), end.size());
+  robot_out.publish_raw(depth_ch, end.at(-1), end.size());
   for (pid_t pid : {vision, controller}) {
     if (pid <= 0) continue;  // fork failed: no child (and kill(-1) would signal everything)
     int status = 0;
