@@ -8,10 +8,13 @@ bench-results/e2e_runs.csv (every run) and regenerates docs/BENCHMARKS.md.
 
 Runs are interleaved: each repetition goes once through every configuration, so an in-process
 run and its multi-process twin are measured next to each other under the same load, and a ratio
-is taken within one repetition before the median over repetitions.
+is taken within one repetition before the median over repetitions. The pairs that decide the
+1.3x lockstep goals (the paper's hexagon and the 50 robots, rendered) run more often
+(--goal-reps), in alternating order, and their ratios are given with their spread.
 
 Python 3 standard library only. Usage:
-  scripts/bench_e2e.py [--build build] [--reps 3] [--duration 60] [--quick] [--gbench DIR]
+  scripts/bench_e2e.py [--build build] [--reps 3] [--goal-reps N] [--duration 60] [--quick]
+                       [--gbench DIR]
 """
 import argparse
 import csv
@@ -254,6 +257,15 @@ def median(xs):
     return statistics.median(xs) if xs else float("nan")
 
 
+def quartiles(xs):
+    """The first and third quartiles (nan, nan with fewer than two values)."""
+    xs = [x for x in xs if x is not None]
+    if len(xs) < 2:
+        return float("nan"), float("nan")
+    q = statistics.quantiles(xs, n=4, method="inclusive")
+    return q[0], q[2]
+
+
 def linfit(xs, ys):
     """Least squares y = a + b x; returns a, b and the largest relative residual."""
     n = len(xs)
@@ -291,6 +303,9 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--goal-reps", type=int, default=None,
+                    help="repetitions in all of the in-process/multi-process pairs that decide "
+                         "the 1.3x lockstep goals (default: 3 x --reps; --reps with --quick)")
     ap.add_argument("--duration", type=float, default=60.0, help="simulated s per run")
     ap.add_argument("--quick", action="store_true", help="1 repetition, 30 s runs")
     ap.add_argument("--gbench", help="directory of Google Benchmark JSON files to summarise")
@@ -302,6 +317,9 @@ def main():
     a = ap.parse_args()
     if a.quick:
         a.reps, a.duration = 1, min(a.duration, 30.0)
+    if a.goal_reps is None:
+        a.goal_reps = a.reps if a.quick else 3 * a.reps
+    a.goal_reps = max(a.goal_reps, a.reps)
     build = os.path.abspath(a.build)
     for b in ("shoal-sim", "shoal-run", "shoal-vision", "shoal-controller"):
         if not os.access(os.path.join(build, "bin", b), os.X_OK):
@@ -400,25 +418,36 @@ def main():
 
         runs = []
         t_start = time.monotonic()
-        for rep in range(a.reps):
-            for i, c in enumerate(configs):
+        # The pairs of the 1.3x goals: after the full repetitions, more of these alone, the
+        # in-process run first in even repetitions and second in odd ones.
+        goal_pairs = [[i for i, c in enumerate(configs) if c["kind"] == kind and
+                       c["perception"] == "rendered" and c["mode"] == mode]
+                      for kind in ("paper", "swarm") for mode in ("in-process", "multi-process")]
+        goal_pairs = [(goal_pairs[0][0], goal_pairs[1][0]), (goal_pairs[2][0], goal_pairs[3][0])]
+        schedule = [(rep, i) for rep in range(a.reps) for i in range(len(configs))]
+        for rep in range(a.reps, a.goal_reps):
+            for ip, mp in goal_pairs:
+                schedule += [(rep, ip), (rep, mp)] if rep % 2 == 0 else [(rep, mp), (rep, ip)]
+        for rep, i in schedule:
+            c = configs[i]
+            total = a.reps if rep < a.reps else a.goal_reps
+            r = run_once(c, build, os.path.join(tmp, "out"))
+            if r is None:  # one retry: a transient failure on a shared machine
                 r = run_once(c, build, os.path.join(tmp, "out"))
-                if r is None:  # one retry: a transient failure on a shared machine
-                    r = run_once(c, build, os.path.join(tmp, "out"))
-                label = f"{c['followers']:>2} followers {c['perception']:<8} {c['mode']:<13} {c['image']}"
-                if c["kind"] == "byo":
-                    label += f" paper hexagon, {c['lang']} controllers"
-                if c["kind"] == "udp-frames":
-                    label += f" {c['base_kind']}, --image-transport udp"
-                if c["face_px"] != 96:
-                    label += f" face {c['face_px']}"
-                if r is None:
-                    print(f"[rep {rep + 1}/{a.reps}] {label}: FAILED", flush=True)
-                    continue
-                print(f"[rep {rep + 1}/{a.reps}] {label} {c['duration']:.0f} s: "
-                      f"{r['rtf']:.1f}x ({r['loop_wall_s']:.2f} s loop, "
-                      f"{r['process_wall_s']:.2f} s process)", flush=True)
-                runs.append({"rep": rep, "cfg": i, **r})
+            label = f"{c['followers']:>2} followers {c['perception']:<8} {c['mode']:<13} {c['image']}"
+            if c["kind"] == "byo":
+                label += f" paper hexagon, {c['lang']} controllers"
+            if c["kind"] == "udp-frames":
+                label += f" {c['base_kind']}, --image-transport udp"
+            if c["face_px"] != 96:
+                label += f" face {c['face_px']}"
+            if r is None:
+                print(f"[rep {rep + 1}/{total}] {label}: FAILED", flush=True)
+                continue
+            print(f"[rep {rep + 1}/{total}] {label} {c['duration']:.0f} s: "
+                  f"{r['rtf']:.1f}x ({r['loop_wall_s']:.2f} s loop, "
+                  f"{r['process_wall_s']:.2f} s process)", flush=True)
+            runs.append({"rep": rep, "cfg": i, **r})
         elapsed = time.monotonic() - t_start
         info["load_end"] = os.getloadavg()
     finally:
@@ -454,14 +483,18 @@ def main():
     def find(**kw):
         return next(i for i, c in enumerate(configs) if all(c[k] == v for k, v in kw.items()))
 
-    def ratio(fol, perc, kind="matrix"):
+    def ratios(fol, perc, kind="matrix"):
         i = find(kind=kind, followers=fol, perception=perc, mode="in-process")
         j = find(kind=kind, followers=fol, perception=perc, mode="multi-process")
         by = {}
         for r in runs:
             by.setdefault(r["rep"], {})[r["cfg"]] = r
         per_s = lambda r: r["loop_wall_s"] / r["sim_s"]
-        return median([per_s(d[j]) / per_s(d[i]) for d in by.values() if i in d and j in d])
+        return [per_s(d[j]) / per_s(d[i]) for d in by.values() if i in d and j in d]
+
+    def ratio(fol, perc, kind="matrix", spread=False):
+        rs = ratios(fol, perc, kind)
+        return (median(rs), *quartiles(rs), len(rs)) if spread else median(rs)
 
     # Memory: per process kind, the largest peak over the multi-process runs of each config.
     memory = {}
@@ -482,7 +515,7 @@ def main():
         f.write(doc)
     print(f"bench_e2e: {len(runs)} runs in {elapsed:.0f} s; wrote {a.results}/e2e.csv, "
           f"{a.results}/e2e_runs.csv and {a.doc}")
-    return 0 if len(runs) == len(configs) * a.reps else 1
+    return 0 if len(runs) == len(schedule) else 1
 
 
 def load_gbench(d):
@@ -539,6 +572,7 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     L = []
     P = L.append
     cmd = a.command or ("scripts/bench_e2e.py" + (" --quick" if a.quick else f" --reps {a.reps}"))
+    extra = a.goal_reps - a.reps
     P("# Benchmarks")
     P("")
     P("Generated by `scripts/bench_e2e.py` (run by `make bench`, i.e. `scripts/bench.sh`); do not "
@@ -555,7 +589,9 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     P(f"- command: `{cmd}`: {a.reps} repetition(s), interleaved (each repetition runs every "
       f"configuration once), {a.duration:.0f} s simulated per run ({GOAL_DURATION_S:.0f} s for the "
       f"analytic two-robot goal); {elapsed:.0f} s in all. Every figure is the median over the "
-      "repetitions.")
+      "repetitions." + (f" The in-process/multi-process pairs of the paper's hexagon and of the "
+                        f"50 robots (rendered) ran {extra} times more, alone and in alternating "
+                        f"order, for the 1.3x goals ({a.goal_reps} pairs each)." if extra else ""))
     P("- scenarios: generated per run, 1 leader circling right at 0.30 m depth in the 6 m x 2 m "
       "cylinder plus N followers on fixed rings round it (six per ring, 0.6 m and 1.1 m), seed 1, "
       f"common perception clock {1 / PERIOD_S:.0f} Hz (`perception: {{period_s: {PERIOD_S}}}`), "
@@ -603,10 +639,19 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     P(f"| rendered, in-process, 50 robots (`swarm_50.yaml`, 5 Hz), real-time factor | >= 10x | "
       f"{sw_ip['rtf']:.1f}x ({sw_ip['loop_wall_s']:.2f} s loop for {sw_ip['duration']:.0f} s) | "
       f"{ok(sw_ip['rtf'] >= 10)} |")
+    def with_spread(kind, fol):
+        m, q1, q3, n = ratio(fol, "rendered", kind, spread=True)
+        within = "; the target lies within the middle half" if q1 <= 1.3 <= q3 else ""
+        return (f"{m:.2f}x (middle half {q1:.2f}-{q3:.2f}x, {n} pairs{within}) | "
+                f"{ok(m <= 1.3)} |")
     P(f"| lockstep overhead, the same 50 robots, multi-process / in-process loop wall | <= 1.3x | "
-      f"{ovh_swarm:.2f}x | {ok(ovh_swarm <= 1.3)} |")
+      + with_spread("swarm", 49))
     P(f"| lockstep overhead at the paper's clocks (`5_2_hexagon.yaml`, issue 17) | <= 1.3x | "
-      f"{ovh_paper:.2f}x | {ok(ovh_paper <= 1.3)} |")
+      + with_spread("paper", 6))
+    P("")
+    P("The 1.3x rows give the median of the ratios of the pairs and, beside it, their first and "
+      "third quartiles: on a shared machine a pair's ratio varies by about a tenth from one pair "
+      "to the next.")
     P("")
     # What lockstep costs per stop: the sim publishes a due robot's sensors, then waits for its
     # fin command, which takes three processes in series (sim -> vision -> controller -> sim).
