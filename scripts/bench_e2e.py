@@ -295,6 +295,29 @@ def machine():
             "load_start": os.getloadavg()}
 
 
+# The machine's single-thread speed, measured at the start and at the end of the runs: a shared
+# machine's speed changes from one day (or hour) to the next, and the real-time factors with it.
+SPEED_BENCH = ("bench_physics", "BM_PhysicsStep/7")
+
+
+def machine_speed(build):
+    """Median ms of one physics step of 7 robots (SPEED_BENCH), or None without the benchmark."""
+    exe = os.path.join(build, "bin", SPEED_BENCH[0])
+    if not os.access(exe, os.X_OK):
+        return None
+    try:
+        out = subprocess.run([exe, f"--benchmark_filter=^{SPEED_BENCH[1]}$",
+                              "--benchmark_repetitions=5", "--benchmark_report_aggregates_only=true",
+                              "--benchmark_format=json"], capture_output=True, text=True,
+                             timeout=120).stdout
+        for b in json.loads(out).get("benchmarks", []):
+            if b.get("aggregate_name") == "median":
+                return b["real_time"] * {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[b["time_unit"]]
+    except (OSError, ValueError, KeyError, subprocess.TimeoutExpired):
+        pass
+    return None
+
+
 # ---------------------------------------------------------------------------------------------
 # Main
 
@@ -325,6 +348,7 @@ def main():
         if not os.access(os.path.join(build, "bin", b), os.X_OK):
             sys.exit(f"bench_e2e: {build}/bin/{b} missing: build first (make build)")
     info = machine()
+    info["speed_start"] = machine_speed(os.path.abspath(a.build))
     tmp = tempfile.mkdtemp(prefix="shoal-bench-")
     try:
         # Run a snapshot of the binaries: the build dir is shared, and a rebuild in the middle
@@ -450,6 +474,7 @@ def main():
             runs.append({"rep": rep, "cfg": i, **r})
         elapsed = time.monotonic() - t_start
         info["load_end"] = os.getloadavg()
+        info["speed_end"] = machine_speed(os.path.abspath(a.build))
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 
@@ -586,6 +611,12 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     P(f"- load average (1, 5, 15 min) at start {ls[0]:.2f} {ls[1]:.2f} {ls[2]:.2f}, at end "
       f"{le[0]:.2f} {le[1]:.2f} {le[2]:.2f}: the machine was shared, so absolute times are "
       "noisy; compare ratios taken within one repetition")
+    v0, v1 = info.get("speed_start"), info.get("speed_end")
+    if v0 is not None and v1 is not None:
+        P(f"- single-thread speed: one physics step of 7 robots (`{SPEED_BENCH[1]}`, the median "
+          f"of 5) took {v0:.3f} ms before the runs and {v1:.3f} ms after them. The real-time "
+          "factors below scale with it (compare it with another run's before comparing theirs); "
+          "ratios taken within one repetition much less.")
     P(f"- command: `{cmd}`: {a.reps} repetition(s), interleaved (each repetition runs every "
       f"configuration once), {a.duration:.0f} s simulated per run ({GOAL_DURATION_S:.0f} s for the "
       f"analytic two-robot goal); {elapsed:.0f} s in all. Every figure is the median over the "
