@@ -114,21 +114,30 @@ ShmImageWriter::~ShmImageWriter() {
   shm_unlink(name_.c_str());
 }
 
-void ShmImageWriter::write(int64_t utime, int64_t tick, const uint8_t* left, const uint8_t* right,
-                           shm_images_t* ref) {
+void ShmImageWriter::begin(uint8_t** left, uint8_t** right) {
+  if (open_) throw std::logic_error("ShmImageWriter: begin() twice without commit()");
+  const int slot = static_cast<int>(writes_ % static_cast<uint64_t>(slots_));
+  uint8_t* s = base_ + kShmHeaderBytes + static_cast<size_t>(slot) * stride_;
+  auto* hdr = reinterpret_cast<SlotHeader*>(s);
+  __atomic_store_n(&hdr->sequence, 2 * writes_ + 1, __ATOMIC_RELAXED);
+  __atomic_thread_fence(__ATOMIC_RELEASE);  // the odd number is seen before any new byte
+  const size_t n = static_cast<size_t>(width_) * static_cast<size_t>(height_);
+  *left = s + kShmSlotHeaderBytes;
+  *right = s + kShmSlotHeaderBytes + n;
+  open_ = true;
+}
+
+void ShmImageWriter::commit(int64_t utime, int64_t tick, shm_images_t* ref) {
+  if (!open_) throw std::logic_error("ShmImageWriter: commit() without begin()");
   const int slot = static_cast<int>(writes_ % static_cast<uint64_t>(slots_));
   uint8_t* s = base_ + kShmHeaderBytes + static_cast<size_t>(slot) * stride_;
   auto* hdr = reinterpret_cast<SlotHeader*>(s);
   const uint64_t done = 2 * writes_ + 2;
-  __atomic_store_n(&hdr->sequence, done - 1, __ATOMIC_RELAXED);
-  __atomic_thread_fence(__ATOMIC_RELEASE);  // the odd number is seen before any new byte
   hdr->utime = utime;
   hdr->tick = tick;
-  const size_t n = static_cast<size_t>(width_) * static_cast<size_t>(height_);
-  std::memcpy(s + kShmSlotHeaderBytes, left, n);
-  std::memcpy(s + kShmSlotHeaderBytes + n, right, n);
   __atomic_store_n(&hdr->sequence, done, __ATOMIC_RELEASE);
   ++writes_;
+  open_ = false;
   ref->utime = utime;
   ref->tick = tick;
   ref->robot_id = robot_id_;
@@ -138,6 +147,16 @@ void ShmImageWriter::write(int64_t utime, int64_t tick, const uint8_t* left, con
   ref->segment = name_;
   ref->slot = slot;
   ref->sequence = static_cast<int64_t>(done);
+}
+
+void ShmImageWriter::write(int64_t utime, int64_t tick, const uint8_t* left, const uint8_t* right,
+                           shm_images_t* ref) {
+  uint8_t *l = nullptr, *r = nullptr;
+  begin(&l, &r);
+  const size_t n = static_cast<size_t>(width_) * static_cast<size_t>(height_);
+  std::memcpy(l, left, n);
+  std::memcpy(r, right, n);
+  commit(utime, tick, ref);
 }
 
 ShmImageReader::~ShmImageReader() { unmap(); }

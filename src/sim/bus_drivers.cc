@@ -144,14 +144,20 @@ class BusRun {
     }
     if (early) {
       make_shm_writers();
+      // Through shared memory, the frames are rendered into the segment's next slot, in place.
+      e_.image_targets([this](int id, uint8_t** left, uint8_t** right) {
+        ShmImageWriter* w = shm_[static_cast<size_t>(id)].get();
+        if (!w) return false;
+        w->begin(left, right);
+        return true;
+      });
       e_.on_images([this, &sc](int id, const uint8_t* left, const uint8_t* right) {
         thread_local shm_images_t ref;
         thread_local std::vector<uint8_t> buf;
         Bus* cb = out_->camera_bus(id);
         if (ShmImageWriter* w = shm_[static_cast<size_t>(id)].get()) {
-          // Through shared memory: one small message, which its vision processes on arrival (no
-          // tick copy to wait for).
-          w->write(e_.time_us(), e_.tick(), left, right, &ref);
+          // One small message, which its vision processes on arrival (no tick copy to wait for).
+          w->commit(e_.time_us(), e_.tick(), &ref);
           Outbox::publish_from_thread(cb, channels::cams_shm(id), ref, &buf);
           return;
         }

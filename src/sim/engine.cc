@@ -153,8 +153,10 @@ Engine::Engine(const Scenario& s, PerceptionMode perception)
     farm_ = RenderFarm::from_scenario(s);
     images_.resize(2 * n);
     image_tick_.assign(2 * n, -1);
-    for (auto& img : images_) {
-      img.assign(static_cast<size_t>(farm_->width() * farm_->height()), 0);
+    image_at_.resize(2 * n);
+    for (size_t k = 0; k < images_.size(); ++k) {
+      images_[k].assign(static_cast<size_t>(farm_->width() * farm_->height()), 0);
+      image_at_[k] = images_[k].data();
     }
   }
   rays_.resize(n);
@@ -258,11 +260,18 @@ const uint8_t* Engine::image(int id, int camera) {
     render_batch_.clear();
     render_out_.clear();
     auto add = [&](int r) {
-      if (image_tick_[static_cast<size_t>(2 * r)] == tick_) return;
+      const size_t k0 = static_cast<size_t>(2 * r);
+      if (image_tick_[k0] == tick_) return;
       render_batch_.push_back(r);
-      for (int c = 0; c < 2; ++c) {
-        image_tick_[static_cast<size_t>(2 * r + c)] = tick_;
-        render_out_.push_back(images_[static_cast<size_t>(2 * r + c)].data());
+      uint8_t* out[2] = {images_[k0].data(), images_[k0 + 1].data()};
+      if (image_target_ && !image_target_(r, &out[0], &out[1])) {
+        out[0] = images_[k0].data();
+        out[1] = images_[k0 + 1].data();
+      }
+      for (size_t c = 0; c < 2; ++c) {
+        image_tick_[k0 + c] = tick_;
+        image_at_[k0 + c] = out[c];
+        render_out_.push_back(out[c]);
       }
     };
     add(id);
@@ -271,7 +280,7 @@ const uint8_t* Engine::image(int id, int camera) {
     }
     farm_->render(render_batch_, render_out_.data(), batch_done_);
   }
-  return images_[k].data();
+  return image_at_[k];
 }
 
 void Engine::on_images(ImagesDone f) {
@@ -280,7 +289,7 @@ void Engine::on_images(ImagesDone f) {
   if (!images_done_) return;
   batch_done_ = [this](int index) {
     const size_t r = static_cast<size_t>(render_batch_[static_cast<size_t>(index)]);
-    images_done_(static_cast<int>(r), images_[2 * r].data(), images_[2 * r + 1].data());
+    images_done_(static_cast<int>(r), image_at_[2 * r], image_at_[2 * r + 1]);
   };
 }
 

@@ -74,6 +74,47 @@ TEST(ShmImages, ASlotWrittenAgainIsStale) {
   EXPECT_EQ(r.view(later, &l, &rr), ShmImageReader::Status::kOk);
 }
 
+TEST(ShmImages, FramesMadeInPlaceAreReadAsWritten) {
+  // begin() hands out the next slot's memory (the sim renders into it), commit() closes it.
+  ShmImageWriter w(unique_name(4), 4, kW, kH);
+  ShmImageReader r;
+  std::vector<shm_images_t> refs(1);
+  w.write(0, 0, frame(1).data(), frame(2).data(), &refs[0]);  // the two ways mix
+  for (int k = 1; k < 2 * kShmSlots; ++k) {
+    uint8_t *l = nullptr, *rr = nullptr;
+    w.begin(&l, &rr);
+    ASSERT_NE(l, nullptr);
+    ASSERT_EQ(rr, l + kW * kH);
+    const auto left = frame(static_cast<uint8_t>(k)), right = frame(static_cast<uint8_t>(50 + k));
+    std::memcpy(l, left.data(), left.size());
+    std::memcpy(rr, right.data(), right.size());
+    // While open, the slot's previous frames (kShmSlots writes ago) read as changed.
+    if (k >= kShmSlots) {
+      EXPECT_FALSE(r.unchanged(refs[static_cast<size_t>(k - kShmSlots)]));
+    }
+    shm_images_t ref;
+    w.commit(1000 * k, k, &ref);
+    EXPECT_EQ(ref.slot, k % kShmSlots);
+    EXPECT_EQ(ref.sequence, 2 * k + 2);
+    EXPECT_EQ(ref.tick, k);
+    EXPECT_EQ(ref.utime, 1000 * k);
+    const uint8_t *vl = nullptr, *vr = nullptr;
+    ASSERT_EQ(r.view(ref, &vl, &vr), ShmImageReader::Status::kOk);
+    EXPECT_EQ(std::memcmp(vl, left.data(), left.size()), 0);
+    EXPECT_EQ(std::memcmp(vr, right.data(), right.size()), 0);
+    refs.push_back(ref);
+  }
+  // Out of order: refused, and the writer still works.
+  shm_images_t ref;
+  EXPECT_THROW(w.commit(0, 0, &ref), std::logic_error);
+  uint8_t *l = nullptr, *rr = nullptr;
+  w.begin(&l, &rr);
+  EXPECT_THROW(w.begin(&l, &rr), std::logic_error);
+  w.commit(5, 5, &ref);
+  const uint8_t *vl = nullptr, *vr = nullptr;
+  EXPECT_EQ(r.view(ref, &vl, &vr), ShmImageReader::Status::kOk);
+}
+
 TEST(ShmImages, AnotherProcessReadsTheFrames) {
   ShmImageWriter w(unique_name(2), 2, kW, kH);
   const auto left = frame(5), right = frame(6);

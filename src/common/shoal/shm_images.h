@@ -2,7 +2,8 @@
 // (--image-transport shm). The sim writes each follower's two frames into a POSIX shared-memory
 // segment of its own and sends only a small shm_images_t naming where they lie; the vision reads
 // them in place. Over UDP each 49 KB frame is copied into the kernel by the sim and out of it by
-// the vision; here it is copied once, into the segment.
+// the vision; here the sim renders it into the segment (begin/commit), or copies it in once
+// (write).
 //
 // Segment layout (all fields native-endian: both ends are on one host):
 //   SegmentHeader, kHeaderBytes long
@@ -59,6 +60,12 @@ class ShmImageWriter {
   // Copies both frames into the next slot and fills `ref` (every field) to say where they are.
   void write(int64_t utime, int64_t tick, const uint8_t* left, const uint8_t* right,
              shm_images_t* ref);
+  // The same in two steps, for frames made in place: begin() opens the next slot (its sequence
+  // number odd) and says where its frames go; commit() closes it (even) and fills `ref`. Each
+  // begin() is followed by its commit() before the next begin(); they may run on different
+  // threads if something orders them (a mutex, a thread's start).
+  void begin(uint8_t** left, uint8_t** right);
+  void commit(int64_t utime, int64_t tick, shm_images_t* ref);
   const std::string& name() const { return name_; }
 
  private:
@@ -67,6 +74,7 @@ class ShmImageWriter {
   size_t stride_ = 0, bytes_ = 0;
   uint8_t* base_ = nullptr;
   uint64_t writes_ = 0;
+  bool open_ = false;  // between begin() and commit()
 };
 
 // The vision's side: maps the segment a reference names (kept mapped until another is named) and

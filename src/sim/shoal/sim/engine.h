@@ -52,6 +52,12 @@ class Engine {
   // parallel with the other followers' rendering (the in-process vision). Empty: none.
   using ImagesDone = std::function<void(int id, const uint8_t* left, const uint8_t* right)>;
   void on_images(ImagesDone f);
+  // Rendered mode: where follower id's two images of a stop are made, asked once per follower
+  // and stop on the thread that calls image(), before they are rendered. True with `left` and
+  // `right` set to width x height bytes each, valid until the stop's images have been read
+  // (image() returns them that stop); false: in the engine's own buffers. Empty: always those.
+  using ImageTarget = std::function<bool(int id, uint8_t** left, uint8_t** right)>;
+  void image_targets(ImageTarget f) { image_target_ = std::move(f); }
   const std::vector<Eigen::Vector3d>& led_rays(int id);          // analytic mode
   int image_width() const;
   int image_height() const;
@@ -83,6 +89,8 @@ class Engine {
   bool scene_valid_ = false;
   std::vector<std::vector<uint8_t>> images_;       // [robot * 2 + camera]
   std::vector<int64_t> image_tick_;                // tick each image was rendered for
+  std::vector<uint8_t*> image_at_;                 // where it was: images_ or a target
+  ImageTarget image_target_;
   std::vector<int> render_batch_;                  // scratch: the robots image() renders
   std::vector<uint8_t*> render_out_;               // scratch: their images
   ImagesDone images_done_;
