@@ -296,26 +296,29 @@ def machine():
 
 
 # The machine's single-thread speed, measured at the start and at the end of the runs: a shared
-# machine's speed changes from one day (or hour) to the next, and the real-time factors with it.
-SPEED_BENCH = ("bench_physics", "BM_PhysicsStep/7")
+# machine's speed changes from one day (or hour) to the next, and the real-time factors with it,
+# and not by the same factor for every kind of work (the physics, the software renderer).
+SPEED_BENCHES = (("bench_physics", "BM_PhysicsStep/7", "one physics step of 7 robots"),
+                 ("bench_render", "BM_RenderOneCamera/96", "one camera image rendered"))
 
 
 def machine_speed(build):
-    """Median ms of one physics step of 7 robots (SPEED_BENCH), or None without the benchmark."""
-    exe = os.path.join(build, "bin", SPEED_BENCH[0])
-    if not os.access(exe, os.X_OK):
-        return None
-    try:
-        out = subprocess.run([exe, f"--benchmark_filter=^{SPEED_BENCH[1]}$",
-                              "--benchmark_repetitions=5", "--benchmark_report_aggregates_only=true",
-                              "--benchmark_format=json"], capture_output=True, text=True,
-                             timeout=120).stdout
-        for b in json.loads(out).get("benchmarks", []):
-            if b.get("aggregate_name") == "median":
-                return b["real_time"] * {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[b["time_unit"]]
-    except (OSError, ValueError, KeyError, subprocess.TimeoutExpired):
-        pass
-    return None
+    """Median ms of each of SPEED_BENCHES (None for one that is not built or fails)."""
+    speeds = []
+    for suite, name, _ in SPEED_BENCHES:
+        exe, ms = os.path.join(build, "bin", suite), None
+        try:
+            out = subprocess.run([exe, f"--benchmark_filter=^{name}$", "--benchmark_repetitions=5",
+                                  "--benchmark_report_aggregates_only=true",
+                                  "--benchmark_format=json"], capture_output=True, text=True,
+                                 timeout=120).stdout
+            for b in json.loads(out).get("benchmarks", []):
+                if b.get("aggregate_name") == "median":
+                    ms = b["real_time"] * {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[b["time_unit"]]
+        except (OSError, ValueError, KeyError, subprocess.TimeoutExpired):
+            pass
+        speeds.append(ms)
+    return speeds
 
 
 # ---------------------------------------------------------------------------------------------
@@ -611,12 +614,14 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     P(f"- load average (1, 5, 15 min) at start {ls[0]:.2f} {ls[1]:.2f} {ls[2]:.2f}, at end "
       f"{le[0]:.2f} {le[1]:.2f} {le[2]:.2f}: the machine was shared, so absolute times are "
       "noisy; compare ratios taken within one repetition")
-    v0, v1 = info.get("speed_start"), info.get("speed_end")
-    if v0 is not None and v1 is not None:
-        P(f"- single-thread speed: one physics step of 7 robots (`{SPEED_BENCH[1]}`, the median "
-          f"of 5) took {v0:.3f} ms before the runs and {v1:.3f} ms after them. The real-time "
-          "factors below scale with it (compare it with another run's before comparing theirs); "
-          "ratios taken within one repetition much less.")
+    speed = [f"{what} (`{name}`) {v0:.3f} ms before the runs and {v1:.3f} ms after them"
+             for (_, name, what), v0, v1 in zip(SPEED_BENCHES, info["speed_start"],
+                                               info["speed_end"])
+             if v0 is not None and v1 is not None]
+    if speed:
+        P("- single-thread speed, medians of 5: " + "; ".join(speed) + ". The real-time factors "
+          "below move with these (compare them with another run's before comparing its "
+          "figures); ratios taken within one repetition much less.")
     P(f"- command: `{cmd}`: {a.reps} repetition(s), interleaved (each repetition runs every "
       f"configuration once), {a.duration:.0f} s simulated per run ({GOAL_DURATION_S:.0f} s for the "
       f"analytic two-robot goal); {elapsed:.0f} s in all. Every figure is the median over the "
