@@ -447,10 +447,10 @@ def main():
         t_start = time.monotonic()
         # The pairs of the 1.3x goals: after the full repetitions, more of these alone, the
         # in-process run first in even repetitions and second in odd ones.
-        goal_pairs = [[i for i, c in enumerate(configs) if c["kind"] == kind and
-                       c["perception"] == "rendered" and c["mode"] == mode]
-                      for kind in ("paper", "swarm") for mode in ("in-process", "multi-process")]
-        goal_pairs = [(goal_pairs[0][0], goal_pairs[1][0]), (goal_pairs[2][0], goal_pairs[3][0])]
+        goal_pairs = [tuple(next(i for i, c in enumerate(configs) if c["kind"] == kind and
+                                 c["perception"] == "rendered" and c["mode"] == mode)
+                            for mode in ("in-process", "multi-process"))
+                      for kind in ("paper", "swarm")]
         schedule = [(rep, i) for rep in range(a.reps) for i in range(len(configs))]
         for rep in range(a.reps, a.goal_reps):
             for ip, mp in goal_pairs:

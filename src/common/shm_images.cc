@@ -114,10 +114,14 @@ ShmImageWriter::~ShmImageWriter() {
   shm_unlink(name_.c_str());
 }
 
+uint8_t* ShmImageWriter::next_slot() const {
+  const auto slot = static_cast<size_t>(writes_ % static_cast<uint64_t>(slots_));
+  return base_ + kShmHeaderBytes + slot * stride_;
+}
+
 void ShmImageWriter::begin(uint8_t** left, uint8_t** right) {
   if (open_) throw std::logic_error("ShmImageWriter: begin() twice without commit()");
-  const int slot = static_cast<int>(writes_ % static_cast<uint64_t>(slots_));
-  uint8_t* s = base_ + kShmHeaderBytes + static_cast<size_t>(slot) * stride_;
+  uint8_t* s = next_slot();
   auto* hdr = reinterpret_cast<SlotHeader*>(s);
   __atomic_store_n(&hdr->sequence, 2 * writes_ + 1, __ATOMIC_RELAXED);
   __atomic_thread_fence(__ATOMIC_RELEASE);  // the odd number is seen before any new byte
@@ -130,8 +134,7 @@ void ShmImageWriter::begin(uint8_t** left, uint8_t** right) {
 void ShmImageWriter::commit(int64_t utime, int64_t tick, shm_images_t* ref) {
   if (!open_) throw std::logic_error("ShmImageWriter: commit() without begin()");
   const int slot = static_cast<int>(writes_ % static_cast<uint64_t>(slots_));
-  uint8_t* s = base_ + kShmHeaderBytes + static_cast<size_t>(slot) * stride_;
-  auto* hdr = reinterpret_cast<SlotHeader*>(s);
+  auto* hdr = reinterpret_cast<SlotHeader*>(next_slot());
   const uint64_t done = 2 * writes_ + 2;
   hdr->utime = utime;
   hdr->tick = tick;

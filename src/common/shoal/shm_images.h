@@ -69,6 +69,8 @@ class ShmImageWriter {
   const std::string& name() const { return name_; }
 
  private:
+  uint8_t* next_slot() const;  // where the next write goes: its SlotHeader, then its frames
+
   std::string name_;
   int robot_id_, width_, height_, slots_;
   size_t stride_ = 0, bytes_ = 0;
