@@ -519,10 +519,23 @@ int run(int argc, char** argv) {
     }
   };
 
+  // After the loop's end the robot-side processes leave on the final tick; once all have gone,
+  // the sim's drain of the bus into the log need not wait its full time.
+  bool gone_said = false;
+  auto robots_gone = [&] {
+    for (const Child& c : kids) {
+      if ((c.role == Role::kVision || c.role == Role::kController) && !c.done) return false;
+    }
+    return true;
+  };
   bool interrupted = false;
   bool aborted = false;
   while (!kids[sim_index].done) {
     reap(kids);
+    if (loop_ended && !gone_said && loop_sock[0] >= 0 && robots_gone()) {
+      (void)!send(loop_sock[0], "gone\n", 5, MSG_NOSIGNAL);
+      gone_said = true;
+    }
     if (shoal::app::stop_requested()) {
       interrupted = true;
       break;
@@ -540,7 +553,8 @@ int run(int argc, char** argv) {
       }
     }
     if (aborted) break;
-    wait_for_loop_notice(20);
+    // Watching for the robots' exits closely while the sim drains.
+    wait_for_loop_notice(loop_ended && !gone_said ? 2 : 20);
   }
   wait_for_loop_notice(0);  // an end said just before the sim left
   if (loop_sock[0] >= 0) close(loop_sock[0]);

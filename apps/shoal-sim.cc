@@ -4,10 +4,14 @@
 #include <poll.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <deque>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <utility>
 
@@ -35,17 +39,64 @@ const char* kUsage =
     "                       memory, for shoal-vision on this host; not for --vision-name robots)\n"
     "  --report FILE        at the end (also after an error): a line per event (`event TEXT`),\n"
     "                       per process that stopped answering (`failed NAME`), `error TEXT`, and\n"
-    "                       `loop WALL_S CPU_S` (the loop's wall time and this process's CPU time)\n"
+    "                       `loop WALL_S CPU_S` (the loop's wall time and this process's CPU time),\n"
+    "                       `drain S robots-gone|full-time` (reading the bus into the log after the\n"
+    "                       final tick: S seconds, ended when the robots had gone or at its 0.2 s)\n"
     "  --loop-fd FD         write `start` to the socket FD when the loop starts (after the handshake)\n"
     "                       and `end` when it ends (before the final tick), each time waiting up to\n"
-    "                       1 s for an answer, then close it: shoal-run reads its processes' CPU\n"
-    "                       clocks meanwhile\n"
+    "                       1 s for the answer `ok` (shoal-run reads its processes' CPU clocks\n"
+    "                       meanwhile); after the final tick, `gone` on FD (every robot-side\n"
+    "                       process has exited) ends the bus's drain into the log once it is quiet\n"
     "  --controller-name ID=TEXT, --vision-name ID=TEXT\n"
     "                       what the messages call robot ID's process when it is not ours\n"
     "                       (shoal-run --controller and --vision set them)\n"
     "  --profile NAME|FILE  overlay config/profiles/NAME.yaml (or FILE) on the scenario\n"
     "  --set PATH=VALUE     set one scenario key, e.g. followers.*.controller.slot.lateral_m=0.3\n"
     "                       or robot.drag.heave_cd=10 (repeatable; the last word wins)\n";
+
+// The socket of --loop-fd, read by lines.
+class LoopSocket {
+ public:
+  explicit LoopSocket(int fd) : fd_(fd) {}
+  // Writes `line` and a newline; false if the reader has gone (no SIGPIPE: it is ignored).
+  bool say(const std::string& line) {
+    const std::string l = line + "\n";
+    return write(fd_, l.data(), l.size()) == static_cast<ssize_t>(l.size());
+  }
+  // Waits up to timeout_ms for the line `want` and takes it (the other lines stay).
+  bool wait_for(const std::string& want, int timeout_ms) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+    while (true) {
+      for (size_t eol; (eol = buf_.find('\n')) != std::string::npos; buf_.erase(0, eol + 1)) {
+        lines_.push_back(buf_.substr(0, eol));
+      }
+      const auto it = std::find(lines_.begin(), lines_.end(), want);
+      if (it != lines_.end()) {
+        lines_.erase(it);
+        return true;
+      }
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+          deadline - std::chrono::steady_clock::now());
+      pollfd p{fd_, POLLIN, 0};
+      if (closed_ || poll(&p, 1, static_cast<int>(std::max<int64_t>(0, left.count()))) <= 0) {
+        return false;
+      }
+      char b[64];
+      const ssize_t n = read(fd_, b, sizeof b);
+      if (n <= 0) {
+        closed_ = true;  // the reader has gone: no word will come
+        return false;
+      }
+      buf_.append(b, static_cast<size_t>(n));
+    }
+  }
+
+ private:
+  int fd_;
+  bool closed_ = false;
+  std::string buf_;
+  std::deque<std::string> lines_;
+};
 
 // The --report file: what went wrong with whom, for the program that started the run.
 void write_report(const std::string& path, const shoal::sim::RunStats& st, const std::string& error) {
@@ -60,6 +111,9 @@ void write_report(const std::string& path, const shoal::sim::RunStats& st, const
   for (const std::string& n : st.failed) out << "failed " << one_line(n) << "\n";
   if (!error.empty()) out << "error " << one_line(error) << "\n";
   if (st.wall_time_s > 0) out << "loop " << st.wall_time_s << " " << st.cpu_s << "\n";
+  if (st.drain_end != shoal::sim::DrainEnd::kNone) {
+    out << "drain " << st.drain_s << " " << shoal::sim::drain_end_name(st.drain_end) << "\n";
+  }
   if (!out) std::fprintf(stderr, "shoal-sim: cannot write the report %s\n", path.c_str());
 }
 
@@ -148,16 +202,15 @@ int run(int argc, char** argv) {
     // The one who asked may have gone: no SIGPIPE, the run goes on.
     std::signal(SIGPIPE, SIG_IGN);
     // Each notice waits (up to 1 s) for the reader's answer, so that it has read the robots'
-    // clocks before any of them goes on: the first stop's inputs, the final tick.
-    opt.on_loop = [fd](shoal::sim::LoopEdge edge) {
-      const bool start = edge == shoal::sim::LoopEdge::kStart;
-      if ((start ? write(fd, "start\n", 6) : write(fd, "end\n", 4)) > 0) {
-        pollfd p{fd, POLLIN, 0};
-        char ack[16];
-        if (poll(&p, 1, 1000) > 0) (void)!read(fd, ack, sizeof ack);
+    // clocks before any of them goes on: the first stop's inputs, the final tick. The socket
+    // stays open until this process exits.
+    auto loop = std::make_shared<LoopSocket>(fd);
+    opt.on_loop = [loop](shoal::sim::LoopEdge edge) {
+      if (loop->say(edge == shoal::sim::LoopEdge::kStart ? "start" : "end")) {
+        loop->wait_for("ok", 1000);
       }
-      if (!start) close(fd);
     };
+    opt.robots_gone = [loop](int timeout_ms) { return loop->wait_for("gone", timeout_ms); };
   }
   const std::string report = f.get("report");
   shoal::sim::RunStats st;

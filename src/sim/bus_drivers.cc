@@ -218,9 +218,7 @@ class BusRun {
     out_->send(channels::kTick, sc.tick, e_.time_us());
     // Every robot's processes listen on their own buses: the final tick goes there too.
     for (const RobotSpec& r : s_.robots) out_->repeat_on_robot_buses(r.id, true);
-    const auto t_end = SteadyClock::now();
-    // Let the processes see the final tick and drain their last messages into the log.
-    while (std::chrono::duration<double>(SteadyClock::now() - t_end).count() < 0.2) bus_.handle(20);
+    drain_after_final_tick();
     st_.sim_time_s = static_cast<double>(e_.time_us()) * 1e-6;
     st_.received = bus_.stats().received;
     st_.dropped = bus_.stats().dropped();
@@ -234,6 +232,36 @@ class BusRun {
  private:
   double wall() const { return seconds_since(t0_); }
   bool stop_requested() const { return opt_.should_stop && opt_.should_stop(); }
+
+  // Lets the processes see the final tick and reads their last messages into the log: for
+  // kMaxDrain_s, or, once every robot-side process has exited (RunOptions::robots_gone),
+  // until the bus has been quiet for 5 ms. A process that has exited has sent everything, and
+  // a datagram sent on the host is in the socket when its send returns (a softirq deferred
+  // under load takes well under 5 ms).
+  void drain_after_final_tick() {
+    constexpr double kMaxDrain_s = 0.2;
+    constexpr int kQuiet_ms = 5;
+    const auto t_end = SteadyClock::now();
+    auto left_ms = [&] {
+      return static_cast<int>(std::ceil((kMaxDrain_s - seconds_since(t_end)) * 1000.0));
+    };
+    bool gone = false;
+    st_.drain_end = DrainEnd::kFullTime;
+    for (int ms = left_ms(); ms > 0; ms = left_ms()) {
+      if (gone) {
+        if (bus_.handle(std::min(ms, kQuiet_ms)) > 0) continue;
+        st_.drain_end = DrainEnd::kRobotsGone;
+        break;
+      }
+      if (opt_.robots_gone) {
+        bus_.handle(0);
+        gone = opt_.robots_gone(std::min(ms, 2));
+      } else {
+        bus_.handle(std::min(ms, 20));
+      }
+    }
+    st_.drain_s = seconds_since(t_end);
+  }
 
   // How the messages name a robot's processes: ours by their command line, another by what
   // started it (RunOptions::controller_names, shoal-run --controller ID=CMD).

@@ -22,6 +22,15 @@ const char* run_mode_name(RunMode m) {
   return "unknown";
 }
 
+const char* drain_end_name(DrainEnd d) {
+  switch (d) {
+    case DrainEnd::kNone: return "none";
+    case DrainEnd::kFullTime: return "full-time";
+    case DrainEnd::kRobotsGone: return "robots-gone";
+  }
+  return "unknown";
+}
+
 RunStats run_scenario(const Scenario& s_in, const RunOptions& opt) {
   Scenario s = s_in;
   if (opt.duration_s > 0) s.duration_s = opt.duration_s;

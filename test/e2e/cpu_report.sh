@@ -61,4 +61,12 @@ for f in "$WORK"/*.procs/shoal-controller_R*.log; do
   python3 -c "import sys; sys.exit(0 if $left < 0.5 else 1)" ||
     fail "$(basename "$f"): left $left s after the final tick (waited for a timeout)"
 done
+# Robot 4's shell is still busy after the final tick, so shoal-run cannot say that the robots'
+# processes have gone: the sim reads the bus into the log for its full 0.2 s.
+drain=$(sed -n 's/^drain //p' "$WORK"/*.procs/sim.report)
+echo "drain after the final tick: $drain"
+case "$drain" in
+  *" full-time") ;;
+  *) fail "the drain ended before robot 4's process had gone: $drain" ;;
+esac
 echo "PASS"

@@ -23,6 +23,11 @@ const char* run_mode_name(RunMode m);  // "lockstep", "realtime", "in-process"
 // The two ends of a run's loop, where its wall and CPU time are measured from and to.
 enum class LoopEdge { kStart, kEnd };
 
+// Over LCM, how the drain of the bus into the log after the final tick ended: at its limit, or
+// once the robots' processes had gone and the bus was quiet (RunOptions::robots_gone).
+enum class DrainEnd { kNone, kFullTime, kRobotsGone };
+const char* drain_end_name(DrainEnd d);  // "none", "full-time", "robots-gone"
+
 struct RunOptions {
   RunMode mode = RunMode::kLockstep;
   std::optional<PerceptionMode> perception;  // empty: the scenario's
@@ -43,6 +48,12 @@ struct RunOptions {
   // Called when the loop starts (after the handshake, before the first stop) and when it ends
   // (after the final tick): shoal-run reads its processes' CPU clocks then (shoal-sim --loop-fd).
   std::function<void(LoopEdge)> on_loop;
+  // Over LCM, after the final tick the sim reads the bus into the log for up to 0.2 s, so that
+  // what the robots' processes sent last is not lost. When set (shoal-run, through shoal-sim
+  // --loop-fd), this waits up to timeout_ms for word that every robot-side process has exited
+  // and returns true once it has: the drain then ends as soon as the bus has been quiet for
+  // 5 ms.
+  std::function<bool(int timeout_ms)> robots_gone;
   // What the messages call robot id's controller or vision when it is not ours (shoal-run
   // --controller ID=CMD); absent: "shoal-controller --robot ID", "shoal-vision --robot ID".
   std::map<int, std::string> controller_names, vision_names;
@@ -62,6 +73,8 @@ struct RunStats {
   std::vector<std::string> failed;               // processes that stopped answering
   uint64_t final_hash = 0;                       // World::state_hash() at the end
   bool interrupted = false;                      // stopped before the scenario's end
+  DrainEnd drain_end = DrainEnd::kNone;          // over LCM: how the final drain ended
+  double drain_s = 0.0;                          // and how long it took
   double real_time_factor() const { return wall_time_s > 0 ? sim_time_s / wall_time_s : 0.0; }
 };
 
