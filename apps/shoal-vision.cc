@@ -101,9 +101,12 @@ int run(int argc, char** argv) {
   vision::VisionParams params;
   if (flags.has("config")) {
     const std::string path = flags.get("config");
-    ConfigNode root = ConfigNode::load_file(path);
+    // Parsed once (yaml-cpp takes milliseconds over a 50-robot scenario, in every vision).
+    const std::string text = read_text_file(path);
+    const YAML::Node tree = ConfigNode::parse(text, path);
+    ConfigNode root(tree, path, "");
     if (root.has("leaders") || root.has("followers")) {
-      Scenario sc = load_scenario_file(path, -1, overrides);
+      Scenario sc = load_scenario_tree(tree, text, path, -1, resolve_overrides(overrides));
       sc.robot_by_id(robot_id);  // throws for an id the scenario does not have
       params = vision::load_vision_params(sc.vision);
       model = sc.robot;

@@ -137,8 +137,14 @@ Scenario load_scenario_text(const std::string& text, const std::string& name,
 Scenario load_scenario_text(const std::string& text, const std::string& name,
                             int64_t seed_override, const ResolvedOverrides& o,
                             const std::string* robot_model_text) {
+  return load_scenario_tree(ConfigNode::parse(text, name), text, name, seed_override, o,
+                            robot_model_text);
+}
+
+Scenario load_scenario_tree(YAML::Node tree, const std::string& text, const std::string& name,
+                            int64_t seed_override, const ResolvedOverrides& o,
+                            const std::string* robot_model_text) {
   // The merged tree keeps the file's nodes, so errors on keys no override wrote keep FILE:LINE.
-  YAML::Node tree = ConfigNode::parse(text, name);
   const auto origins = std::make_shared<KeyOrigins>();
   apply_overrides(tree, ConfigTree::kScenario, o, origins.get());
   record_applied(tree, o);

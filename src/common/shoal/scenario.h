@@ -128,6 +128,11 @@ Scenario load_scenario_file(const std::string& path, int64_t seed_override, cons
 Scenario load_scenario_text(const std::string& text, const std::string& name,
                             int64_t seed_override, const ResolvedOverrides& o,
                             const std::string* robot_model_text = nullptr);
+// The same from `tree`, the text already parsed (ConfigNode::parse(text, name)), which the
+// overrides modify: for a caller that has parsed the file to see what it holds.
+Scenario load_scenario_tree(YAML::Node tree, const std::string& text, const std::string& name,
+                            int64_t seed_override, const ResolvedOverrides& o,
+                            const std::string* robot_model_text = nullptr);
 
 // Small deterministic generator (splitmix64), identical on every platform and standard library;
 // every random draw in shoal goes through it, seeded from the scenario.
