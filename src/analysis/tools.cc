@@ -2,38 +2,24 @@
 
 #include <sys/stat.h>
 
-#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
-#include <memory>
 #include <regex>
 #include <sstream>
 
 #include "shoal/channels.h"
-#include "shoal/controller/controller.h"
 #include "shoal/convert.h"
 #include "shoal/depth_t.hpp"
 #include "shoal/fin_cmd_t.hpp"
-#include "shoal/image_t.hpp"
-#include "shoal/led_rays_t.hpp"
 #include "shoal/leader_estimate_t.hpp"
 #include "shoal/truth_t.hpp"
-#include "shoal/vision/vision.h"
 
 namespace shoal::analysis {
 namespace {
 
 bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-// Robot id of a per-robot channel SHOAL_R<id>_KIND, or -1.
-int robot_of(const std::string& ch) {
-  if (ch.rfind("SHOAL_R", 0) != 0) return -1;
-  char* end = nullptr;
-  const long id = std::strtol(ch.c_str() + 7, &end, 10);
-  return (end && *end == '_') ? static_cast<int>(id) : -1;
 }
 
 // Bytes of a message with its wall-clock fields cleared.
@@ -166,130 +152,6 @@ size_t export_csv(const LogContents& log, const std::string& dir) {
     }
   }
   return rows;
-}
-
-ReplayResult replay_log(const LogContents& log, const Scenario& s) {
-  struct TickInputs {
-    int64_t utime = 0;
-    const LogEvent* left = nullptr;
-    const LogEvent* right = nullptr;
-    const LogEvent* rays = nullptr;
-    const LogEvent* depth = nullptr;
-    const LogEvent* estimate = nullptr;
-    const LogEvent* fins = nullptr;
-  };
-  const int n = static_cast<int>(s.robots.size());
-  std::vector<std::map<int64_t, TickInputs>> ticks(static_cast<size_t>(n));
-  auto tick_of = [](const LogEvent& ev, int64_t* tick, int64_t* utime) {
-    // Every per-robot message starts with utime, then tick (int64, big-endian), after the hash.
-    if (ev.data.size() < 24) return false;
-    auto be = [&](size_t off) {
-      uint64_t v = 0;
-      for (size_t i = 0; i < 8; ++i) v = (v << 8) | ev.data[off + i];
-      return static_cast<int64_t>(v);
-    };
-    *utime = be(8);
-    *tick = be(16);
-    return true;
-  };
-  for (const LogEvent& ev : log.events) {
-    const int id = robot_of(ev.channel);
-    if (id < 0 || id >= n) continue;
-    int64_t tick = 0, utime = 0;
-    if (!tick_of(ev, &tick, &utime)) continue;
-    TickInputs& t = ticks[static_cast<size_t>(id)][tick];
-    t.utime = utime;
-    if (ends_with(ev.channel, "_CAM_LEFT")) t.left = &ev;
-    else if (ends_with(ev.channel, "_CAM_RIGHT")) t.right = &ev;
-    else if (ends_with(ev.channel, "_LED_RAYS")) t.rays = &ev;
-    else if (ends_with(ev.channel, "_DEPTH")) t.depth = &ev;
-    else if (ends_with(ev.channel, "_LEADER")) t.estimate = &ev;
-    else if (ends_with(ev.channel, "_FINS")) t.fins = &ev;
-  }
-
-  ReplayResult r;
-  const vision::VisionParams vp = vision::load_vision_params(ConfigNode(s.vision));
-  for (const RobotSpec& spec : s.robots) {
-    const int id = spec.id;
-    std::unique_ptr<vision::Vision> vis;
-    if (spec.role == Role::kFollower) vis = std::make_unique<vision::Vision>(s.robot, vp);
-    controller::Controller ctrl = controller::Controller::from_scenario(s, id);
-    image_t left, right;
-    led_rays_t rays;
-    std::vector<Eigen::Vector3d> ray_vec;
-    leader_estimate_t replayed, logged;
-    for (const auto& [tick, in] : ticks[static_cast<size_t>(id)]) {
-      if (!in.depth) continue;  // not a perception tick of this robot
-      const std::string where = "robot " + std::to_string(id) + ", tick " + std::to_string(tick) +
-                                " (t = " + std::to_string(static_cast<double>(in.utime) * 1e-6) + " s)";
-      const LeaderEstimate* est = nullptr;
-      if (vis) {
-        if (in.rays) {
-          decode_event(*in.rays, &rays);
-          ray_vec.resize(rays.rays.size());
-          for (size_t i = 0; i < rays.rays.size(); ++i) {
-            ray_vec[i] = Eigen::Vector3d(rays.rays[i][0], rays.rays[i][1], rays.rays[i][2]);
-          }
-          est = &vis->process_rays(ray_vec.data(), static_cast<int>(ray_vec.size()), in.utime, tick);
-        } else if (in.left || in.right) {
-          const bool has_l = in.left && decode_event(*in.left, &left);
-          const bool has_r = in.right && decode_event(*in.right, &right);
-          est = &vis->process(has_l ? left.data.data() : nullptr, has_r ? right.data.data() : nullptr,
-                              in.utime, tick);
-        }
-        if (est && in.estimate && decode_event(*in.estimate, &logged)) {
-          to_message(*est, &replayed);
-          replayed.robot_id = logged.robot_id;
-          replayed.processing_ms = logged.processing_ms = 0.0f;
-          ++r.estimates_compared;
-          if (replayed.getEncodedSize() != logged.getEncodedSize() ||
-              [&] {
-                std::vector<uint8_t> a(static_cast<size_t>(replayed.getEncodedSize())),
-                    b(static_cast<size_t>(logged.getEncodedSize()));
-                replayed.encode(a.data(), 0, static_cast<int>(a.size()));
-                logged.encode(b.data(), 0, static_cast<int>(b.size()));
-                return a != b;
-              }()) {
-            r.identical = false;
-            std::ostringstream o;
-            o.precision(9);
-            o << where << ": the leader estimate differs: logged seen=" << logged.seen << " leaders="
-              << logged.num_leaders;
-            if (!logged.leaders.empty()) o << " distance=" << logged.leaders[0].distance_m;
-            o << ", replayed seen=" << replayed.seen << " leaders=" << replayed.num_leaders;
-            if (!replayed.leaders.empty()) o << " distance=" << replayed.leaders[0].distance_m;
-            r.first_difference = o.str();
-            return r;
-          }
-        }
-      }
-      depth_t d;
-      decode_event(*in.depth, &d);
-      controller::ControllerInputs ci;
-      ci.utime = in.utime;
-      ci.estimate = est;
-      ci.has_depth = true;
-      ci.depth_m = d.depth_m;
-      const FinCommand& cmd = ctrl.step(ci);
-      if (in.fins) {
-        fin_cmd_t f;
-        decode_event(*in.fins, &f);
-        ++r.commands_compared;
-        if (!(from_message(f) == cmd)) {
-          r.identical = false;
-          std::ostringstream o;
-          o.precision(9);
-          o << where << ": the fin command differs: logged (" << f.caudal_hz << ", "
-            << f.pectoral_left_hz << ", " << f.pectoral_right_hz << ", " << f.dorsal_hz
-            << ") Hz, replayed (" << cmd.hz[0] << ", " << cmd.hz[1] << ", " << cmd.hz[2] << ", "
-            << cmd.hz[3] << ") Hz";
-          r.first_difference = o.str();
-          return r;
-        }
-      }
-    }
-  }
-  return r;
 }
 
 }  // namespace shoal::analysis

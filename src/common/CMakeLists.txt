@@ -12,7 +12,7 @@ add_custom_target(shoal_version
   BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/shoal/version.h
   COMMENT "shoal version header" VERBATIM)
 add_library(shoal_common config.cc bluebot.cc lens.cc bus.cc udpm.cc scenario.cc overrides.cc
-                         convert.cc shm_images.cc cpu.cc)
+                         convert.cc shm_images.cc cpu.cc node_protocol.cc bus_transport.cc)
 add_library(shoal::common ALIAS shoal_common)
 add_dependencies(shoal_common shoal_version)
 target_include_directories(shoal_common PUBLIC

@@ -1,46 +1,17 @@
-// In process: the engine calls the vision and controller cores directly, one robot at a time.
+// In process: the engine runs each robot's vision and controller nodes directly, one robot at
+// a time, with no bus between them.
 #include "drivers.h"
 
-
-#include <lcm/lcm-cpp.hpp>
-#include <unistd.h>
-
-#include <algorithm>
-#include <cerrno>
-#include <chrono>
-#include <cmath>
-#include <condition_variable>
-#include <cstdio>
-#include <cstring>
-#include <deque>
-#include <functional>
 #include <memory>
-#include <mutex>
-#include <set>
-#include <sstream>
 #include <stdexcept>
-#include <thread>
+#include <vector>
 
-#include "shoal/bus.h"
 #include "shoal/channels.h"
-#include "shoal/controller/controller.h"
+#include "shoal/controller/node.h"
 #include "shoal/convert.h"
-#include "shoal/depth_t.hpp"
-#include "shoal/fin_cmd_t.hpp"
-#include "shoal/hello_t.hpp"
-#include "shoal/image_t.hpp"
-#include "shoal/led_rays_t.hpp"
-#include "shoal/leader_estimate_t.hpp"
-#include "shoal/run_info_t.hpp"
-#include "shoal/run_summary_t.hpp"
+#include "shoal/node_transport.h"
 #include "shoal/sim/engine.h"
-#include "shoal/sim/renderer.h"
-#include "shoal/tick_t.hpp"
-#include "shoal/truth_t.hpp"
-#include "shoal/version.h"
-#include "shoal/vision/blobs_message.h"
-#include "shoal/vision/vision.h"
-#include "shoal/vision_blobs_t.hpp"
+#include "shoal/vision/node.h"
 
 #include "driver_util.h"
 #include "log_writer.h"
@@ -58,25 +29,38 @@ RunStats run_in_process(const Scenario& s, const RunOptions& opt, PerceptionMode
   out.set_log_images(opt.log_images);
   out.send(channels::kRunInfo, make_run_info(s, opt, perception), 0);
 
+  // Each robot's vision and controller are the nodes the robot runs (shoal/vision/node.h,
+  // shoal/controller/node.h), the cycle for cycle the processes run in lockstep; what they say
+  // is held (HeldOutputs) and sent on below, in the robots' order.
+  struct Robot {
+    explicit Robot(bool blobs) : held(blobs) {}
+    HeldOutputs held;
+    std::unique_ptr<vision::VisionNode> vision;
+    std::unique_ptr<controller::ControllerNode> controller;
+  };
   const vision::VisionParams vp = vision::load_vision_params(ConfigNode(s.vision));
-  std::vector<std::unique_ptr<vision::Vision>> visions(s.robots.size());
-  std::vector<controller::Controller> ctrls;
+  std::vector<std::unique_ptr<Robot>> robots;
   for (const RobotSpec& r : s.robots) {
-    if (r.role == Role::kFollower) visions[static_cast<size_t>(r.id)] = std::make_unique<vision::Vision>(s.robot, vp);
-    ctrls.push_back(controller::Controller::from_scenario(s, r.id));
+    robots.push_back(std::make_unique<Robot>(e.rendered() && out.active()));
+    Robot& rb = *robots.back();
+    if (r.role == Role::kFollower) {
+      vision::VisionNodeOptions vo;
+      vo.robot_id = r.id;
+      vo.timing = vision::Timing::kZero;
+      rb.vision = std::make_unique<vision::VisionNode>(s.robot, vp, vo, &rb.held);
+    }
+    rb.controller = std::make_unique<controller::ControllerNode>(
+        s, r.id, controller::ControllerNodeOptions{}, &rb.held);
   }
   // Rendered: each follower's vision runs on the render thread that made its images, right
   // after them (Engine::on_images), so the visions of a stop share the render threads; its
   // estimate is published in the robots' order below, as before. Its time is in "render".
-  std::vector<const LeaderEstimate*> estimates(s.robots.size(), nullptr);
   if (e.rendered()) {
     e.on_images([&](int id, const uint8_t* left, const uint8_t* right) {
-      estimates[static_cast<size_t>(id)] =
-          &visions[static_cast<size_t>(id)]->process(left, right, e.time_us(), e.tick());
+      robots[static_cast<size_t>(id)]->vision->on_frames(e.time_us(), e.tick(), left, right);
     });
   }
   Scratch sc;
-  vision_blobs_t blobs_msg;  // as shoal-vision publishes after each image cycle's estimate
   Progress progress(opt.progress, s.duration_s);
   const LoopClock loop(opt);
   while (true) {
@@ -89,43 +73,35 @@ RunStats run_in_process(const Scenario& s, const RunOptions& opt, PerceptionMode
       break;
     }
     for (int id : e.due()) {
-      const double depth = send_sensors(e, id, out, sc, &st);
-      const LeaderEstimate* est = nullptr;
-      if (e.is_follower(id)) {
-        vision::Vision& v = *visions[static_cast<size_t>(id)];
-        StageTimer t(&st, "vision");
-        if (e.rendered()) {
-          // The same two images the vision process would pair, left and right of this tick,
-          // seen on the render thread (send_sensors rendered them).
-          est = estimates[static_cast<size_t>(id)];
-          estimates[static_cast<size_t>(id)] = nullptr;
-          if (est == nullptr) throw std::logic_error("in-process vision: no estimate this stop");
-        } else {
-          const auto& rays = e.led_rays(id);
-          est = &v.process_rays(rays.data(), static_cast<int>(rays.size()), e.time_us(), e.tick());
-        }
-        to_message(*est, &sc.estimate);
-        sc.estimate.robot_id = id;
-        sc.estimate.processing_ms = 0.0f;
-        out.send(channels::leader(id), sc.estimate, e.time_us());
-        if (e.rendered() && out.active()) {
-          vision::to_message(v, &blobs_msg);
-          blobs_msg.robot_id = id;
-          out.send(channels::blobs(id), blobs_msg, e.time_us());
+      send_sensors(e, id, out, sc, &st);
+      Robot& r = *robots[static_cast<size_t>(id)];
+      {
+        StageTimer t(&st, "controller");
+        r.controller->on_depth(sc.depth, 0.0);  // a leader's cycle; a follower's waits
+      }
+      if (r.vision) {
+        {
+          StageTimer t(&st, "vision");
+          // Rendered: the same two images the vision process would pair, left and right of
+          // this tick, seen on the render thread (send_sensors rendered them).
+          if (!e.rendered()) {
+            const auto& rays = e.led_rays(id);
+            r.vision->on_rays(rays.data(), static_cast<int>(rays.size()), e.time_us(), e.tick());
+          }
+          if (r.held.estimate == nullptr) {
+            throw std::logic_error("in-process vision: no estimate this stop");
+          }
+          out.send(channels::leader(id), *r.held.estimate, e.time_us());
+          if (r.held.blobs) out.send(channels::blobs(id), *r.held.blobs, e.time_us());
         }
         ++st.cycles[proc_name("vision", id)];
-      }
-      controller::ControllerInputs in;
-      in.utime = e.time_us();
-      in.estimate = est;
-      in.has_depth = true;
-      in.depth_m = depth;
-      const FinCommand& cmd = [&]() -> const FinCommand& {
         StageTimer t(&st, "controller");
-        return ctrls[static_cast<size_t>(id)].step(in);
-      }();
-      out.send(channels::fins(id), to_message(cmd, e.time_us(), e.tick(), id), e.time_us());
-      e.set_command(id, cmd);
+        r.controller->on_estimate(*r.held.estimate, 0.0);
+      }
+      if (!r.held.has_fins) throw std::logic_error("in-process controller: no command this stop");
+      out.send(channels::fins(id), r.held.fins, e.time_us());
+      e.set_command(id, from_message(r.held.fins));
+      r.held.clear();
       ++st.cycles[proc_name("controller", id)];
     }
     e.fill_truth(&sc.truth);
