@@ -57,6 +57,28 @@ TEST(VisionParams, WrongTypeIsNamed) {
   EXPECT_NE(load_error("vision:\n  max_leaders: many\n").find("max_leaders"), std::string::npos);
 }
 
+// One range table: what a file may not say, a program may not set either.
+TEST(VisionParams, FileAndProgramAreHeldToTheSameBounds) {
+  EXPECT_NE(load_error("vision:\n  duplicate_tol_deg: 31\n").find("duplicate_tol_deg"),
+            std::string::npos);
+  VisionParams p;
+  p.duplicate_tol_rad = deg2rad(31.0);
+  EXPECT_EQ(p.check(), "duplicate_tol_deg: must be in [0, 30] degrees");
+  p.duplicate_tol_rad = deg2rad(30.0);  // the bound itself is allowed in both
+  EXPECT_EQ(p.check(), "");
+  EXPECT_EQ(load_error("vision:\n  duplicate_tol_deg: 30\n"), "");
+  p.pair_azimuth_tol_rad = 0.0;  // open at 0
+  EXPECT_EQ(p.check(), "pair_azimuth_tol_deg: must be in (0, 45] degrees");
+  EXPECT_NE(load_error("vision:\n  pair_azimuth_tol_deg: 0\n").find("pair_azimuth_tol_deg"),
+            std::string::npos);
+  VisionParams q;
+  q.max_leaders = 65;
+  EXPECT_EQ(q.check(), "max_leaders: must be in [1, 64]");
+  q.max_leaders = 4;
+  q.max_distance_m = q.min_distance_m;
+  EXPECT_EQ(q.check(), "max_distance_m: must be > min_distance_m");
+}
+
 TEST(VisionParams, ConstructorRejectsInvalidParams) {
   VisionParams p;
   p.max_distance_m = 0.01;
