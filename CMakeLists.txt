@@ -50,6 +50,7 @@ endif()
 
 include(GNUInstallDirs)
 include(ShoalHelpers)
+include(ShoalProtocol)
 string(TIMESTAMP SHOAL_BUILD_DATE "%Y-%m-%d" UTC)
 
 add_subdirectory(lcmtypes)

@@ -28,7 +28,7 @@ foreach(module common controller vision)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/src/${module}/shoal/
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/shoal FILES_MATCHING PATTERN "*.h")
 endforeach()
-install(FILES ${PROJECT_BINARY_DIR}/generated/shoal/version.h
+install(FILES ${PROJECT_BINARY_DIR}/generated/shoal/version.h ${PROJECT_BINARY_DIR}/generated/shoal/protocol.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/shoal)
 install(DIRECTORY ${PROJECT_BINARY_DIR}/lcmtypes/cpp/shoal/
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/shoal FILES_MATCHING PATTERN "*.hpp")

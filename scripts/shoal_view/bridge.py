@@ -18,7 +18,7 @@ import re
 
 import rerun as rr
 
-from shoal import (depth_t, fin_cmd_t, hello_t, image_t, leader_estimate_t, led_rays_t,
+from shoal import (depth_t, fin_cmd_t, hello_t, image_t, leader_estimate_t, led_rays_t, protocol,
                    run_info_t, run_summary_t, tick_t, truth_t)
 
 from .scene import LED_DARK, LED_LIT, WALL, WATER, Scene, in_robot_frame, slot_position, wrap
@@ -36,7 +36,7 @@ BLOB_COLORS = {  # role -> colour; names in BLOB_ROLES
     'led1': (60, 255, 60), 'led2': (60, 220, 160), 'led3': (160, 255, 60),
     'reflection': (255, 60, 60), 'duplicate': (200, 200, 200), 'rejected': (255, 160, 0),
     'unused': (120, 120, 255), 'lone': (255, 255, 60)}
-ROBOT_CHANNEL = re.compile(r'^SHOAL_R(\d+)_(CAM_LEFT|CAM_RIGHT|DEPTH|LEADER|FINS|LED_RAYS|BLOBS)$')
+ROBOT_CHANNEL = protocol.ROBOT_CHANNEL
 EVENT_TIME = re.compile(r'\(t = ([0-9.]+) s\)|at t = ([0-9.]+) s')
 
 
@@ -98,23 +98,23 @@ class Bridge:
         m = ROBOT_CHANNEL.match(channel)
         if m:
             rid, kind = int(m.group(1)), m.group(2)
-            if kind in ('CAM_LEFT', 'CAM_RIGHT'):
+            if kind in (protocol.CAM_LEFT, protocol.CAM_RIGHT):
                 return self.on_image(rid, self.decode(image_t, data))
-            if kind == 'DEPTH':
+            if kind == protocol.DEPTH:
                 return self.on_depth(rid, self.decode(depth_t, data))
-            if kind == 'LEADER':
+            if kind == protocol.LEADER:
                 return self.on_estimate(rid, self.decode(leader_estimate_t, data))
-            if kind == 'FINS':
+            if kind == protocol.FINS:
                 return self.on_fins(rid, self.decode(fin_cmd_t, data))
-            if kind == 'BLOBS' and vision_blobs_t is not None:
+            if kind == protocol.BLOBS and vision_blobs_t is not None:
                 return self.on_blobs(rid, self.decode(vision_blobs_t, data))
-            if kind == 'LED_RAYS':
+            if kind == protocol.LED_RAYS:
                 return self.count('led_rays')  # analytic perception: no images to show
-        handlers = {'SHOAL_TRUTH': (truth_t, self.on_truth),
-                    'SHOAL_RUN_INFO': (run_info_t, self.on_run_info),
-                    'SHOAL_RUN_SUMMARY': (run_summary_t, self.on_summary),
-                    'SHOAL_HELLO': (hello_t, self.on_hello),
-                    'SHOAL_TICK': (tick_t, lambda m: self.count('tick'))}
+        handlers = {protocol.TRUTH: (truth_t, self.on_truth),
+                    protocol.RUN_INFO: (run_info_t, self.on_run_info),
+                    protocol.RUN_SUMMARY: (run_summary_t, self.on_summary),
+                    protocol.HELLO: (hello_t, self.on_hello),
+                    protocol.TICK: (tick_t, lambda m: self.count('tick'))}
         if channel in handlers:
             cls, fn = handlers[channel]
             return fn(self.decode(cls, data))

@@ -16,8 +16,6 @@ USAGE = """shoal-view: watch a shoal run in Rerun's web viewer (bound to 127.0.0
       open a recorded run in the web viewer (a log is converted first)
 The web viewer is at http://127.0.0.1:P (default P = 9090; its data server takes P + 1)."""
 
-DEFAULT_URL = 'udpm://239.255.76.67:7668?ttl=0&recv_buf_size=8388608'
-
 
 def need_rerun():
     try:
@@ -39,14 +37,14 @@ def recording(name):
 
 def record(log_path, out, quiet=False, speed=1.0, from_s=0.0):
     """Converts LOG into FILE.rrd; returns (bridge, reader)."""
-    from shoal import run_info_t
+    from shoal import protocol, run_info_t
 
     from . import layout
     from .bridge import Bridge
     from .logread import Reader
     from .scene import Scene
     reader = Reader(log_path)
-    first = reader.first('SHOAL_RUN_INFO')
+    first = reader.first(protocol.RUN_INFO)
     scene = Scene.from_run_info(run_info_t.decode(first)) if first else Scene()
     rec = recording(os.path.basename(log_path))
     rec.save(out, default_blueprint=layout.blueprint(scene, speed) if first else None)
@@ -56,7 +54,7 @@ def record(log_path, out, quiet=False, speed=1.0, from_s=0.0):
     for channel, data in reader:
         # Every shoal message starts with its utime (after LCM's 8-byte fingerprint); the
         # announcements' is the wall clock, and the run info is needed whenever it comes.
-        if (from_s > 0 and channel not in ('SHOAL_RUN_INFO', 'SHOAL_HELLO') and len(data) >= 16
+        if (from_s > 0 and channel not in (protocol.RUN_INFO, protocol.HELLO) and len(data) >= 16
                 and struct.unpack('>q', data[8:16])[0] < from_s * 1e6):
             continue
         bridge.handle(channel, data)
@@ -115,7 +113,8 @@ def cmd_live(a):
     from .bridge import Bridge
     from .live import Live
     from .server import Server, ServerError
-    url = a.lcm_url or os.environ.get('LCM_DEFAULT_URL') or DEFAULT_URL
+    from shoal import protocol
+    url = a.lcm_url or os.environ.get('LCM_DEFAULT_URL') or protocol.SIM_BUS_URL
     stop = threading.Event()  # Ctrl-C or SIGTERM, from the start on: leave cleanly
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())

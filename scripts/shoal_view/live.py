@@ -14,24 +14,18 @@ import threading
 import time
 
 import lcm
-from shoal import image_t, shm_images_t
+from shoal import image_t, protocol, shm_images_t
 
 from .bridge import Bridge
 from .shm import Frames
 
-CAMERA_PORT_OFFSET = 200
-ORDER = ('SHOAL_RUN_INFO', 'SHOAL_TRUTH')  # handed over first in each round
+ORDER = (protocol.RUN_INFO, protocol.TRUTH)  # handed over first in each round
 
 
 def camera_bus_url(url, robot_id, shared):
-    """As shoal::camera_bus_url: the main bus's port + 200 + id (udpm), or the main bus."""
-    scheme, sep, rest = url.partition('://')
-    if shared or scheme != 'udpm' or not sep:
-        return url
-    addr, q, opts = rest.partition('?')
-    host, _, port = addr.partition(':')
-    return '%s://%s:%d%s%s' % (scheme, host, int(port or "7667", 0) + CAMERA_PORT_OFFSET + robot_id,
-                               q, opts)
+    """As shoal::camera_bus_url: the main bus's port + CAMERA_PORT_OFFSET + id (udpm), or the
+    main bus."""
+    return url if shared else protocol.offset_url(url, robot_id, protocol.CAMERA_PORT_OFFSET)
 
 
 class Receiver(threading.Thread):
@@ -75,8 +69,9 @@ class Receiver(threading.Thread):
             return
         self.camera_ids.add(robot_id)
         bus = lcm.LCM(camera_bus_url(self.url, robot_id, False))
-        bus.subscribe('SHOAL_R%d_CAM_(LEFT|RIGHT)' % robot_id, self.on_message)
-        bus.subscribe('SHOAL_R%d_CAMS_SHM' % robot_id, self.on_shm)
+        bus.subscribe(protocol.robot_channel(robot_id, '(%s|%s)' % (protocol.CAM_LEFT, protocol.CAM_RIGHT)),
+                      self.on_message)
+        bus.subscribe(protocol.robot_channel(robot_id, protocol.CAMS_SHM), self.on_shm)
         with self.lock:
             self.buses.append(bus)
 
@@ -118,7 +113,7 @@ class Live:
             for ch in sorted(batch, key=lambda c: (ORDER.index(c) if c in ORDER else len(ORDER), c)):
                 data, wall = batch[ch]
                 self.bridge.handle(ch, data)
-                if ch == 'SHOAL_TRUTH' and self.bridge.t_last is not None:
+                if ch == protocol.TRUTH and self.bridge.t_last is not None:
                     self.note_truth(wall)
             if not self.scene_sent and self.bridge.scene.known:
                 self.scene_sent = True

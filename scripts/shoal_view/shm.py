@@ -10,6 +10,8 @@ import mmap
 import os
 import struct
 
+from shoal import protocol
+
 HEADER_BYTES = 64
 SLOT_HEADER_BYTES = 64
 MAGIC = b'SHOALIMG'
@@ -112,6 +114,6 @@ class Frames:
             m.utime, m.tick, m.robot_id, m.camera = ref.utime, ref.tick, ref.robot_id, cam
             m.width, m.height, m.pixel_format = ref.width, ref.height, ref.pixel_format
             m.size, m.data = len(px), px
-            out.append(('SHOAL_R%d_CAM_%s' % (ref.robot_id, 'LEFT' if cam == 0 else 'RIGHT'),
+            out.append((protocol.camera_channel(ref.robot_id, cam),
                         m.encode()))
         return out

@@ -11,6 +11,7 @@ add_custom_target(shoal_version
   COMMAND ${CMAKE_COMMAND} ${SHOAL_VERSION_ARGS} -P ${PROJECT_SOURCE_DIR}/cmake/ShoalVersion.cmake
   BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/shoal/version.h
   COMMENT "shoal version header" VERBATIM)
+configure_file(shoal/protocol.h.in ${PROJECT_BINARY_DIR}/generated/shoal/protocol.h @ONLY)
 add_library(shoal_common config.cc bluebot.cc lens.cc bus.cc udpm.cc scenario.cc overrides.cc
                          convert.cc shm_images.cc cpu.cc node_protocol.cc bus_transport.cc)
 add_library(shoal::common ALIAS shoal_common)

@@ -12,4 +12,6 @@ foreach(m ${py_modules})
     COMMENT "build/python/${m}")
   list(APPEND py_out ${out})
 endforeach()
+# shoal.protocol: the protocol's constants from cmake/ShoalProtocol.cmake, as in shoal/protocol.h.
+configure_file(shoal/protocol.py.in ${PROJECT_BINARY_DIR}/python/shoal/protocol.py @ONLY)
 add_custom_target(shoal_python ALL DEPENDS ${py_out} shoal_lcmtypes_gen)

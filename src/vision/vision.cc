@@ -544,6 +544,9 @@ Vision::Candidate Vision::make_candidate(const Hypothesis& h) const {
   return cd;
 }
 
+// The parse of one cycle's rays, stage by stage (each below): order the rays, form every
+// vertical pair and its LED3 hypotheses, accept readings best first, rank them nearest first,
+// report them (smoothed), fall back to a lone blob, and close the blob record.
 void Vision::parse(int64_t utime, int64_t tick) {
   LeaderEstimate& e = estimate_;
   e.utime = utime;
@@ -551,6 +554,17 @@ void Vision::parse(int64_t utime, int64_t tick) {
   e.seen = false;
   e.num_blobs = num_rays_;
   e.leaders.clear();
+  order_rays();
+  find_pairs();
+  const int accepted = accept_readings();
+  const int published = rank_readings(accepted);
+  report_readings(published);
+  if (published == 0 && p_.lone_blob == LoneBlob::kBearing) report_lone_blob();
+  close_blob_record();
+  e.seen = !e.leaders.empty();
+}
+
+void Vision::order_rays() {
   const int n = num_rays_;
   for (int i = 0; i < n; ++i) order_[static_cast<size_t>(i)] = i;
   // Lowest first (largest pitch); ties broken by azimuth then index, so the order is total.
@@ -565,8 +579,11 @@ void Vision::parse(int64_t utime, int64_t tick) {
   for (int i = 0; i < n; ++i) {
     ray_use_[static_cast<size_t>(i)] = RayUse{BlobRole::kUnused, BlobReject::kNone, -1, false};
   }
+}
 
-  // Vertical pairs: each blob as LED2 under the nearest few blobs above it at its azimuth.
+// Vertical pairs: each blob as LED2 under the nearest few blobs above it at its azimuth.
+void Vision::find_pairs() {
+  const int n = num_rays_;
   num_pairs_ = 0;
   num_hyps_ = 0;
   for (int oi = 0; oi < n; ++oi) {
@@ -608,8 +625,11 @@ void Vision::parse(int64_t utime, int64_t tick) {
       add_hypotheses(num_pairs_++);
     }
   }
+}
 
-  // Best reading first; its blobs are then taken, and the rest re-scored.
+// Best reading first; its blobs are then taken, and the rest re-scored. Returns how many were
+// accepted (candidates_[0, n), in acceptance order).
+int Vision::accept_readings() {
   int num_candidates = 0;
   const int cap = static_cast<int>(candidates_.size());
   while (num_candidates < cap) {
@@ -627,38 +647,12 @@ void Vision::parse(int64_t utime, int64_t tick) {
     const Pair& pr = pairs_[static_cast<size_t>(h.pair)];
     used_[static_cast<size_t>(pr.led1)] = 1;
     used_[static_cast<size_t>(pr.led2)] = 1;
-    // Straight above an accepted leader: its surface reflection, or a lamp.
-    bool above = false;
-    for (int c = 0; c < num_candidates && !above; ++c) {
-      const Candidate& acc = candidates_[static_cast<size_t>(c)];
-      if (std::fabs(wrap_angle(pr.azimuth - acc.azimuth)) < p_.pair_azimuth_tol_rad &&
-          rays_[static_cast<size_t>(pr.led2)].pitch < acc.led1_pitch) {
-        above = true;
-        for (int led : {pr.led1, pr.led2}) {
-          RayUse& u = ray_use_[static_cast<size_t>(led)];
-          u.role = BlobRole::kReflection;
-          u.candidate = c;
-        }
-        if (std::fabs(pr.range_h - acc.horizontal_m) <= p_.reflection_range_tol * acc.horizontal_m) {
-          ++stats_.reflections;
-        }
-      }
-    }
-    if (above) continue;
+    if (above_accepted(pr, num_candidates)) continue;
     if (h.led3 >= 0) used_[static_cast<size_t>(h.led3)] = 1;
     Candidate cd = make_candidate(h);
-    // LED1 and LED3 swapped (LED3 at the pair's azimuth, seen along the line of sight) may fit
-    // nearly as well: then neither the range nor the heading can be told.
-    if (h.led3 >= 0 && merge_radius_rad_ > 0.0) {
-      for (int k = 0; k < num_hyps_; ++k) {
-        const Hypothesis& g = hyps_[static_cast<size_t>(k)];
-        const Pair& gp = pairs_[static_cast<size_t>(g.pair)];
-        if (gp.led1 == h.led3 && gp.led2 == pr.led2 && g.led3 == pr.led1 &&
-            g.cost - h.cost < p_.missing_led3_cost) {
-          cd.distance_valid = false;
-          cd.heading_valid = false;
-        }
-      }
+    if (led3_swap_fits(h)) {
+      cd.distance_valid = false;
+      cd.heading_valid = false;
     }
     cd.id = num_candidates;
     const BlobRole roles[3] = {BlobRole::kLed1, BlobRole::kLed2, BlobRole::kLed3};
@@ -670,28 +664,77 @@ void Vision::parse(int64_t utime, int64_t tick) {
       u.candidate = cd.id;
     }
     candidates_[static_cast<size_t>(num_candidates++)] = cd;
-    // What lies straight above the accepted LEDs is their surface reflection (or a lamp): taken,
-    // so it can neither form a second leader nor be mixed into another reading.
-    const double led1_pitch = rays_[static_cast<size_t>(pr.led1)].pitch;
-    for (int k = 0; k < n; ++k) {
-      const Ray& r = rays_[static_cast<size_t>(k)];
-      if (used_[static_cast<size_t>(k)]) continue;
-      bool mirror = r.pitch < led1_pitch &&
-                    std::fabs(wrap_angle(r.azimuth - pr.azimuth)) <= p_.pair_azimuth_tol_rad;
-      if (h.led3 >= 0) {
-        const Ray& r3 = rays_[static_cast<size_t>(h.led3)];
-        mirror = mirror || (r.pitch < r3.pitch &&
-                            std::fabs(wrap_angle(r.azimuth - r3.azimuth)) <= p_.duplicate_tol_rad);
+    take_reflections(h, cd.id);
+  }
+  return num_candidates;
+}
+
+// A pair straight above an accepted leader is its surface reflection, or a lamp: marked so in
+// the blob record (and counted as a reflection when at the leader's range).
+bool Vision::above_accepted(const Pair& pr, int num_candidates) {
+  bool above = false;
+  for (int c = 0; c < num_candidates && !above; ++c) {
+    const Candidate& acc = candidates_[static_cast<size_t>(c)];
+    if (std::fabs(wrap_angle(pr.azimuth - acc.azimuth)) < p_.pair_azimuth_tol_rad &&
+        rays_[static_cast<size_t>(pr.led2)].pitch < acc.led1_pitch) {
+      above = true;
+      for (int led : {pr.led1, pr.led2}) {
+        RayUse& u = ray_use_[static_cast<size_t>(led)];
+        u.role = BlobRole::kReflection;
+        u.candidate = c;
       }
-      if (mirror) {
-        used_[static_cast<size_t>(k)] = 1;
-        ray_use_[static_cast<size_t>(k)].role = BlobRole::kReflection;
-        ray_use_[static_cast<size_t>(k)].candidate = cd.id;
+      if (std::fabs(pr.range_h - acc.horizontal_m) <= p_.reflection_range_tol * acc.horizontal_m) {
+        ++stats_.reflections;
       }
     }
   }
+  return above;
+}
 
-  // Nearest first; ties by bearing so the order never depends on the input order.
+// LED1 and LED3 swapped (LED3 at the pair's azimuth, seen along the line of sight) may fit nearly
+// as well: then neither the range nor the heading can be told.
+bool Vision::led3_swap_fits(const Hypothesis& h) const {
+  if (h.led3 < 0 || merge_radius_rad_ <= 0.0) return false;
+  const Pair& pr = pairs_[static_cast<size_t>(h.pair)];
+  bool fits = false;
+  for (int k = 0; k < num_hyps_; ++k) {
+    const Hypothesis& g = hyps_[static_cast<size_t>(k)];
+    const Pair& gp = pairs_[static_cast<size_t>(g.pair)];
+    if (gp.led1 == h.led3 && gp.led2 == pr.led2 && g.led3 == pr.led1 &&
+        g.cost - h.cost < p_.missing_led3_cost) {
+      fits = true;
+    }
+  }
+  return fits;
+}
+
+// What lies straight above the accepted LEDs is their surface reflection (or a lamp): taken, so
+// it can neither form a second leader nor be mixed into another reading.
+void Vision::take_reflections(const Hypothesis& h, int candidate) {
+  const Pair& pr = pairs_[static_cast<size_t>(h.pair)];
+  const double led1_pitch = rays_[static_cast<size_t>(pr.led1)].pitch;
+  for (int k = 0; k < num_rays_; ++k) {
+    const Ray& r = rays_[static_cast<size_t>(k)];
+    if (used_[static_cast<size_t>(k)]) continue;
+    bool mirror = r.pitch < led1_pitch &&
+                  std::fabs(wrap_angle(r.azimuth - pr.azimuth)) <= p_.pair_azimuth_tol_rad;
+    if (h.led3 >= 0) {
+      const Ray& r3 = rays_[static_cast<size_t>(h.led3)];
+      mirror = mirror || (r.pitch < r3.pitch &&
+                          std::fabs(wrap_angle(r.azimuth - r3.azimuth)) <= p_.duplicate_tol_rad);
+    }
+    if (mirror) {
+      used_[static_cast<size_t>(k)] = 1;
+      ray_use_[static_cast<size_t>(k)].role = BlobRole::kReflection;
+      ray_use_[static_cast<size_t>(k)].candidate = candidate;
+    }
+  }
+}
+
+// Nearest first; ties by bearing so the order never depends on the input order. Returns how many
+// are published (at most max_leaders); the blob record's readings become ranks, and the blobs of
+// readings not published are marked so.
+int Vision::rank_readings(int num_candidates) {
   std::sort(candidates_.begin(), candidates_.begin() + num_candidates,
             [](const Candidate& a, const Candidate& b) {
               if (a.distance_valid != b.distance_valid) return a.distance_valid;
@@ -703,7 +746,7 @@ void Vision::parse(int64_t utime, int64_t tick) {
   for (int s = 0; s < num_candidates; ++s) {
     candidate_rank_[static_cast<size_t>(candidates_[static_cast<size_t>(s)].id)] = s;
   }
-  for (int k = 0; k < n; ++k) {
+  for (int k = 0; k < num_rays_; ++k) {
     RayUse& u = ray_use_[static_cast<size_t>(k)];
     if (u.candidate < 0) continue;
     const int rank = candidate_rank_[static_cast<size_t>(u.candidate)];
@@ -713,6 +756,11 @@ void Vision::parse(int64_t utime, int64_t tick) {
       u.reason = BlobReject::kNotPublished;
     }
   }
+  return m;
+}
+
+// The first m readings as observations, each distance smoothed by rank where smoothing is on.
+void Vision::report_readings(int m) {
   for (int s = 0; s < m; ++s) {
     const Candidate& c = candidates_[static_cast<size_t>(s)];
     LeaderObservation o;
@@ -732,43 +780,48 @@ void Vision::parse(int64_t utime, int64_t tick) {
     o.distance_valid = c.distance_valid;
     o.heading_valid = c.heading_valid;
     o.num_blobs = c.blobs;
-    e.leaders.push_back(o);
+    estimate_.leaders.push_back(o);
   }
   for (size_t s = static_cast<size_t>(m); s < smoothed_.size(); ++s) smoothed_[s] = -1.0;
-  if (m == 0 && p_.lone_blob == LoneBlob::kBearing) {
-    // No pair: the lowest blob below Snell's window is a leader too far for its LEDs to resolve.
-    // order_ runs lowest first; pitch is positive below, so elevation = -pitch.
-    const Ray* lowest = n > 0 ? &rays_[static_cast<size_t>(order_[0])] : nullptr;
-    if (lowest && -lowest->pitch <= p_.lone_max_elevation_rad) {
-      const Ray& r = *lowest;
-      LeaderObservation o;
-      o.bearing_rad = r.azimuth;
-      o.pitch_rad = r.pitch;
-      o.distance_m = 0.0;  // no range: distance_valid is false and position_m stays zero
-      o.heading_rad = std::numeric_limits<double>::quiet_NaN();  // no guess either
-      o.num_blobs = 1;
-      e.leaders.push_back(o);
-      ++stats_.lone_blobs;
-      RayUse& u = ray_use_[static_cast<size_t>(order_[0])];
-      u.role = BlobRole::kLone;
-      u.candidate = 0;
-    } else {
-      // The lowest is above the edge, so all are.
-      for (int k = 0; k < n; ++k) {
-        RayUse& u = ray_use_[static_cast<size_t>(k)];
-        u.role = BlobRole::kRejected;
-        u.reason = BlobReject::kAboveSnell;
-      }
+}
+
+// No pair: the lowest blob below Snell's window is a leader too far for its LEDs to resolve.
+void Vision::report_lone_blob() {
+  const int n = num_rays_;
+  // order_ runs lowest first; pitch is positive below, so elevation = -pitch.
+  const Ray* lowest = n > 0 ? &rays_[static_cast<size_t>(order_[0])] : nullptr;
+  if (lowest && -lowest->pitch <= p_.lone_max_elevation_rad) {
+    const Ray& r = *lowest;
+    LeaderObservation o;
+    o.bearing_rad = r.azimuth;
+    o.pitch_rad = r.pitch;
+    o.distance_m = 0.0;  // no range: distance_valid is false and position_m stays zero
+    o.heading_rad = std::numeric_limits<double>::quiet_NaN();  // no guess either
+    o.num_blobs = 1;
+    estimate_.leaders.push_back(o);
+    ++stats_.lone_blobs;
+    RayUse& u = ray_use_[static_cast<size_t>(order_[0])];
+    u.role = BlobRole::kLone;
+    u.candidate = 0;
+  } else {
+    // The lowest is above the edge, so all are.
+    for (int k = 0; k < n; ++k) {
+      RayUse& u = ray_use_[static_cast<size_t>(k)];
+      u.role = BlobRole::kRejected;
+      u.reason = BlobReject::kAboveSnell;
     }
   }
-  for (int k = 0; k < n; ++k) {
+}
+
+// Blobs left unused only because their pair was too small say so in the blob record.
+void Vision::close_blob_record() {
+  for (int k = 0; k < num_rays_; ++k) {
     RayUse& u = ray_use_[static_cast<size_t>(k)];
     if (u.role == BlobRole::kUnused && u.refused_small) {
       u.role = BlobRole::kRejected;
       u.reason = BlobReject::kPairTooSmall;
     }
   }
-  e.seen = !e.leaders.empty();
 }
 
 }  // namespace shoal::vision

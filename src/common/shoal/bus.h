@@ -18,6 +18,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include "shoal/protocol.h"
+
 namespace shoal {
 
 class UdpmReceiver;
@@ -29,7 +31,7 @@ class BusError : public std::runtime_error {
 
 // The simulator's bus: a port the robots (LCM's default 7667) never use, ttl=0 so that nothing
 // leaves the host, and a receive buffer large enough for bursts of camera images.
-constexpr const char* kSimBusUrl = "udpm://239.255.76.67:7668?ttl=0&recv_buf_size=8388608";
+constexpr const char* kSimBusUrl = protocol::kSimBusUrl;
 
 // Robot buses. On one bus shared by the swarm every process wakes for every message, and each
 // 49 KB camera image is copied into every process's socket (the kernel copies a multicast
@@ -47,9 +49,9 @@ constexpr const char* kSimBusUrl = "udpm://239.255.76.67:7668?ttl=0&recv_buf_siz
 //              that is not udpm:// has no such variant: the main bus is used
 //   kShared:   everything on the main bus (a real robot's bus, or lcm-logplayer replaying a log)
 enum class RobotBus { kPerRobot, kShared };
-constexpr int kRobotPortOffset = 100;
-constexpr int kCameraPortOffset = 200;
-constexpr int kLcmDefaultPort = 7667;  // LCM's port when a udpm:// URL names none
+constexpr int kRobotPortOffset = protocol::kRobotPortOffset;
+constexpr int kCameraPortOffset = protocol::kCameraPortOffset;
+constexpr int kLcmDefaultPort = protocol::kLcmDefaultPort;  // when a udpm:// URL names none
 
 // "per-robot" or "shared"; throws BusError naming the accepted values.
 RobotBus parse_robot_bus(const std::string& name);

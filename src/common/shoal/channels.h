@@ -1,35 +1,39 @@
 // LCM channel names. Per-robot channels carry the robot id: SHOAL_R<id>_<KIND>.
 #pragma once
 
+// The names themselves are the protocol's constants (shoal/protocol.h, cmake/ShoalProtocol.cmake).
+#include <cstring>
 #include <string>
+
+#include "shoal/protocol.h"
 
 namespace shoal::channels {
 
-constexpr const char* kTruth = "SHOAL_TRUTH";
-constexpr const char* kTick = "SHOAL_TICK";
-constexpr const char* kHello = "SHOAL_HELLO";
-constexpr const char* kRunInfo = "SHOAL_RUN_INFO";
-constexpr const char* kRunSummary = "SHOAL_RUN_SUMMARY";
+constexpr const char* kTruth = protocol::kTruth;
+constexpr const char* kTick = protocol::kTick;
+constexpr const char* kHello = protocol::kHello;
+constexpr const char* kRunInfo = protocol::kRunInfo;
+constexpr const char* kRunSummary = protocol::kRunSummary;
 
 inline std::string robot(int id, const char* kind) {
-  return "SHOAL_R" + std::to_string(id) + "_" + kind;
+  return protocol::kRobotPrefix + std::to_string(id) + "_" + kind;
 }
-inline std::string cam_left(int id) { return robot(id, "CAM_LEFT"); }
-inline std::string cam_right(int id) { return robot(id, "CAM_RIGHT"); }
+inline std::string cam_left(int id) { return robot(id, protocol::kCamLeft); }
+inline std::string cam_right(int id) { return robot(id, protocol::kCamRight); }
 inline std::string camera(int id, int cam) { return cam == 0 ? cam_left(id) : cam_right(id); }
-inline std::string depth(int id) { return robot(id, "DEPTH"); }
-inline std::string leader(int id) { return robot(id, "LEADER"); }
-inline std::string blobs(int id) { return robot(id, "BLOBS"); }  // the vision's blob record
-inline std::string fins(int id) { return robot(id, "FINS"); }
-inline std::string led_rays(int id) { return robot(id, "LED_RAYS"); }
+inline std::string depth(int id) { return robot(id, protocol::kDepth); }
+inline std::string leader(int id) { return robot(id, protocol::kLeader); }
+inline std::string blobs(int id) { return robot(id, protocol::kBlobs); }  // the blob record
+inline std::string fins(int id) { return robot(id, protocol::kFins); }
+inline std::string led_rays(int id) { return robot(id, protocol::kLedRays); }
 // Both frames of a cycle in shared memory (shm_images_t), on the robot's camera bus.
-inline std::string cams_shm(int id) { return robot(id, "CAMS_SHM"); }
+inline std::string cams_shm(int id) { return robot(id, protocol::kCamsShm); }
 
 // The robot id of a per-robot channel SHOAL_R<id>_<KIND>, with its kind in *kind; -1 for any
 // other channel.
 inline int robot_of(const std::string& channel, std::string* kind) {
-  constexpr size_t kPrefix = 7;  // "SHOAL_R"
-  if (channel.compare(0, kPrefix, "SHOAL_R") != 0) return -1;
+  const size_t kPrefix = std::strlen(protocol::kRobotPrefix);
+  if (channel.compare(0, kPrefix, protocol::kRobotPrefix) != 0) return -1;
   size_t i = kPrefix;
   int id = 0;
   while (i < channel.size() && channel[i] >= '0' && channel[i] <= '9' && i < kPrefix + 6) {

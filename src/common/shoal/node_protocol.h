@@ -16,6 +16,7 @@
 
 #include "shoal/hello_t.hpp"
 #include "shoal/node_transport.h"
+#include "shoal/protocol.h"
 #include "shoal/tick_t.hpp"
 
 namespace shoal {
@@ -27,7 +28,7 @@ enum class NodeRole : int8_t {
 
 class NodeProtocol {
  public:
-  static constexpr double kHelloPeriodS = 0.5;
+  static constexpr double kHelloPeriodS = protocol::kHelloPeriodS;
 
   // `listen_url`: the bus the node reads its inputs from (the sim names a mismatch).
   NodeProtocol(NodeRole role, int robot_id, const std::string& listen_url, NodeTransport* out);

@@ -50,14 +50,15 @@ from .leader_estimate_t import leader_estimate_t
 from .led_rays_t import led_rays_t
 from .tick_t import tick_t
 
+# The protocol's constants and channel names, as the C++ processes have them (shoal.protocol is
+# generated from the same cmake/ShoalProtocol.cmake as shoal/protocol.h).
+from .protocol import (CAMERA_PORT_OFFSET, HELLO, HELLO_PERIOD_S, ROBOT_PORT_OFFSET, TICK,
+                       offset_url)
+from . import protocol as _protocol
+
 VERSION = 'shoal.node 1'
-HELLO = 'SHOAL_HELLO'
-TICK = 'SHOAL_TICK'
-HELLO_PERIOD_S = 0.5
 # The simulator's own bus when nothing else is said (ttl=0 keeps it on the host).
-DEFAULT_URL = 'udpm://239.255.76.67:7668?ttl=0&recv_buf_size=8388608'
-ROBOT_PORT_OFFSET = 100   # a robot's own bus: the main bus's port + 100 + id
-CAMERA_PORT_OFFSET = 200  # its camera bus: port + 200 + id
+DEFAULT_URL = _protocol.SIM_BUS_URL
 
 
 class NodeError(RuntimeError):
@@ -65,34 +66,23 @@ class NodeError(RuntimeError):
 
 
 def fins(robot_id):
-    return 'SHOAL_R%d_FINS' % robot_id
+    return _protocol.robot_channel(robot_id, _protocol.FINS)
 
 
 def depth(robot_id):
-    return 'SHOAL_R%d_DEPTH' % robot_id
+    return _protocol.robot_channel(robot_id, _protocol.DEPTH)
 
 
 def leader(robot_id):
-    return 'SHOAL_R%d_LEADER' % robot_id
+    return _protocol.robot_channel(robot_id, _protocol.LEADER)
 
 
 def camera(robot_id, cam):
-    return 'SHOAL_R%d_%s' % (robot_id, 'CAM_LEFT' if cam == 0 else 'CAM_RIGHT')
+    return _protocol.camera_channel(robot_id, cam)
 
 
 def led_rays(robot_id):
-    return 'SHOAL_R%d_LED_RAYS' % robot_id
-
-
-def offset_url(url, robot_id, offset):
-    """The main bus URL with its port moved by offset + robot_id (as shoal::robot_bus_url)."""
-    scheme, sep, rest = url.partition('://')
-    if scheme != 'udpm' or not sep:
-        return url  # memq:// and the like carry everything on one bus
-    addr, q, opts = rest.partition('?')
-    host, _, port = addr.partition(':')
-    port = int(port, 0) if port else 7667  # as LCM reads it (strtol, base 0): 0x1df4 is 7668
-    return '%s://%s:%d%s%s' % (scheme, host, port + offset + robot_id, q, opts)
+    return _protocol.robot_channel(robot_id, _protocol.LED_RAYS)
 
 
 class RobotEnv:

@@ -221,7 +221,18 @@ class Vision {
   // A blob at pixel (u, v), camera-frame ray r, within rim_margin_px of the fisheye circle's rim
   // in a direction the other camera also sees.
   bool near_rim(int cam, const Eigen::Vector3d& r, double u, double v) const;
+  // The parse of one cycle's rays and its stages, in order (vision.cc).
   void parse(int64_t utime, int64_t tick);
+  void order_rays();
+  void find_pairs();
+  int accept_readings();
+  bool above_accepted(const Pair& pr, int num_candidates);
+  bool led3_swap_fits(const Hypothesis& h) const;
+  void take_reflections(const Hypothesis& h, int candidate);
+  int rank_readings(int num_candidates);
+  void report_readings(int published);
+  void report_lone_blob();
+  void close_blob_record();
   void parse_groups(const Eigen::Vector3d* rays_robot, int n, int64_t utime, int64_t tick);
   void add_hypotheses(int pair_index);
   double hypothesis_cost(const Hypothesis& h) const;
