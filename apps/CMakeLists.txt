@@ -9,13 +9,15 @@ endfunction()
 
 shoal_app(shoal-vision shoal::vision)
 shoal_app(shoal-controller shoal::controller)
-shoal_app(shoal-run shoal::common)
+shoal_app(shoal-run shoal::launch)
+# The private network namespace the tests and the sweep runner run their processes in.
+shoal_app(shoal-netns shoal::launch)
 shoal_app(shoal-log shoal::analysis)
 # The plotting script sits in the build tree's share/ so that shoal-log finds it beside bin/.
 configure_file(${PROJECT_SOURCE_DIR}/scripts/shoal_plot.py
                ${PROJECT_BINARY_DIR}/share/shoal/shoal_plot.py COPYONLY)
 if(SHOAL_BUILD_SIM)
-  shoal_app(shoal-sim shoal::sim)
+  shoal_app(shoal-sim shoal::sim shoal::launch)
 endif()
 # shoal-sweep: a Python tool (scripts/shoal_sweep/) run by Debian's python3 (numpy, matplotlib,
 # yaml), not whatever python3 comes first on PATH.

@@ -1,7 +1,6 @@
 // shoal-sim: the tank world, the cameras and the clock. Runs a scenario in lockstep with the
 // robot-side processes (default), in real time (hardware in the loop), or in process.
 #include <fcntl.h>
-#include <poll.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -9,8 +8,6 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
-#include <deque>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <utility>
@@ -19,6 +16,8 @@
 #include "shoal/bus.h"
 #include "shoal/scenario.h"
 #include "shoal/shm_images.h"
+#include "shoal/launch/loop_channel.h"
+#include "shoal/launch/run_report.h"
 #include "shoal/sim/run.h"
 
 namespace {
@@ -37,11 +36,10 @@ const char* kUsage =
     "  --image-transport T  how camera frames reach the visions on their camera buses: udp\n"
     "                       (default: image_t messages, any host, any listener) or shm (shared\n"
     "                       memory, for shoal-vision on this host; not for --vision-name robots)\n"
-    "  --report FILE        at the end (also after an error): a line per event (`event TEXT`),\n"
-    "                       per process that stopped answering (`failed NAME`), `error TEXT`, and\n"
-    "                       `loop WALL_S CPU_S` (the loop's wall time and this process's CPU time),\n"
-    "                       `drain S robots-gone|full-time` (reading the bus into the log after the\n"
-    "                       final tick: S seconds, ended when the robots had gone or at its 0.2 s)\n"
+    "  --report FILE        at the end (also after an error): the run report, a JSON object (its\n"
+    "                       events, the processes that stopped answering, the error, the loop's\n"
+    "                       wall and CPU time, the stages, the counts, the drain of the bus into\n"
+    "                       the log after the final tick; see shoal/launch/run_report.h)\n"
     "  --loop-fd FD         write `start` to the socket FD when the loop starts (after the handshake)\n"
     "                       and `end` when it ends (before the final tick), each time waiting up to\n"
     "                       1 s for the answer `ok` (shoal-run reads its processes' CPU clocks\n"
@@ -54,67 +52,32 @@ const char* kUsage =
     "  --set PATH=VALUE     set one scenario key, e.g. followers.*.controller.slot.lateral_m=0.3\n"
     "                       or robot.drag.heave_cd=10 (repeatable; the last word wins)\n";
 
-// The socket of --loop-fd, read by lines.
-class LoopSocket {
- public:
-  explicit LoopSocket(int fd) : fd_(fd) {}
-  // Writes `line` and a newline; false if the reader has gone (no SIGPIPE: it is ignored).
-  bool say(const std::string& line) {
-    const std::string l = line + "\n";
-    return write(fd_, l.data(), l.size()) == static_cast<ssize_t>(l.size());
-  }
-  // Waits up to timeout_ms for the line `want` and takes it (the other lines stay).
-  bool wait_for(const std::string& want, int timeout_ms) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
-    while (true) {
-      for (size_t eol; (eol = buf_.find('\n')) != std::string::npos; buf_.erase(0, eol + 1)) {
-        lines_.push_back(buf_.substr(0, eol));
-      }
-      const auto it = std::find(lines_.begin(), lines_.end(), want);
-      if (it != lines_.end()) {
-        lines_.erase(it);
-        return true;
-      }
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-          deadline - std::chrono::steady_clock::now());
-      pollfd p{fd_, POLLIN, 0};
-      if (closed_ || poll(&p, 1, static_cast<int>(std::max<int64_t>(0, left.count()))) <= 0) {
-        return false;
-      }
-      char b[64];
-      const ssize_t n = read(fd_, b, sizeof b);
-      if (n <= 0) {
-        closed_ = true;  // the reader has gone: no word will come
-        return false;
-      }
-      buf_.append(b, static_cast<size_t>(n));
-    }
-  }
-
- private:
-  int fd_;
-  bool closed_ = false;
-  std::string buf_;
-  std::deque<std::string> lines_;
-};
-
-// The --report file: what went wrong with whom, for the program that started the run.
-void write_report(const std::string& path, const shoal::sim::RunStats& st, const std::string& error) {
-  std::ofstream out(path);
-  auto one_line = [](std::string s) {
-    for (char& c : s) {
-      if (c == '\n') c = ' ';
-    }
-    return s;
-  };
-  for (const std::string& e : st.events) out << "event " << one_line(e) << "\n";
-  for (const std::string& n : st.failed) out << "failed " << one_line(n) << "\n";
-  if (!error.empty()) out << "error " << one_line(error) << "\n";
-  if (st.wall_time_s > 0) out << "loop " << st.wall_time_s << " " << st.cpu_s << "\n";
-  if (st.drain_end != shoal::sim::DrainEnd::kNone) {
-    out << "drain " << st.drain_s << " " << shoal::sim::drain_end_name(st.drain_end) << "\n";
-  }
-  if (!out) std::fprintf(stderr, "shoal-sim: cannot write the report %s\n", path.c_str());
+// The run report of --report (shoal/launch/run_report.h) from the run's figures.
+shoal::launch::RunReport make_report(const shoal::sim::RunStats& st, const std::string& error) {
+  shoal::launch::RunReport r;
+  r.error = error;
+  r.interrupted = st.interrupted;
+  r.events = st.events;
+  r.failed = st.failed;
+  r.sim_time_s = st.sim_time_s;
+  r.loop_wall_s = st.wall_time_s;
+  r.loop_cpu_s = st.cpu_s;
+  r.real_time_factor = st.real_time_factor();
+  r.ticks = st.ticks;
+  r.sent = st.sent;
+  r.received = st.received;
+  r.dropped = st.dropped;
+  r.late = st.late;
+  r.missing = st.missing;
+  r.stale = st.stale;
+  r.clamped = st.clamped;
+  r.stage_s = st.stage_s;
+  r.cycles = st.cycles;
+  r.final_hash = st.final_hash;
+  r.has_drain = st.drain_end != shoal::sim::DrainEnd::kNone;
+  r.drain_s = st.drain_s;
+  if (r.has_drain) r.drain_end = shoal::sim::drain_end_name(st.drain_end);
+  return r;
 }
 
 int run(int argc, char** argv) {
@@ -199,28 +162,27 @@ int run(int argc, char** argv) {
     if (fd < 0 || fcntl(fd, F_GETFD) < 0) {
       throw shoal::app::UsageError("--loop-fd " + f.get("loop-fd") + " is not an open file descriptor");
     }
-    // The one who asked may have gone: no SIGPIPE, the run goes on.
-    std::signal(SIGPIPE, SIG_IGN);
     // Each notice waits (up to 1 s) for the reader's answer, so that it has read the robots'
     // clocks before any of them goes on: the first stop's inputs, the final tick. The socket
     // stays open until this process exits.
-    auto loop = std::make_shared<LoopSocket>(fd);
+    using shoal::launch::LoopNotice;
+    auto loop = std::make_shared<shoal::launch::LoopChannel>(fd);
     opt.on_loop = [loop](shoal::sim::LoopEdge edge) {
-      if (loop->say(edge == shoal::sim::LoopEdge::kStart ? "start" : "end")) {
-        loop->wait_for("ok", 1000);
+      if (loop->say(edge == shoal::sim::LoopEdge::kStart ? LoopNotice::kStart : LoopNotice::kEnd)) {
+        loop->wait_for(LoopNotice::kOk, 1000);
       }
     };
-    opt.robots_gone = [loop](int timeout_ms) { return loop->wait_for("gone", timeout_ms); };
+    opt.robots_gone = [loop](int timeout_ms) { return loop->wait_for(LoopNotice::kGone, timeout_ms); };
   }
   const std::string report = f.get("report");
   shoal::sim::RunStats st;
   try {
     st = shoal::sim::run_scenario(s, opt);
   } catch (const std::exception& e) {
-    if (!report.empty()) write_report(report, st, e.what());
+    if (!report.empty()) shoal::launch::write_run_report(report, make_report(st, e.what()));
     throw;
   }
-  if (!report.empty()) write_report(report, st, "");
+  if (!report.empty()) shoal::launch::write_run_report(report, make_report(st, ""));
   std::fputs(shoal::sim::format_summary(s, opt, st).c_str(), stdout);
   return st.interrupted ? 130 : 0;
 }

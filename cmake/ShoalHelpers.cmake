@@ -8,7 +8,7 @@ endfunction()
 
 # shoal_test(NAME SOURCES... LIBS ... [NETNS]): one GoogleTest executable, registered with ctest.
 # Tests run from the source tree so config/ paths resolve; NETNS ones in a private network
-# namespace (test/scripts/in-netns.sh), for tests that use multicast.
+# namespace (shoal-netns), for tests that use multicast.
 function(shoal_test name)
   cmake_parse_arguments(T "NETNS" "" "LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
@@ -17,7 +17,7 @@ function(shoal_test name)
   target_compile_definitions(${name} PRIVATE SHOAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              SHOAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
   if(T_NETNS)
-    add_test(NAME ${name} COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/in-netns.sh $<TARGET_FILE:${name}>
+    add_test(NAME ${name} COMMAND $<TARGET_FILE:shoal-netns> $<TARGET_FILE:${name}>
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   else()
     add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
@@ -33,7 +33,7 @@ endfunction()
 function(shoal_netns_test name)
   cmake_parse_arguments(T "" "TIMEOUT" "COMMAND" ${ARGN})
   add_test(NAME ${name}
-           COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/in-netns.sh ${T_COMMAND}
+           COMMAND $<TARGET_FILE:shoal-netns> ${T_COMMAND}
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(${name} PROPERTIES LABELS "multiprocess"
                        ENVIRONMENT "SHOAL_BIN=${PROJECT_BINARY_DIR}/bin")

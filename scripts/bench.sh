@@ -33,7 +33,7 @@ for b in "${benches[@]}"; do
   name=$(basename "$b")
   echo "bench: $name --benchmark_repetitions=$reps"
   # In a private network namespace: bench_bus opens udpm buses (multicast stays on loopback).
-  "$root/test/scripts/in-netns.sh" "$b" --benchmark_repetitions="$reps" \
+  "$build/bin/shoal-netns" "$b" --benchmark_repetitions="$reps" \
     --benchmark_report_aggregates_only=true \
     --benchmark_out="$out/gbench_$name.json" --benchmark_out_format=json
 done

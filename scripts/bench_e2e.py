@@ -224,7 +224,7 @@ def run_once(cfg, build, outdir):
         cmd = ([sim] + args[:2] + ["--in-process"] + args[2:] +
                ["--log", os.path.join(outdir, "inproc.lcmlog")])
     else:
-        cmd = ([os.path.join(ROOT, "test", "scripts", "in-netns.sh"), run] + args +
+        cmd = ([os.path.join(os.path.dirname(run), "shoal-netns"), run] + args +
                ["--out", outdir] + cfg.get("extra", []))
     t0 = time.monotonic()
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -634,7 +634,7 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
       "camera images 256 x 192 unless stated.")
     P("- in-process: `shoal-sim --scenario F --in-process --perception M --duration S --quiet "
       "--log FILE`; "
-      "multi-process lockstep: `test/scripts/in-netns.sh shoal-run --scenario F --perception M "
+      "multi-process lockstep: `shoal-netns shoal-run --scenario F --perception M "
       "--duration S --quiet --out DIR` (shoal-sim + one shoal-vision per follower + one "
       "shoal-controller per robot, LCM in a private network namespace, bus recorded to a log). "
       "Both modes record the run to an LCM log, as a study would.")

@@ -107,12 +107,9 @@ def kill_group(p):
         pass
 
 
-def _ip():
-    return shutil.which('ip', path=os.environ.get('PATH', '') + ':/usr/sbin:/sbin') or 'ip'
-
-
 def sim_command(run, log_path, proc_dir):
-    """The command line of one run (without the netns wrapper)."""
+    """The command line of one run (a lockstep one inside shoal-netns, a private network
+    namespace)."""
     common = ['--scenario', run['scenario'], '--seed', str(run['seed']), '--quiet',
               '--log', log_path]
     if run['profile'] != 'default':
@@ -126,12 +123,7 @@ def sim_command(run, log_path, proc_dir):
     if run['log'] == 'none' or run['log'] == 'truth':
         common.append('--no-log-images')
     if run['mode'] == 'lockstep':
-        netns = ['unshare', '--net'] if os.geteuid() == 0 else \
-            ['unshare', '--user', '--map-root-user', '--net']
-        ip = _ip()
-        up = '%s link set lo up && %s route add 224.0.0.0/4 dev lo && exec "$@"' % (ip, ip)
-        return netns + ['sh', '-c', up, 'shoal-netns', paths.exe('shoal-run')] + common + \
-            ['--out', proc_dir]
+        return [paths.exe('shoal-netns'), paths.exe('shoal-run')] + common + ['--out', proc_dir]
     return [paths.exe('shoal-sim'), '--in-process'] + common
 
 

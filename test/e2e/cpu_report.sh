@@ -63,7 +63,7 @@ for f in "$WORK"/*.procs/shoal-controller_R*.log; do
 done
 # Robot 4's shell is still busy after the final tick, so shoal-run cannot say that the robots'
 # processes have gone: the sim reads the bus into the log for its full 0.2 s.
-drain=$(sed -n 's/^drain //p' "$WORK"/*.procs/sim.report)
+drain=$(report_drain "$WORK"/*.procs/sim.report)
 echo "drain after the final tick: $drain"
 case "$drain" in
   *" full-time") ;;

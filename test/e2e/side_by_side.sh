@@ -16,7 +16,7 @@ python3 -c "import sys; sys.exit(0 if 0.1 < $right < 0.35 and abs($ahead) < 0.2 
 # After the final tick the sim reads the bus into the log until the robots' processes have gone
 # (shoal-run says so) and the bus is quiet, not for its full 0.2 s; and nothing they sent is
 # missing: the follower's vision and both controllers answered every stop's inputs.
-drain=$(sed -n 's/^drain //p' "$WORK"/*.procs/sim.report)
+drain=$(report_drain "$WORK"/*.procs/sim.report)
 echo "drain after the final tick: $drain"
 python3 - "$drain" <<'PY' || fail "the drain did not end when the robots' processes had gone"
 import sys

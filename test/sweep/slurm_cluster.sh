@@ -3,7 +3,7 @@
 # without systemd, every config, state, spool and log file in a temporary directory. The
 # daemons are stopped by pid when the command ends. Installs nothing (scripts/install-deps.sh
 # lists slurm-wlm and munge).
-# It all happens in a private network namespace (test/scripts/in-netns.sh) whose only interface
+# It all happens in a private network namespace (shoal-netns, in $SHOAL_BIN) whose only interface
 # is loopback: nothing Slurm sends can leave the machine, and the ports cannot clash with
 # anything outside. slurmd binds 127.0.0.1 (NoInAddrAny, NodeAddr=127.0.0.1); slurmctld binds
 # every address of the namespace, that is loopback's. Slurm resolves names with AI_ADDRCONFIG,
@@ -12,7 +12,7 @@
 set -euo pipefail
 if [[ $# -eq 0 ]]; then echo "usage: slurm_cluster.sh CMD [ARGS...]" >&2; exit 2; fi
 if [[ "${SHOAL_IN_NETNS:-}" != 1 ]]; then
-  exec "$(dirname "$0")/../scripts/in-netns.sh" "$0" "$@"
+  exec "${SHOAL_BIN:?SHOAL_BIN must point at build/bin, where shoal-netns is}/shoal-netns" "$0" "$@"
 fi
 export PATH=$PATH:/usr/sbin:/sbin
 if ip -o link | grep -qv ': lo:'; then

@@ -144,9 +144,9 @@ class Pieces(unittest.TestCase):
         run = {'scenario': 's.yaml', 'seed': 1, 'profile': 'default', 'set': {},
                'duration_s': None, 'perception': None, 'log': 'truth', 'mode': 'lockstep'}
         cmd = runner.sim_command(run, 'log', 'procs')
-        self.assertEqual(cmd[0], 'unshare')
-        self.assertIn('--net', cmd)
-        self.assertIn('224.0.0.0/4', ' '.join(cmd))
+        # shoal-netns: the one namespace helper (test/launch/netns_test.sh checks what it makes).
+        self.assertTrue(cmd[0].endswith('/shoal-netns'))
+        self.assertTrue(cmd[1].endswith('/shoal-run'))
         self.assertIn('--no-log-images', cmd)
         run['mode'] = 'in-process'
         run['log'] = 'all'
