@@ -100,41 +100,34 @@ def small_camera_model(path):
 # ---------------------------------------------------------------------------------------------
 # Running and parsing
 
-SIM_RE = re.compile(r"simulated ([\d.]+) s in ([\d.]+) s wall: ([\d.]+)x real time, (\d+) ticks")
-MSG_RE = re.compile(r"(\d+) dropped; fin commands: (\d+) late, (\d+) missing")
-STAGE_RE = re.compile(r"([a-z ]+?) ([\d.]+) s \(")
-# CPU time in the loop: shoal-sim's own (its summary), and shoal-run's line for every process.
-SIM_CPU_RE = re.compile(r"CPU time in the loop: ([\d.]+) s, this process's threads")
-RUN_CPU_RE = re.compile(r"CPU time in the loop \([\d.]+ s wall, \d+ cores\): shoal-sim ([\d.]+) s, "
-                        r"\d+ visions ([\d.]+) s, \d+ controllers ([\d.]+) s")
 CPU_COLS = ["cpu_sim_s", "cpu_vision_s", "cpu_controller_s", "cpu_s"]
 
 
-def parse_summary(text):
-    m = SIM_RE.search(text)
-    if not m:
+def parse_report(report_path, cpu_tsv=None):
+    """A run's figures from the sim's run report (shoal-sim --report: JSON, full precision) and,
+    for a multi-process run, shoal-run's cpu.tsv (the robot-side processes' CPU time in the
+    loop); None if the report is missing or says the run failed."""
+    try:
+        with open(report_path) as f:
+            rep = json.load(f)
+    except (OSError, ValueError):
         return None
-    # The summary prints the loop wall time to 1 ms and the RTF to 0.1: the wall is the finer
-    # from 0.1 s on, simulated s / RTF (4 digits or more) below.
-    sim_s, wall, rtf = float(m.group(1)), float(m.group(2)), float(m.group(3))
-    loop = wall if wall >= 0.1 or rtf <= 0 else sim_s / rtf
-    r = {"sim_s": sim_s, "loop_wall_s": loop, "rtf": rtf, "ticks": int(m.group(4))}
-    mm = MSG_RE.search(text)
-    r["dropped"], r["late"], r["missing"] = (int(g) for g in mm.groups()) if mm else (0, 0, 0)
-    for s in STAGES:
-        r[STAGE_COL[s]] = 0.0
-    line = next((l for l in text.splitlines() if "wall time by stage:" in l), "")
-    for part in line.split(":", 1)[-1].split(";"):
-        sm = STAGE_RE.search(part.strip())
-        if sm and sm.group(1).strip() in STAGE_COL:
-            r[STAGE_COL[sm.group(1).strip()]] = float(sm.group(2))
-    rm, sm = RUN_CPU_RE.search(text), SIM_CPU_RE.search(text)
-    if rm:
-        r["cpu_sim_s"], r["cpu_vision_s"], r["cpu_controller_s"] = (float(g) for g in rm.groups())
-    elif sm:
-        r["cpu_sim_s"], r["cpu_vision_s"], r["cpu_controller_s"] = float(sm.group(1)), 0.0, 0.0
-    else:
+    if rep.get("error") or rep.get("interrupted"):
         return None
+    r = {"sim_s": rep["sim_time_s"], "loop_wall_s": rep["loop_wall_s"],
+         "rtf": rep["real_time_factor"], "ticks": rep["ticks"], "dropped": rep["dropped"],
+         "late": rep["late"], "missing": rep["missing"]}
+    for st in STAGES:
+        r[STAGE_COL[st]] = float(rep["stage_s"].get(st, 0.0))
+    r["cpu_sim_s"], r["cpu_vision_s"], r["cpu_controller_s"] = rep["loop_cpu_s"], 0.0, 0.0
+    if cpu_tsv is not None:
+        try:
+            with open(cpu_tsv, newline="") as f:
+                for row in csv.DictReader(f, delimiter="\t"):
+                    if row["role"] in ("vision", "controller"):
+                        r["cpu_%s_s" % row["role"]] += float(row["cpu_s"])
+        except OSError:
+            return None
     r["cpu_s"] = r["cpu_sim_s"] + r["cpu_vision_s"] + r["cpu_controller_s"]
     return r
 
@@ -218,11 +211,12 @@ def run_once(cfg, build, outdir):
     sim, run = os.path.join(build, "bin", "shoal-sim"), os.path.join(build, "bin", "shoal-run")
     args = ["--scenario", cfg["scenario"], "--duration", str(cfg["duration"]),
             "--perception", cfg["perception"], "--quiet"]
+    os.makedirs(outdir, exist_ok=True)
     if cfg["mode"] == "in-process":
         # Recorded to a log like the multi-process runs, so that the two do the same work.
-        os.makedirs(outdir, exist_ok=True)
         cmd = ([sim] + args[:2] + ["--in-process"] + args[2:] +
-               ["--log", os.path.join(outdir, "inproc.lcmlog")])
+               ["--log", os.path.join(outdir, "inproc.lcmlog"),
+                "--report", os.path.join(outdir, "sim.report")])
     else:
         cmd = ([os.path.join(os.path.dirname(run), "shoal-netns"), run] + args +
                ["--out", outdir] + cfg.get("extra", []))
@@ -237,7 +231,12 @@ def run_once(cfg, build, outdir):
     if poller:
         poller.stop.set()
         poller.join()
-    r = parse_summary(out + err)
+    if cfg["mode"] == "in-process":
+        r = parse_report(os.path.join(outdir, "sim.report"))
+    else:  # shoal-run keeps the sim's report and the CPU table in OUT/<run>.procs/
+        procs = [os.path.join(outdir, d) for d in os.listdir(outdir) if d.endswith(".procs")]
+        r = parse_report(os.path.join(procs[0], "sim.report"),
+                         os.path.join(procs[0], "cpu.tsv")) if len(procs) == 1 else None
     if p.returncode != 0 or r is None:
         sys.stderr.write(f"bench_e2e: FAILED ({p.returncode}): {' '.join(cmd)}\n{out}\n{err}\n")
         return None
@@ -389,8 +388,8 @@ def main():
                             "perception": perception, "mode": mode, "duration": duration,
                             "image": image, "face_px": face_px or 96, "scenario": path})
 
-        # Analytic in-process runs are so fast that 60 s would be lost in the summary's 1 ms
-        # resolution: they simulate the goal's 500 s, and comparisons use wall s per simulated s.
+        # Analytic in-process runs are so fast that 60 s would be mostly start-up noise: they
+        # simulate the goal's 500 s, and comparisons use wall s per simulated s.
         for fol in FOLLOWERS:
             for perc in ("rendered", "analytic"):
                 for mode in ("in-process", "multi-process"):
@@ -638,7 +637,10 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
       "--duration S --quiet --out DIR` (shoal-sim + one shoal-vision per follower + one "
       "shoal-controller per robot, LCM in a private network namespace, bus recorded to a log). "
       "Both modes record the run to an LCM log, as a study would.")
-    P("- RTF = simulated s / loop wall s as the sim's summary prints it (the loop only: start-up, "
+    P("- Every figure of a run comes from the sim's run report (`shoal-sim --report`, JSON, full "
+      "precision; shoal-run keeps it as `OUT/<run>.procs/sim.report`) and, multi-process, "
+      "shoal-run's `cpu.tsv`; none from the human-readable summary.")
+    P("- RTF = simulated s / loop wall s as the run report gives it (the loop only: start-up, "
       "the renderer's GL context and the process handshake are outside it; `process wall` is the "
       "whole command).")
     P("")
@@ -832,8 +834,8 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     # Stage table
     P("## Wall time by stage")
     P("")
-    P("Median seconds of wall time per simulated second (ms per s), from the sim's "
-      "`wall time by stage` line. In-process, vision and controller run inside shoal-sim "
+    P("Median seconds of wall time per simulated second (ms per s), from the run report's "
+      "`stage_s`. In-process, vision and controller run inside shoal-sim "
       "(rendered, each follower's vision runs on the render thread that made its images, right "
       "after them, so its time is in `render`); in multi-process runs they run in their own "
       "processes (not in these columns) and the sim instead waits for fin commands.")
@@ -854,8 +856,8 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     P("## CPU time by process")
     P("")
     P("Median CPU ms per simulated s over the loop: in process, shoal-sim's own CPU clock (its "
-      "summary's `CPU time in the loop`: render threads, vision and controller included); multi-"
-      "process, shoal-run's `CPU time in the loop` line: the sim's own clock, and each vision's and "
+      "report's `loop_cpu_s`: render threads, vision and controller included); multi-"
+      "process, the same for the sim and shoal-run's `cpu.tsv`, and each vision's and "
       "controller's CPU time from the loop's start to its exit (their start-up not counted). "
       f"`cores busy` is all of it over the loop's wall time ({info['cores']} cores here): near "
       f"{info['cores']} a run is CPU-bound, and the extra CPU of running the robots apart is its "

@@ -34,6 +34,18 @@ void NodeProtocol::on_tick(const tick_t& t, double now_s) {
   }
 }
 
+bool NodeProtocol::receive_hello(const void* data, int size, double now_s) {
+  if (heard_.decode(data, 0, size) != size) return false;
+  on_hello(heard_, now_s);
+  return true;
+}
+
+bool NodeProtocol::receive_tick(const void* data, int size, double now_s, tick_t* t) {
+  if (t->decode(data, 0, size) != size) return false;
+  on_tick(*t, now_s);
+  return true;
+}
+
 void NodeProtocol::on_wall(double now_s) {
   if (now_s >= next_deadline_s()) say_hello(now_s);
 }

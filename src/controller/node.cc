@@ -39,18 +39,8 @@ bool ControllerNode::receive(Input input, const void* data, int size, double now
       if (estimate_msg_.decode(data, 0, size) != size) return false;
       on_estimate(estimate_msg_, now_s);
       return true;
-    case Input::kHello: {
-      hello_t h;
-      if (h.decode(data, 0, size) != size) return false;
-      on_hello(h, now_s);
-      return true;
-    }
-    case Input::kTick: {
-      tick_t t;
-      if (t.decode(data, 0, size) != size) return false;
-      on_tick(t, now_s);
-      return true;
-    }
+    case Input::kHello: return protocol_.receive_hello(data, size, now_s);
+    case Input::kTick: return protocol_.receive_tick(data, size, now_s, &tick_msg_);
   }
   return false;
 }

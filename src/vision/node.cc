@@ -58,16 +58,10 @@ bool VisionNode::receive(Input input, const void* data, int size, double now_s) 
     }
     case Input::kCamsShm: return receive_shm(data, size);
     case Input::kLedRays: return receive_rays(data, size);
-    case Input::kHello: {
-      hello_t h;
-      if (h.decode(data, 0, size) != size) return false;
-      on_hello(h, now_s);
-      return true;
-    }
+    case Input::kHello: return protocol_.receive_hello(data, size, now_s);
     case Input::kTick: {
-      tick_t t;
-      if (t.decode(data, 0, size) != size) return false;
-      on_tick(t, now_s);
+      if (!protocol_.receive_tick(data, size, now_s, &tick_msg_)) return false;
+      pairer_.flush_through_tick(tick_msg_.tick);  // the sim sends a tick after its images
       return true;
     }
   }

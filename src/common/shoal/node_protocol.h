@@ -37,6 +37,10 @@ class NodeProtocol {
   void start(double now_s);
   void on_hello(const hello_t& h, double now_s);
   void on_tick(const tick_t& t, double now_s);
+  // The same from a message's bytes: false when they are not one whole message of the type.
+  // receive_tick also gives the tick to the caller (*t).
+  bool receive_hello(const void* data, int size, double now_s);
+  bool receive_tick(const void* data, int size, double now_s, tick_t* t);
   void on_wall(double now_s);
   // When on_wall next has something to do.
   double next_deadline_s() const { return last_hello_s_ + kHelloPeriodS; }
@@ -52,6 +56,7 @@ class NodeProtocol {
 
   NodeTransport* out_;
   hello_t hello_;
+  hello_t heard_;  // the last hello decoded
   std::set<std::string> runs_;
   double last_hello_s_ = -1e300;
   int64_t final_tick_ = -1;

@@ -76,6 +76,7 @@ class ControllerNode {
   // Reused on every message: no allocation once the estimate's storage has grown.
   depth_t depth_msg_{};
   leader_estimate_t estimate_msg_{};
+  tick_t tick_msg_{};
   LeaderEstimate estimate_;
 };
 

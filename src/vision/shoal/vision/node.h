@@ -116,6 +116,7 @@ class VisionNode {
   led_rays_t rays_msg_;
   std::vector<Eigen::Vector3d> rays_;
   shm_images_t shm_msg_;
+  tick_t tick_msg_;
   ShmImageReader shm_;
   const shm_images_t* shm_ref_ = nullptr;  // the frames being processed lie in shared memory
   std::string shm_error_;
