@@ -148,8 +148,8 @@ RunMetrics compute_metrics(const LogContents& log, const Scenario& s, const Metr
     FollowerMetrics f;
     f.id = r.id;
     f.name = r.name;
-    f.slot_alpha_deg = rad2deg(cp.follower.alpha_rad);
-    f.slot_lateral_m = cp.follower.lateral_m;
+    f.slot_alpha_deg = rad2deg(cp.follower.slot.alpha_rad);
+    f.slot_lateral_m = cp.follower.slot.lateral_m;
     std::vector<double> dl, ds, dz;
     std::map<int, int> nearest_count;
     bool in_contact = false;
@@ -166,7 +166,7 @@ RunMetrics compute_metrics(const LogContents& log, const Scenario& s, const Metr
       }
       const robot_truth_t& ld = t.robots[static_cast<size_t>(best)];
       double sx, sy;
-      slot_position(ld, cp.follower.alpha_rad, cp.follower.lateral_m, &sx, &sy);
+      slot_position(ld, cp.follower.slot.alpha_rad, cp.follower.slot.lateral_m, &sx, &sy);
       const double d_slot = std::hypot(me.position[0] - sx, me.position[1] - sy);
       const double d_lead = dist3(me, ld);
       const double time_s = static_cast<double>(t.utime) * 1e-6;

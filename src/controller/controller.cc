@@ -1,9 +1,12 @@
-// The control laws: open-loop leader; follower by zones or tanh with pectoral steering, depth by
-// the leader's pitch, and a lost-leader policy. See controller.h for the rules and their keys.
+// The controller: open-loop leader; follower by the zones or tanh law (laws.cc) with pectoral
+// steering, the avoid rule, the invalid-reading policies, depth by the leader's pitch, and a
+// lost-leader policy. See controller.h for the rules and their keys.
 #include "shoal/controller/controller.h"
 
 #include <algorithm>
 #include <cmath>
+
+#include "shoal/controller/laws.h"
 
 namespace shoal::controller {
 
@@ -117,18 +120,14 @@ void Controller::step_follower(const ControllerInputs& in) {
   const LeaderEstimate* e = in.estimate;
   const bool fresh =
       e != nullptr && e->seen &&
-      static_cast<double>(in.utime - e->utime) * 1e-6 <= f.stale_s;
+      static_cast<double>(in.utime - e->utime) * 1e-6 <= f.reading.stale_s;
   if (fresh) {
     // The nearest usable leader: a valid distance beats none; then the smaller distance; then
     // the vision's order.
     int best = -1;
     for (size_t i = 0; i < e->leaders.size(); ++i) {
       const LeaderObservation& o = e->leaders[i];
-      if (!usable(o)) continue;
-      if (!o.distance_valid && f.distance_invalid == DistanceInvalid::kLost) continue;
-      if (!o.heading_valid && o.distance_valid && f.heading_invalid == HeadingInvalid::kLost) {
-        continue;
-      }
+      if (!followable(o)) continue;
       if (best < 0) {
         best = static_cast<int>(i);
         continue;
@@ -138,8 +137,8 @@ void Controller::step_follower(const ControllerInputs& in) {
         best = static_cast<int>(i);
       }
     }
-    if (best < 0) have_heading_ = false;
-    if (best >= 0 && follow_observation(e->leaders[static_cast<size_t>(best)], in.utime)) {
+    if (best >= 0) {
+      follow_observation(e->leaders[static_cast<size_t>(best)], in.utime);
       followed_ = best;
       last_seen_utime_ = in.utime;
       last_seen_cmd_ = cmd_;
@@ -151,10 +150,73 @@ void Controller::step_follower(const ControllerInputs& in) {
   lost(in);
 }
 
-bool Controller::follow_observation(const LeaderObservation& seen, int64_t utime) {
+void Controller::follow_observation(const LeaderObservation& seen, int64_t utime) {
+  const LeaderObservation o = resolve_reading(seen, utime);
+  follow_law(o, utime);
+  keep_off_front(o);
+}
+
+void Controller::follow_law(const LeaderObservation& o, int64_t utime) {
   const FollowerParams& f = p_.follower;
+  depth_by_pitch(o.pitch_rad);
+  track_heading_rate(o, utime);
+  if (!o.distance_valid) {
+    follow_bearing(o);
+    return;
+  }
+  const Aim aim = aim_at(o, utime);
+  target_m_ = aim.target_m;
+  zone_distance_m_ = aim.distance_m;
+  if (avoid(o, aim)) return;
+  const LawCommand c = f.law == FollowLaw::kTanh ? TanhLaw{f.tanh}(aim.distance_m)
+                                                 : ZonesLaw{f.zones, f.approach}(aim.distance_m);
+  mode_ = c.mode;
+  if (c.steer) {
+    const double bearing = aim.standoff || aim.target_m.squaredNorm() == 0.0
+                               ? o.bearing_rad
+                               : std::atan2(aim.target_m.y(), aim.target_m.x());
+    steer_to(bearing, c.caudal_hz);
+  }
+  if (c.pectorals_hz) {
+    cmd_.hz[kPectoralLeft] = *c.pectorals_hz;
+    cmd_.hz[kPectoralRight] = *c.pectorals_hz;
+  }
+}
+
+void Controller::track_heading_rate(const LeaderObservation& o, int64_t utime) {
+  // Relative yaw rate from successive headings: the follower has no gyro, and its yaw drifts on
+  // (little yaw drag at low rates), so steering on the bearing alone weaves.
+  heading_rate_rad_s_ = 0.0;
+  if (!o.heading_valid) {
+    have_heading_ = false;
+    return;
+  }
+  if (have_heading_ && utime > last_heading_utime_) {
+    const double rate = wrap_angle(o.heading_rad - last_heading_rad_) /
+                        (static_cast<double>(utime - last_heading_utime_) * 1e-6);
+    if (std::fabs(rate) <= p_.follower.steering.max_heading_rate_rad_s) heading_rate_rad_s_ = rate;
+  }
+  have_heading_ = true;
+  last_heading_rad_ = o.heading_rad;
+  last_heading_utime_ = utime;
+}
+
+// ---- the invalid-reading policies -----------------------------------------------------------
+
+bool Controller::followable(const LeaderObservation& o) const {
+  const ReadingParams& r = p_.follower.reading;
+  if (!usable(o)) return false;
+  if (!o.distance_valid && r.distance_invalid == DistanceInvalid::kLost) return false;
+  if (!o.heading_valid && o.distance_valid && r.heading_invalid == HeadingInvalid::kLost) {
+    return false;
+  }
+  return true;
+}
+
+LeaderObservation Controller::resolve_reading(const LeaderObservation& seen, int64_t utime) {
+  const ReadingParams& r = p_.follower.reading;
   LeaderObservation o = seen;
-  if (!o.distance_valid && f.distance_invalid == DistanceInvalid::kApproximate &&
+  if (!o.distance_valid && r.distance_invalid == DistanceInvalid::kApproximate &&
       finite(o.distance_m) && o.distance_m > 0.0 && o.position_m.allFinite()) {
     o.distance_valid = true;  // the vision's range, a few per cent off at most
   }
@@ -162,11 +224,11 @@ bool Controller::follow_observation(const LeaderObservation& seen, int64_t utime
     have_measured_heading_ = true;
     measured_heading_rad_ = o.heading_rad;
     measured_heading_utime_ = utime;
-  } else if (f.heading_invalid == HeadingInvalid::kBestFit && finite(o.heading_rad)) {
+  } else if (r.heading_invalid == HeadingInvalid::kBestFit && finite(o.heading_rad)) {
     o.heading_valid = true;  // the vision's best guess (NaN when it has none)
     // Its mirror puts LED3 as far aside of the line of sight: away or toward us.
-    if (f.heading_resolve == HeadingResolve::kLastMeasured && have_measured_heading_ &&
-        static_cast<double>(utime - measured_heading_utime_) * 1e-6 <= f.heading_hold_s) {
+    if (r.heading_resolve == HeadingResolve::kLastMeasured && have_measured_heading_ &&
+        static_cast<double>(utime - measured_heading_utime_) * 1e-6 <= r.heading_hold_s) {
       const double mirror = wrap_angle(2.0 * o.bearing_rad + kPi - o.heading_rad);
       if (std::fabs(wrap_angle(mirror - measured_heading_rad_)) <
           std::fabs(wrap_angle(o.heading_rad - measured_heading_rad_))) {
@@ -175,144 +237,99 @@ bool Controller::follow_observation(const LeaderObservation& seen, int64_t utime
       }
     }
   }
-  if (!follow_law(o, utime)) return false;
-  // Never push the leader: no caudal while its hull centre is close ahead of ours. The reported
-  // distance is used even when the vision marks it uncertain (a few per cent off at most).
-  if (f.avoid_front_m > 0.0 && std::isfinite(o.distance_m) &&
-      std::fabs(o.position_m.z()) < f.avoid_vertical_m) {
-    const double h = std::hypot(o.position_m.x(), o.position_m.y());
-    const double scale = o.distance_m / std::max(o.position_m.norm(), 1e-9);
-    const Eigen::Vector2d centre = leader_centre(scale * o.position_m.head<2>(), o);
-    if (h > 0.0 && centre.norm() < f.avoid_front_m &&
-        std::fabs(std::atan2(centre.y(), centre.x())) < f.avoid_front_rad) {
-      cmd_.hz[kCaudal] = 0.0;
-    }
-  }
-  return true;
+  return o;
 }
 
-bool Controller::follow_law(const LeaderObservation& o, int64_t utime) {
+void Controller::follow_bearing(const LeaderObservation& o) {
+  mode_ = Mode::kBearingOnly;
+  target_m_ = Eigen::Vector2d(std::cos(o.bearing_rad), std::sin(o.bearing_rad));
+  zone_distance_m_ = 0.0;
+  steer_to(o.bearing_rad, p_.follower.reading.bearing_caudal_hz);
+}
+
+Controller::Aim Controller::aim_at(const LeaderObservation& o, int64_t utime) {
   const FollowerParams& f = p_.follower;
-  depth_by_pitch(o.pitch_rad);
-
-  // Relative yaw rate from successive headings: the follower has no gyro, and its yaw drifts on
-  // (little yaw drag at low rates), so steering on the bearing alone weaves.
-  heading_rate_rad_s_ = 0.0;
-  if (o.heading_valid) {
-    if (have_heading_ && utime > last_heading_utime_) {
-      const double rate = wrap_angle(o.heading_rad - last_heading_rad_) /
-                          (static_cast<double>(utime - last_heading_utime_) * 1e-6);
-      if (std::fabs(rate) <= f.max_heading_rate_rad_s) heading_rate_rad_s_ = rate;
-    }
-    have_heading_ = true;
-    last_heading_rad_ = o.heading_rad;
-    last_heading_utime_ = utime;
-  } else {
-    have_heading_ = false;
-  }
-
-  if (!o.distance_valid) {
-    mode_ = Mode::kBearingOnly;
-    target_m_ = Eigen::Vector2d(std::cos(o.bearing_rad), std::sin(o.bearing_rad));
-    zone_distance_m_ = 0.0;
-    steer_to(o.bearing_rad, f.bearing_caudal_hz);
-    return true;
-  }
-
+  const HeadingInvalid policy = f.reading.heading_invalid;
   const Eigen::Vector2d leader = o.position_m.head<2>();
-  Eigen::Vector2d target = leader;
-  double d = 0.0;  // distance that picks the zone and sets the speed
-  bool at_leader_standoff = false;
   if (o.heading_valid) {
     have_valid_heading_ = true;
     valid_heading_rad_ = o.heading_rad;
     valid_heading_utime_ = utime;
   }
   const bool use_last =
-      !o.heading_valid && f.heading_invalid == HeadingInvalid::kLast && have_valid_heading_ &&
-      static_cast<double>(utime - valid_heading_utime_) * 1e-6 <= f.heading_hold_s;
+      !o.heading_valid && policy == HeadingInvalid::kLast && have_valid_heading_ &&
+      static_cast<double>(utime - valid_heading_utime_) * 1e-6 <= f.reading.heading_hold_s;
   const bool assume_away =
       !o.heading_valid && !use_last &&
-      (f.heading_invalid == HeadingInvalid::kAssumeAway || f.heading_invalid == HeadingInvalid::kLast ||
-       f.heading_invalid == HeadingInvalid::kBestFit);
+      (policy == HeadingInvalid::kAssumeAway || policy == HeadingInvalid::kLast ||
+       policy == HeadingInvalid::kBestFit);
   if (o.heading_valid || use_last || assume_away) {
     // Without a heading, assume_away takes the leader as swimming straight away along the line
     // of sight, the geometry in which its heading is hidden while trailing in line.
     const double heading = o.heading_valid ? o.heading_rad
                            : use_last      ? valid_heading_rad_
                                            : o.bearing_rad;
-    const Eigen::Vector2d h(std::cos(heading), std::sin(heading));
-    const double a = heading + f.alpha_rad;
-    const Eigen::Vector2d slot = leader + f.lateral_m * Eigen::Vector2d(std::cos(a), std::sin(a));
-    target = slot;
-    d = f.slot_distance == SlotDistance::k3d ? std::hypot(slot.norm(), o.position_m.z())
-                                             : slot.norm();
-    if (f.law == FollowLaw::kTanh && f.tanh_distance == TanhDistance::kLeader) d = leader.norm();
-    if (f.law == FollowLaw::kZones && d > f.approach_m) {
-      if (f.approach_target == ApproachTarget::kInLine) target = leader - f.in_line_m * h;
-      if (f.approach_target == ApproachTarget::kLeader) target = leader;
+    const SlotGeometry g =
+        slot_geometry(f.slot, f.slot_distance, leader, heading, o.position_m.z());
+    if (f.law == FollowLaw::kTanh) {
+      const TanhLaw law{f.tanh};
+      return {law.target_m(g), law.distance_m(g), false};
     }
-  } else if (f.heading_invalid == HeadingInvalid::kStandoff) {
-    at_leader_standoff = true;
-    d = std::max(0.0, leader.norm() - f.lateral_m);
-  } else {  // kLeader (kLost was filtered out before)
-    d = leader.norm();
+    const ZonesLaw law{f.zones, f.approach};
+    return {law.target_m(g), law.distance_m(g), false};
   }
-  target_m_ = target;
-  zone_distance_m_ = d;
-  double bearing = at_leader_standoff || target.squaredNorm() == 0.0
-                       ? o.bearing_rad
-                       : std::atan2(target.y(), target.x());
+  if (policy == HeadingInvalid::kStandoff) {
+    return {leader, std::max(0.0, leader.norm() - f.slot.lateral_m), true};
+  }
+  return {leader, leader.norm(), false};  // kLeader (kLost was filtered out before)
+}
 
-  if (f.avoid_radius_m > 0.0 && !at_leader_standoff &&
-      std::fabs(o.position_m.z()) < f.avoid_vertical_m) {
-    const Eigen::Vector2d centre = leader_centre(leader, o);
+// ---- the avoid rule -------------------------------------------------------------------------
+
+bool Controller::avoid(const LeaderObservation& o, const Aim& aim) {
+  const FollowerParams& f = p_.follower;
+  const AvoidParams& a = f.avoid;
+  if (a.radius_m > 0.0 && !aim.standoff && std::fabs(o.position_m.z()) < a.vertical_m) {
+    const Eigen::Vector2d centre = leader_centre(o.position_m.head<2>(), o);
     double around = 0.0;
-    if (avoid_bearing(centre, target - f.leader_center_m, &around)) {
+    if (avoid_bearing(centre, aim.target_m - a.leader_center_m, &around)) {
       mode_ = Mode::kAvoid;
-      const double caudal = f.law == FollowLaw::kTanh
-                                ? f.tanh_caudal_max_hz * std::tanh(d / f.tanh_scale_m)
-                                : f.approach_caudal_hz;
-      steer_to(around, std::min(caudal, f.avoid_caudal_hz));
+      // The law's speed (the zones': their approach speed, in whichever zone).
+      const double caudal = f.law == FollowLaw::kTanh ? TanhLaw{f.tanh}.caudal_hz(aim.distance_m)
+                                                      : f.approach.caudal_hz;
+      steer_to(around, std::min(caudal, a.caudal_hz));
       // Inside the circle a turn on the spot leaves us in the leader's way (it swims on, open
       // loop): swim on at the law's speed while turning away, unless the leader is ahead of us.
       // (At avoid.caudal_hz the hexagon's front follower ran beside the leader for up to 3.9 s.)
-      if (centre.norm() < avoid_radius() && std::fabs(std::atan2(centre.y(), centre.x())) > f.avoid_front_rad) {
+      if (centre.norm() < avoid_radius() &&
+          std::fabs(std::atan2(centre.y(), centre.x())) > a.front_rad) {
         cmd_.hz[kCaudal] = caudal;
       }
       return true;
     }
   }
+  return false;
+}
 
-  if (f.law == FollowLaw::kTanh) {
-    mode_ = Mode::kTanh;
-    steer_to(bearing, f.tanh_caudal_max_hz * std::tanh(d / f.tanh_scale_m));
-    return true;
-  }
-  if (d > f.approach_m) {
-    mode_ = Mode::kApproach;
-    steer_to(bearing, f.approach_caudal_hz);
-  } else if (d < f.dead_m) {
-    mode_ = Mode::kDead;
-    if (f.dead == DeadAction::kBackUp) {
-      cmd_.hz[kPectoralLeft] = f.back_up_hz;
-      cmd_.hz[kPectoralRight] = f.back_up_hz;
+void Controller::keep_off_front(const LeaderObservation& o) {
+  const AvoidParams& a = p_.follower.avoid;
+  // Never push the leader: no caudal while its hull centre is close ahead of ours. The reported
+  // distance is used even when the vision marks it uncertain (a few per cent off at most).
+  if (a.front_m > 0.0 && std::isfinite(o.distance_m) &&
+      std::fabs(o.position_m.z()) < a.vertical_m) {
+    const double h = std::hypot(o.position_m.x(), o.position_m.y());
+    const double scale = o.distance_m / std::max(o.position_m.norm(), 1e-9);
+    const Eigen::Vector2d centre = leader_centre(scale * o.position_m.head<2>(), o);
+    if (h > 0.0 && centre.norm() < a.front_m &&
+        std::fabs(std::atan2(centre.y(), centre.x())) < a.front_rad) {
+      cmd_.hz[kCaudal] = 0.0;
     }
-  } else {
-    mode_ = Mode::kFollow;
-    double caudal = f.follow_constant_hz;
-    if (f.follow_law == FollowSpeed::kLinear) {
-      const double u = (d - f.dead_m) / (f.approach_m - f.dead_m);  // 0 inner edge, 1 outer
-      caudal = f.follow_min_hz + (f.follow_max_hz - f.follow_min_hz) * u;
-    }
-    steer_to(bearing, caudal);
   }
-  return true;
 }
 
 Eigen::Vector2d Controller::leader_centre(const Eigen::Vector2d& led1,
                                           const LeaderObservation& o) const {
-  const Eigen::Vector2d& c = p_.follower.leader_center_m;
+  const Eigen::Vector2d& c = p_.follower.avoid.leader_center_m;
   Eigen::Vector2d centre = led1 - c;  // from our own hull centre
   if (o.heading_valid) {  // else taken at its LED1
     const double ch = std::cos(o.heading_rad), sh = std::sin(o.heading_rad);
@@ -323,7 +340,7 @@ Eigen::Vector2d Controller::leader_centre(const Eigen::Vector2d& led1,
 
 double Controller::avoid_radius() const {
   const FollowerParams& f = p_.follower;
-  return std::max(f.avoid_radius_m, f.avoid_slot_frac * f.lateral_m);
+  return std::max(f.avoid.radius_m, f.avoid.slot_frac * f.slot.lateral_m);
 }
 
 bool Controller::avoid_bearing(const Eigen::Vector2d& centre, const Eigen::Vector2d& target,
@@ -345,7 +362,8 @@ bool Controller::avoid_bearing(const Eigen::Vector2d& centre, const Eigen::Vecto
     // the more, the closer it is.
     // Only where the circle has grown with the slot: a slot right beside the leader (0.2 m, the
     // paper's 4.x and 5.1) keeps a follower close to it by design.
-    if (!(f.avoid_slot_frac * f.lateral_m > f.avoid_radius_m && dc < f.avoid_escape_frac * r)) {
+    if (!(f.avoid.slot_frac * f.slot.lateral_m > f.avoid.radius_m &&
+          dc < f.avoid.escape_frac * r)) {
       return false;
     }
     const Eigen::Vector2d away = u - kAvoidPush * (1.0 - dc / r) * centre / dc;
@@ -362,78 +380,80 @@ bool Controller::avoid_bearing(const Eigen::Vector2d& centre, const Eigen::Vecto
   return true;
 }
 
+// ---- steering, depth, lost ------------------------------------------------------------------
+
 void Controller::steer_to(double bearing_rad, double caudal_hz) {
-  const FollowerParams& f = p_.follower;
+  const SteeringParams& s = p_.follower.steering;
   const double raw = wrap_angle(bearing_rad);
   // A target behind is a spot turn whatever the rate; otherwise steer on the damped bearing.
-  const double b = std::fabs(raw) > f.spot_turn_rad
+  const double b = std::fabs(raw) > s.spot_turn_rad
                        ? raw
-                       : std::clamp(raw + f.damping_s * heading_rate_rad_s_, -f.spot_turn_rad,
-                                    f.spot_turn_rad);
+                       : std::clamp(raw + s.damping_s * heading_rate_rad_s_, -s.spot_turn_rad,
+                                    s.spot_turn_rad);
   const double ab = std::fabs(b);
-  if (ab < f.straight_rad) {
+  if (ab < s.straight_rad) {
     steer_ = Steer::kStraight;
     turn_sign_ = 0;
     cmd_.hz[kCaudal] = caudal_hz;
     return;
   }
   double pectoral = 0.0;
-  if (ab > f.spot_turn_rad) {
+  if (ab > s.spot_turn_rad) {
     steer_ = Steer::kSpotTurn;
-    if (f.spot_turn == SpotTurn::kRightKeepOther) {
+    if (s.spot_turn == SpotTurn::kRightKeepOther) {
       turn_sign_ = 1;
-      cmd_.hz[kPectoralLeft] = f.spot_turn_hz;
+      cmd_.hz[kPectoralLeft] = s.spot_turn_hz;
       cmd_.hz[kPectoralRight] = prev_cmd_.hz[kPectoralRight];
       return;
     }
     if (turn_sign_ == 0) turn_sign_ = b > 0.0 ? 1 : -1;  // keep turning the way it began
-    pectoral = f.spot_turn_hz;
+    pectoral = s.spot_turn_hz;
   } else {
     steer_ = Steer::kTurn;
     turn_sign_ = b > 0.0 ? 1 : -1;
-    pectoral = f.pectoral_min_hz +
-               (f.pectoral_max_hz - f.pectoral_min_hz) * std::min(ab / f.pectoral_full_rad, 1.0);
-    if (ab < f.caudal_below_rad) cmd_.hz[kCaudal] = caudal_hz;
+    pectoral = s.pectoral_min_hz +
+               (s.pectoral_max_hz - s.pectoral_min_hz) * std::min(ab / s.pectoral_full_rad, 1.0);
+    if (ab < s.caudal_below_rad) cmd_.hz[kCaudal] = caudal_hz;
   }
   // The pectoral on the far side: the left one pushes toward +y and turns the robot right.
   cmd_.hz[turn_sign_ > 0 ? kPectoralLeft : kPectoralRight] = pectoral;
 }
 
 void Controller::depth_by_pitch(double pitch_rad) {
-  const FollowerParams& f = p_.follower;
-  if (pitch_rad > f.pitch_hi_rad) {
+  const DepthParams& d = p_.follower.depth;
+  if (pitch_rad > d.pitch_hi_rad) {
     dorsal_on_ = true;  // leader lower than wanted: dive
-  } else if (pitch_rad < f.pitch_lo_rad) {
+  } else if (pitch_rad < d.pitch_lo_rad) {
     dorsal_on_ = false;  // leader higher than wanted: rise on buoyancy
-  } else if (f.in_range == InRange::kOff) {
+  } else if (d.in_range == InRange::kOff) {
     dorsal_on_ = false;
   }
-  cmd_.hz[kDorsal] = dorsal_on_ ? f.dorsal_hz : 0.0;
+  cmd_.hz[kDorsal] = dorsal_on_ ? d.dorsal_hz : 0.0;
 }
 
 void Controller::lost(const ControllerInputs& in) {
-  const FollowerParams& f = p_.follower;
+  const LostParams& l = p_.follower.lost;
   ++stats_.lost_cycles;
   const double since_s = static_cast<double>(in.utime - last_seen_utime_) * 1e-6;
-  if (since_s < f.hold_s) {
+  if (since_s < l.hold_s) {
     mode_ = Mode::kHold;
     cmd_ = last_seen_cmd_;
     return;
   }
   mode_ = Mode::kSearch;
   turn_sign_ = 0;
-  if (f.search_dorsal == SearchDorsal::kHold) {
+  if (l.search_dorsal == SearchDorsal::kHold) {
     cmd_.hz[kDorsal] = prev_cmd_.hz[kDorsal];
   } else {
     dorsal_on_ = false;
-    cmd_.hz[kDorsal] = f.search_dorsal_hz;
+    cmd_.hz[kDorsal] = l.search_dorsal_hz;
   }
-  if (f.search == SearchAction::kTurn) {
+  if (l.search == SearchAction::kTurn) {
     steer_ = Steer::kSpotTurn;
-    const bool right = f.search_side == SearchSide::kRight ||
-                       (f.search_side == SearchSide::kLastSeen && last_bearing_rad_ >= 0.0);
-    cmd_.hz[right ? kPectoralLeft : kPectoralRight] = f.search_pectoral_hz;
-    cmd_.hz[kCaudal] = f.search_caudal_hz;
+    const bool right = l.search_side == SearchSide::kRight ||
+                       (l.search_side == SearchSide::kLastSeen && last_bearing_rad_ >= 0.0);
+    cmd_.hz[right ? kPectoralLeft : kPectoralRight] = l.search_pectoral_hz;
+    cmd_.hz[kCaudal] = l.search_caudal_hz;
   }
 }
 

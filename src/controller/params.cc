@@ -69,6 +69,186 @@ LeaderParams load_leader(ConfigNode& b, const BluebotModel& robot) {
   return p;
 }
 
+SlotParams load_slot(ConfigNode& n) {
+  SlotParams p;
+  n.get_deg("alpha_deg", &p.alpha_rad, Range::closed(-180.0, 180.0));
+  n.get("lateral_m", &p.lateral_m, Range::non_negative());
+  return p;
+}
+
+ZonesParams load_zones(ConfigNode& n, const BluebotModel& robot) {
+  ZonesParams p;
+  std::string s;
+  n.get("dead_m", &p.dead_m, Range::positive());
+  n.get("approach_m", &p.approach_m, Range::positive());
+  if (p.approach_m <= p.dead_m) {
+    n.fail(n.has("approach_m") ? "approach_m" : "dead_m",
+           "approach_m (" + std::to_string(p.approach_m) + ") must exceed dead_m (" +
+               std::to_string(p.dead_m) + ")");
+  }
+  s = "linear";
+  n.get_enum("follow_law", &s, {"linear", "constant"});
+  p.follow_law = s == "constant" ? FollowSpeed::kConstant : FollowSpeed::kLinear;
+  n.get("follow_max_hz", &p.follow_max_hz, hz_range(robot, kCaudal));
+  n.get("follow_min_hz", &p.follow_min_hz, hz_range(robot, kCaudal));
+  if (p.follow_min_hz > p.follow_max_hz) {
+    n.fail(n.has("follow_min_hz") ? "follow_min_hz" : "follow_max_hz",
+           "follow_min_hz must not exceed follow_max_hz");
+  }
+  n.get("follow_constant_hz", &p.follow_constant_hz, hz_range(robot, kCaudal));
+  s = "stop";
+  n.get_enum("dead", &s, {"stop", "back_up"});
+  p.dead = s == "back_up" ? DeadAction::kBackUp : DeadAction::kStop;
+  n.get("back_up_hz", &p.back_up_hz,
+        Range::closed(0.0, std::min(robot.fins[kPectoralLeft].max_hz,
+                                    robot.fins[kPectoralRight].max_hz)));
+  return p;
+}
+
+ApproachParams load_approach(ConfigNode& n, const BluebotModel& robot, double lateral_m) {
+  ApproachParams p;
+  std::string s = "leader";
+  n.get_enum("target", &s, {"leader", "in_line", "slot"});
+  p.target = s == "in_line" ? ApproachTarget::kInLine
+             : s == "slot"  ? ApproachTarget::kSlot
+                            : ApproachTarget::kLeader;
+  p.in_line_m = lateral_m;
+  n.get("in_line_m", &p.in_line_m, Range::non_negative());
+  n.get("caudal_hz", &p.caudal_hz, hz_range(robot, kCaudal));
+  return p;
+}
+
+TanhParams load_tanh(ConfigNode& n, const BluebotModel& robot) {
+  TanhParams p;
+  n.get("scale_m", &p.scale_m, Range::positive());
+  n.get("caudal_max_hz", &p.caudal_max_hz, hz_range(robot, kCaudal));
+  std::string s = "slot";
+  n.get_enum("distance", &s, {"slot", "leader"});
+  p.distance = s == "leader" ? TanhDistance::kLeader : TanhDistance::kSlot;
+  return p;
+}
+
+SteeringParams load_steering(ConfigNode& n, const BluebotModel& robot) {
+  SteeringParams p;
+  const Range deg = Range::closed(0.0, 180.0);
+  n.get_deg("straight_deg", &p.straight_rad, deg);
+  n.get_deg("caudal_below_deg", &p.caudal_below_rad, deg);
+  n.get_deg("spot_turn_deg", &p.spot_turn_rad, deg);
+  if (p.caudal_below_rad < p.straight_rad) {
+    n.fail("caudal_below_deg", "must not be below straight_deg");
+  }
+  if (p.spot_turn_rad < p.caudal_below_rad) {
+    n.fail("spot_turn_deg", "must not be below caudal_below_deg");
+  }
+  const double pect_max =
+      std::min(robot.fins[kPectoralLeft].max_hz, robot.fins[kPectoralRight].max_hz);
+  // Defaults within the model's range: the maximum first, then the minimum at most the
+  // maximum given (a pectoral_max_hz below the default minimum is not an error of a key the
+  // user did not write).
+  p.pectoral_max_hz = std::min(p.pectoral_max_hz, pect_max);
+  n.get("pectoral_max_hz", &p.pectoral_max_hz, Range::closed(0.0, pect_max));
+  p.pectoral_min_hz = std::min(p.pectoral_min_hz, p.pectoral_max_hz);
+  n.get("pectoral_min_hz", &p.pectoral_min_hz, Range::closed(0.0, pect_max));
+  if (p.pectoral_min_hz > p.pectoral_max_hz) {
+    n.fail("pectoral_min_hz", "must not exceed pectoral_max_hz");
+  }
+  n.get_deg("pectoral_full_deg", &p.pectoral_full_rad, Range{0.0, 180.0, true, false});
+  n.get("damping_s", &p.damping_s, Range::closed(0.0, 10.0));
+  std::string s = "keep_direction";
+  n.get_enum("spot_turn", &s, {"keep_direction", "right_keep_other"});
+  p.spot_turn = s == "right_keep_other" ? SpotTurn::kRightKeepOther : SpotTurn::kKeepDirection;
+  p.spot_turn_hz = p.pectoral_max_hz;
+  n.get("spot_turn_hz", &p.spot_turn_hz, Range::closed(0.0, pect_max));
+  return p;
+}
+
+AvoidParams load_avoid(ConfigNode& n, const BluebotModel& robot) {
+  AvoidParams p;
+  n.get("radius_m", &p.radius_m, Range::non_negative());
+  n.get("slot_frac", &p.slot_frac, Range::closed(0.0, 1.0));
+  n.get("escape_frac", &p.escape_frac, Range::closed(0.0, 1.0));
+  n.get("caudal_hz", &p.caudal_hz, hz_range(robot, kCaudal));
+  n.get("vertical_m", &p.vertical_m, Range::non_negative());
+  n.get("front_m", &p.front_m, Range::non_negative());
+  n.get_deg("front_deg", &p.front_rad, Range::closed(0.0, 180.0));
+  p.leader_center_m = Eigen::Vector2d(robot.hull_center_m.x(), robot.hull_center_m.y());
+  return p;
+}
+
+DepthParams load_depth(ConfigNode& n, const BluebotModel& robot) {
+  DepthParams p;
+  double range[2] = {rad2deg(p.pitch_lo_rad), rad2deg(p.pitch_hi_rad)};
+  n.get_vector("pitch_range_deg", range, 2, Range::closed(-90.0, 90.0));
+  if (range[0] > range[1]) {
+    n.fail("pitch_range_deg", "inverted range [" + std::to_string(range[0]) + ", " +
+                                  std::to_string(range[1]) +
+                                  "]: write the lower bound first, e.g. [-45, -40]");
+  }
+  p.pitch_lo_rad = deg2rad(range[0]);
+  p.pitch_hi_rad = deg2rad(range[1]);
+  n.get("dorsal_hz", &p.dorsal_hz, hz_range(robot, kDorsal));
+  std::string s = "off";
+  n.get_enum("in_range", &s, {"off", "hold"});
+  p.in_range = s == "hold" ? InRange::kHold : InRange::kOff;
+  return p;
+}
+
+// The `lost:` block's keys of the lost policy proper.
+LostParams load_lost(ConfigNode& n, const BluebotModel& robot) {
+  LostParams p;
+  std::string s;
+  n.get("hold_s", &p.hold_s, Range::non_negative());
+  s = "turn";
+  n.get_enum("search", &s, {"turn", "stop"});
+  p.search = s == "stop" ? SearchAction::kStop : SearchAction::kTurn;
+  n.get("search_pectoral_hz", &p.search_pectoral_hz,
+        Range::closed(0.0, std::min(robot.fins[kPectoralLeft].max_hz,
+                                    robot.fins[kPectoralRight].max_hz)));
+  n.get("search_caudal_hz", &p.search_caudal_hz, hz_range(robot, kCaudal));
+  // Default: the dorsal frequency whose thrust cancels the net buoyancy, so a searching
+  // follower neither sinks nor floats up out of its leader's plane.
+  const FinParams& dorsal = robot.fins[kDorsal];
+  p.search_dorsal_hz = std::clamp(robot.net_buoyancy_n / dorsal.max_force_n * dorsal.full_scale_hz,
+                                  0.0, dorsal.max_hz);
+  n.get("search_dorsal_hz", &p.search_dorsal_hz, hz_range(robot, kDorsal));
+  s = "fixed";
+  n.get_enum("search_dorsal", &s, {"fixed", "hold"});
+  p.search_dorsal = s == "hold" ? SearchDorsal::kHold : SearchDorsal::kFixed;
+  s = "last_seen";
+  n.get_enum("search_side", &s, {"last_seen", "right", "left"});
+  p.search_side = s == "right"  ? SearchSide::kRight
+                  : s == "left" ? SearchSide::kLeft
+                                : SearchSide::kLastSeen;
+  return p;
+}
+
+// The `lost:` block's keys of the invalid-reading policies.
+ReadingParams load_reading(ConfigNode& n, const BluebotModel& robot) {
+  ReadingParams p;
+  std::string s;
+  n.get("stale_s", &p.stale_s, Range::positive());
+  s = "best_fit";
+  n.get_enum("heading_invalid", &s,
+             {"best_fit", "assume_away", "standoff", "leader", "lost", "last"});
+  p.heading_invalid = s == "best_fit"   ? HeadingInvalid::kBestFit
+                      : s == "leader"   ? HeadingInvalid::kLeader
+                      : s == "lost"     ? HeadingInvalid::kLost
+                      : s == "last"     ? HeadingInvalid::kLast
+                      : s == "standoff" ? HeadingInvalid::kStandoff
+                                        : HeadingInvalid::kAssumeAway;
+  s = "approximate";
+  n.get_enum("distance_invalid", &s, {"bearing", "lost", "approximate"});
+  p.distance_invalid = s == "lost"          ? DistanceInvalid::kLost
+                       : s == "approximate" ? DistanceInvalid::kApproximate
+                                            : DistanceInvalid::kBearing;
+  n.get("heading_hold_s", &p.heading_hold_s, Range::non_negative());
+  s = "last_measured";
+  n.get_enum("heading_resolve", &s, {"last_measured", "none"});
+  p.heading_resolve = s == "none" ? HeadingResolve::kNone : HeadingResolve::kLastMeasured;
+  n.get("bearing_caudal_hz", &p.bearing_caudal_hz, hz_range(robot, kCaudal));
+  return p;
+}
+
 FollowerParams load_follower(ConfigNode& b, const BluebotModel& robot) {
   FollowerParams p;
   std::string s;
@@ -79,8 +259,7 @@ FollowerParams load_follower(ConfigNode& b, const BluebotModel& robot) {
 
   {
     ConfigNode n = b.child("slot");
-    n.get_deg("alpha_deg", &p.alpha_rad, Range::closed(-180.0, 180.0));
-    n.get("lateral_m", &p.lateral_m, Range::non_negative());
+    p.slot = load_slot(n);
     n.finish();
   }
   s = "horizontal";
@@ -88,158 +267,38 @@ FollowerParams load_follower(ConfigNode& b, const BluebotModel& robot) {
   p.slot_distance = s == "3d" ? SlotDistance::k3d : SlotDistance::kHorizontal;
   {
     ConfigNode n = b.child("zones");
-    n.get("dead_m", &p.dead_m, Range::positive());
-    n.get("approach_m", &p.approach_m, Range::positive());
-    if (p.approach_m <= p.dead_m) {
-      n.fail(n.has("approach_m") ? "approach_m" : "dead_m",
-             "approach_m (" + std::to_string(p.approach_m) + ") must exceed dead_m (" +
-                 std::to_string(p.dead_m) + ")");
-    }
-    s = "linear";
-    n.get_enum("follow_law", &s, {"linear", "constant"});
-    p.follow_law = s == "constant" ? FollowSpeed::kConstant : FollowSpeed::kLinear;
-    n.get("follow_max_hz", &p.follow_max_hz, hz_range(robot, kCaudal));
-    n.get("follow_min_hz", &p.follow_min_hz, hz_range(robot, kCaudal));
-    if (p.follow_min_hz > p.follow_max_hz) {
-      n.fail(n.has("follow_min_hz") ? "follow_min_hz" : "follow_max_hz",
-             "follow_min_hz must not exceed follow_max_hz");
-    }
-    n.get("follow_constant_hz", &p.follow_constant_hz, hz_range(robot, kCaudal));
-    s = "stop";
-    n.get_enum("dead", &s, {"stop", "back_up"});
-    p.dead = s == "back_up" ? DeadAction::kBackUp : DeadAction::kStop;
-    n.get("back_up_hz", &p.back_up_hz,
-          Range::closed(0.0, std::min(robot.fins[kPectoralLeft].max_hz,
-                                      robot.fins[kPectoralRight].max_hz)));
+    p.zones = load_zones(n, robot);
     n.finish();
   }
   {
     ConfigNode n = b.child("approach");
-    s = "leader";
-    n.get_enum("target", &s, {"leader", "in_line", "slot"});
-    p.approach_target = s == "in_line" ? ApproachTarget::kInLine
-                        : s == "slot"  ? ApproachTarget::kSlot
-                                       : ApproachTarget::kLeader;
-    p.in_line_m = p.lateral_m;
-    n.get("in_line_m", &p.in_line_m, Range::non_negative());
-    n.get("caudal_hz", &p.approach_caudal_hz, hz_range(robot, kCaudal));
+    p.approach = load_approach(n, robot, p.slot.lateral_m);
     n.finish();
   }
   {
     ConfigNode n = b.child("tanh");
-    n.get("scale_m", &p.tanh_scale_m, Range::positive());
-    n.get("caudal_max_hz", &p.tanh_caudal_max_hz, hz_range(robot, kCaudal));
-    s = "slot";
-    n.get_enum("distance", &s, {"slot", "leader"});
-    p.tanh_distance = s == "leader" ? TanhDistance::kLeader : TanhDistance::kSlot;
+    p.tanh = load_tanh(n, robot);
     n.finish();
   }
   {
     ConfigNode n = b.child("steering");
-    const Range deg = Range::closed(0.0, 180.0);
-    n.get_deg("straight_deg", &p.straight_rad, deg);
-    n.get_deg("caudal_below_deg", &p.caudal_below_rad, deg);
-    n.get_deg("spot_turn_deg", &p.spot_turn_rad, deg);
-    if (p.caudal_below_rad < p.straight_rad) {
-      n.fail("caudal_below_deg", "must not be below straight_deg");
-    }
-    if (p.spot_turn_rad < p.caudal_below_rad) {
-      n.fail("spot_turn_deg", "must not be below caudal_below_deg");
-    }
-    const double pect_max =
-        std::min(robot.fins[kPectoralLeft].max_hz, robot.fins[kPectoralRight].max_hz);
-    // Defaults within the model's range: the maximum first, then the minimum at most the
-    // maximum given (a pectoral_max_hz below the default minimum is not an error of a key the
-    // user did not write).
-    p.pectoral_max_hz = std::min(p.pectoral_max_hz, pect_max);
-    n.get("pectoral_max_hz", &p.pectoral_max_hz, Range::closed(0.0, pect_max));
-    p.pectoral_min_hz = std::min(p.pectoral_min_hz, p.pectoral_max_hz);
-    n.get("pectoral_min_hz", &p.pectoral_min_hz, Range::closed(0.0, pect_max));
-    if (p.pectoral_min_hz > p.pectoral_max_hz) {
-      n.fail("pectoral_min_hz", "must not exceed pectoral_max_hz");
-    }
-    n.get_deg("pectoral_full_deg", &p.pectoral_full_rad, Range{0.0, 180.0, true, false});
-    n.get("damping_s", &p.damping_s, Range::closed(0.0, 10.0));
-    s = "keep_direction";
-    n.get_enum("spot_turn", &s, {"keep_direction", "right_keep_other"});
-    p.spot_turn = s == "right_keep_other" ? SpotTurn::kRightKeepOther : SpotTurn::kKeepDirection;
-    p.spot_turn_hz = p.pectoral_max_hz;
-    n.get("spot_turn_hz", &p.spot_turn_hz, Range::closed(0.0, pect_max));
+    p.steering = load_steering(n, robot);
     n.finish();
   }
   {
     ConfigNode n = b.child("avoid");
-    n.get("radius_m", &p.avoid_radius_m, Range::non_negative());
-    n.get("slot_frac", &p.avoid_slot_frac, Range::closed(0.0, 1.0));
-    n.get("escape_frac", &p.avoid_escape_frac, Range::closed(0.0, 1.0));
-    n.get("caudal_hz", &p.avoid_caudal_hz, hz_range(robot, kCaudal));
-    n.get("vertical_m", &p.avoid_vertical_m, Range::non_negative());
-    n.get("front_m", &p.avoid_front_m, Range::non_negative());
-    n.get_deg("front_deg", &p.avoid_front_rad, Range::closed(0.0, 180.0));
+    p.avoid = load_avoid(n, robot);
     n.finish();
-    p.leader_center_m = Eigen::Vector2d(robot.hull_center_m.x(), robot.hull_center_m.y());
   }
   {
     ConfigNode n = b.child("depth");
-    double range[2] = {rad2deg(p.pitch_lo_rad), rad2deg(p.pitch_hi_rad)};
-    n.get_vector("pitch_range_deg", range, 2, Range::closed(-90.0, 90.0));
-    if (range[0] > range[1]) {
-      n.fail("pitch_range_deg", "inverted range [" + std::to_string(range[0]) + ", " +
-                                    std::to_string(range[1]) +
-                                    "]: write the lower bound first, e.g. [-45, -40]");
-    }
-    p.pitch_lo_rad = deg2rad(range[0]);
-    p.pitch_hi_rad = deg2rad(range[1]);
-    n.get("dorsal_hz", &p.dorsal_hz, hz_range(robot, kDorsal));
-    s = "off";
-    n.get_enum("in_range", &s, {"off", "hold"});
-    p.in_range = s == "hold" ? InRange::kHold : InRange::kOff;
+    p.depth = load_depth(n, robot);
     n.finish();
   }
   {
     ConfigNode n = b.child("lost");
-    n.get("hold_s", &p.hold_s, Range::non_negative());
-    s = "turn";
-    n.get_enum("search", &s, {"turn", "stop"});
-    p.search = s == "stop" ? SearchAction::kStop : SearchAction::kTurn;
-    n.get("search_pectoral_hz", &p.search_pectoral_hz,
-          Range::closed(0.0, std::min(robot.fins[kPectoralLeft].max_hz,
-                                      robot.fins[kPectoralRight].max_hz)));
-    n.get("search_caudal_hz", &p.search_caudal_hz, hz_range(robot, kCaudal));
-    // Default: the dorsal frequency whose thrust cancels the net buoyancy, so a searching
-    // follower neither sinks nor floats up out of its leader's plane.
-    const FinParams& dorsal = robot.fins[kDorsal];
-    p.search_dorsal_hz = std::clamp(robot.net_buoyancy_n / dorsal.max_force_n * dorsal.full_scale_hz,
-                                    0.0, dorsal.max_hz);
-    n.get("search_dorsal_hz", &p.search_dorsal_hz, hz_range(robot, kDorsal));
-    s = "fixed";
-    n.get_enum("search_dorsal", &s, {"fixed", "hold"});
-    p.search_dorsal = s == "hold" ? SearchDorsal::kHold : SearchDorsal::kFixed;
-    s = "last_seen";
-    n.get_enum("search_side", &s, {"last_seen", "right", "left"});
-    p.search_side = s == "right"  ? SearchSide::kRight
-                    : s == "left" ? SearchSide::kLeft
-                                  : SearchSide::kLastSeen;
-    n.get("stale_s", &p.stale_s, Range::positive());
-    s = "best_fit";
-    n.get_enum("heading_invalid", &s,
-               {"best_fit", "assume_away", "standoff", "leader", "lost", "last"});
-    p.heading_invalid = s == "best_fit"   ? HeadingInvalid::kBestFit
-                        : s == "leader"   ? HeadingInvalid::kLeader
-                        : s == "lost"     ? HeadingInvalid::kLost
-                        : s == "last"     ? HeadingInvalid::kLast
-                        : s == "standoff" ? HeadingInvalid::kStandoff
-                                          : HeadingInvalid::kAssumeAway;
-    s = "approximate";
-    n.get_enum("distance_invalid", &s, {"bearing", "lost", "approximate"});
-    p.distance_invalid = s == "lost"          ? DistanceInvalid::kLost
-                         : s == "approximate" ? DistanceInvalid::kApproximate
-                                              : DistanceInvalid::kBearing;
-    n.get("heading_hold_s", &p.heading_hold_s, Range::non_negative());
-    s = "last_measured";
-    n.get_enum("heading_resolve", &s, {"last_measured", "none"});
-    p.heading_resolve = s == "none" ? HeadingResolve::kNone : HeadingResolve::kLastMeasured;
-    n.get("bearing_caudal_hz", &p.bearing_caudal_hz, hz_range(robot, kCaudal));
+    p.lost = load_lost(n, robot);
+    p.reading = load_reading(n, robot);
     n.finish();
   }
   return p;

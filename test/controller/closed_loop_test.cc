@@ -121,9 +121,9 @@ Outcome run(const ControllerParams& fp, double start_bearing_deg, double start_y
       fcmd = follower_ctl.step(fi);
     }
     // The slot in the world: leader + l * Rz(alpha) * heading.
-    const double sa = leader.yaw + fp.follower.alpha_rad;
-    const double sx = leader.x + fp.follower.lateral_m * std::cos(sa);
-    const double sy = leader.y + fp.follower.lateral_m * std::sin(sa);
+    const double sa = leader.yaw + fp.follower.slot.alpha_rad;
+    const double sx = leader.x + fp.follower.slot.lateral_m * std::cos(sa);
+    const double sy = leader.y + fp.follower.slot.lateral_m * std::sin(sa);
     const double dist = std::hypot(follower.x - sx, follower.y - sy);
     if (out.first_reach_s < 0 && dist < 0.26) out.first_reach_s = t;
     if (t >= duration - 60.0) {
@@ -142,8 +142,8 @@ Outcome run(const ControllerParams& fp, double start_bearing_deg, double start_y
 ControllerParams follower_params() {
   ControllerParams p;
   p.role = Role::kFollower;
-  p.follower.alpha_rad = deg2rad(90.0);
-  p.follower.lateral_m = 0.2;
+  p.follower.slot.alpha_rad = deg2rad(90.0);
+  p.follower.slot.lateral_m = 0.2;
   return p;
 }
 
@@ -164,8 +164,8 @@ TEST(ClosedLoop, FollowerReachesItsSlotBesideAStraightLeaderAndStays) {
 
 TEST(ClosedLoop, InLineApproachAsInSectionFourOne) {
   ControllerParams p = follower_params();
-  p.follower.approach_m = 0.5;
-  p.follower.approach_target = ApproachTarget::kInLine;
+  p.follower.zones.approach_m = 0.5;
+  p.follower.approach.target = ApproachTarget::kInLine;
   const Outcome r = run(p, 180, 0);
   std::printf("4.1 in-line approach: within 2 BL after %.1f s; last 60 s max %.3f m\n",
               r.first_reach_s, r.max_late_m);

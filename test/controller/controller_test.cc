@@ -94,8 +94,8 @@ TEST_F(Follower, FarFromTheSlotItApproachesTheLeaderAtFullSpeed) {
 }
 
 TEST_F(Follower, ApproachInLineTargetsThePointBehindTheLeader) {
-  f().approach_target = ApproachTarget::kInLine;
-  f().in_line_m = 0.2;
+  f().approach.target = ApproachTarget::kInLine;
+  f().approach.in_line_m = 0.2;
   Controller c(params_, robot_);
   see(c, leader_for_slot({2.0, 0.0}));
   EXPECT_EQ(c.mode(), Mode::kApproach);
@@ -115,7 +115,7 @@ TEST_F(Follower, FollowZoneSpeedFallsLinearlyFromOuterToInnerEdge) {
 }
 
 TEST_F(Follower, FollowZoneConstantGainVariant) {
-  f().follow_law = FollowSpeed::kConstant;
+  f().zones.follow_law = FollowSpeed::kConstant;
   EXPECT_NEAR(see(leader_for_slot({0.55, 0.0})).hz[kCaudal], 1.2, kTol);
   EXPECT_NEAR(see(leader_for_slot({0.95, 0.0})).hz[kCaudal], 1.2, kTol);
 }
@@ -130,7 +130,7 @@ TEST_F(Follower, DeadZoneStopsAllFinsButTheDorsal) {
 }
 
 TEST_F(Follower, DeadZoneBackUpVariantRunsBothPectorals) {
-  f().dead = DeadAction::kBackUp;
+  f().zones.dead = DeadAction::kBackUp;
   const FinCommand c = see(leader_for_slot({0.05, 0.0}));
   EXPECT_EQ(mode_, Mode::kDead);
   expect_fins(c, 0.0, 1.0, 1.0, 0.0);
@@ -207,12 +207,12 @@ TEST_F(Follower, RightKeepOtherSpotTurnLeavesTheRightPectoralAsItWas) {
   // the right one as the previous cycle set it. Slot at bearing -30 deg first: right pectoral
   // 5 + 10 * 30 / 155 Hz (gain 0.5 + |b| / 155); then behind: left 5 Hz, right unchanged.
   f().law = FollowLaw::kTanh;
-  f().damping_s = 0.0;
-  f().pectoral_min_hz = 5.0;
-  f().pectoral_max_hz = 15.0;
-  f().pectoral_full_rad = deg2rad(155.0);
-  f().spot_turn = SpotTurn::kRightKeepOther;
-  f().spot_turn_hz = 5.0;
+  f().steering.damping_s = 0.0;
+  f().steering.pectoral_min_hz = 5.0;
+  f().steering.pectoral_max_hz = 15.0;
+  f().steering.pectoral_full_rad = deg2rad(155.0);
+  f().steering.spot_turn = SpotTurn::kRightKeepOther;
+  f().steering.spot_turn_hz = 5.0;
   robot_.fins[kPectoralLeft].max_hz = robot_.fins[kPectoralRight].max_hz = 15.0;
   Controller c(params_, robot_);
   const Eigen::Vector2d side = polar(1.0, -30.0);
@@ -231,7 +231,7 @@ TEST_F(Follower, ApproachTowardTheSlotItselfAndThreeDimensionalSlotDistance) {
   // approach.target slot: beyond approach_m the target stays the slot. slot_distance 3d adds the
   // leader's depth offset: slot 0.9 m ahead with the leader 0.5 m deeper is sqrt(0.81 + 0.25) =
   // 1.03 m away, in the approach zone; horizontally it would be in the follow zone.
-  f().approach_target = ApproachTarget::kSlot;
+  f().approach.target = ApproachTarget::kSlot;
   f().slot_distance = SlotDistance::k3d;
   LeaderObservation o = leader_for_slot({0.9, 0.0});
   o.position_m.z() = 0.5;
@@ -251,8 +251,8 @@ TEST_F(Follower, ApproachTowardTheSlotItselfAndThreeDimensionalSlotDistance) {
 TEST_F(Follower, TanhOnTheDistanceToTheLeaderVariant) {
   // Two-leader experiment: caudal = 3 tanh(|leader| / 0.6), the leader at (0.8, -0.2).
   f().law = FollowLaw::kTanh;
-  f().tanh_distance = TanhDistance::kLeader;
-  f().avoid_radius_m = 0.0;
+  f().tanh.distance = TanhDistance::kLeader;
+  f().avoid.radius_m = 0.0;
   const FinCommand c = see(leader_for_slot({0.8, 0.0}));
   EXPECT_NEAR(c.hz[kCaudal], 3.0 * std::tanh(std::hypot(0.8, 0.2) / 0.6), kTol);
 }
@@ -263,10 +263,10 @@ TEST_F(Follower, GoesRoundTheLeaderWhenTheWayToTheSlotPassesThroughIt) {
   // so the bearing is the tangent to the 0.15 m circle: asin(0.15 / 0.4) = 22.0 deg off, on
   // either side (the slot is dead ahead: the right by convention).
   f().law = FollowLaw::kTanh;
-  f().alpha_rad = 0.0;
-  f().lateral_m = 0.5;
-  f().damping_s = 0.0;
-  f().avoid_slot_frac = 0.0;  // the radius alone (below: at least 0.7 of the slot's distance)
+  f().slot.alpha_rad = 0.0;
+  f().slot.lateral_m = 0.5;
+  f().steering.damping_s = 0.0;
+  f().avoid.slot_frac = 0.0;  // the radius alone (below: at least 0.7 of the slot's distance)
   Controller c(params_, robot_);
   see(c, observe({0.4, 0.0, 0.0}, 0.0));
   EXPECT_EQ(c.mode(), Mode::kAvoid);
@@ -277,12 +277,12 @@ TEST_F(Follower, GoesRoundTheLeaderWhenTheWayToTheSlotPassesThroughIt) {
   EXPECT_NEAR(cmd.hz[kCaudal], 0.0, kTol);
   EXPECT_NEAR(cmd.hz[kPectoralLeft] + cmd.hz[kPectoralRight], 5.0 + 5.0 * off / 180.0, kTol);
   // Slot off to the side (alpha 90): the way is clear, the plain tanh law.
-  f().alpha_rad = deg2rad(90.0);
+  f().slot.alpha_rad = deg2rad(90.0);
   Controller d(params_, robot_);
   see(d, observe({0.4, 0.0, 0.0}, 0.0));
   EXPECT_EQ(d.mode(), Mode::kTanh);
   // A leader 0.2 m deeper is no obstacle.
-  f().alpha_rad = 0.0;
+  f().slot.alpha_rad = 0.0;
   Controller e(params_, robot_);
   see(e, observe({0.4, 0.0, 0.2}, 0.0));
   EXPECT_EQ(e.mode(), Mode::kTanh);
@@ -291,10 +291,10 @@ TEST_F(Follower, GoesRoundTheLeaderWhenTheWayToTheSlotPassesThroughIt) {
 TEST_F(Follower, AvoidRadiusGrowsWithTheSlotDistance) {
   // slot_frac 0.7 of a 0.5 m slot: a 0.35 m circle, the tangent asin(0.35 / 0.4) = 61 deg off.
   f().law = FollowLaw::kTanh;
-  f().alpha_rad = 0.0;
-  f().lateral_m = 0.5;
-  f().damping_s = 0.0;
-  f().avoid_slot_frac = 0.7;
+  f().slot.alpha_rad = 0.0;
+  f().slot.lateral_m = 0.5;
+  f().steering.damping_s = 0.0;
+  f().avoid.slot_frac = 0.7;
   Controller c(params_, robot_);
   see(c, observe({0.4, 0.0, 0.0}, 0.0));
   EXPECT_EQ(c.mode(), Mode::kAvoid);
@@ -302,7 +302,7 @@ TEST_F(Follower, AvoidRadiusGrowsWithTheSlotDistance) {
   const FinCommand cmd = c.command();
   EXPECT_NEAR(cmd.hz[kPectoralLeft] + cmd.hz[kPectoralRight], 5.0 + 5.0 * off / 180.0, kTol);
   // A 0.2 m slot: 0.14 m, below the 0.15 m radius, which stays.
-  f().lateral_m = 0.2;
+  f().slot.lateral_m = 0.2;
   Controller d(params_, robot_);
   see(d, observe({0.4, 0.0, 0.0}, 0.0));
   const double off2 = rad2deg(std::asin(0.15 / 0.4));
@@ -316,9 +316,9 @@ TEST_F(Follower, BesideTheLeaderSteersAwayFromItEvenToATargetAhead) {
   // there is pushed away: u - 2 (1 - 0.141 / 0.35) centre / |centre|, 17.6 deg to the left,
   // swimming at the law's speed (the leader is not ahead).
   f().law = FollowLaw::kTanh;
-  f().alpha_rad = 0.0;
-  f().lateral_m = 0.5;
-  f().damping_s = 0.0;
+  f().slot.alpha_rad = 0.0;
+  f().slot.lateral_m = 0.5;
+  f().steering.damping_s = 0.0;
   Controller c(params_, robot_);
   see(c, observe({-0.1, 0.1, 0.0}, 0.0));
   EXPECT_EQ(c.mode(), Mode::kAvoid);
@@ -333,7 +333,7 @@ TEST_F(Follower, BesideTheLeaderSteersAwayFromItEvenToATargetAhead) {
   // Swimming at the law's speed (not avoid.caudal_hz): 3 tanh(|slot| / 0.6), slot (0.4, 0.1).
   EXPECT_NEAR(cmd.hz[kCaudal], 3.0 * std::tanh(std::hypot(0.4, 0.1) / 0.6), kTol);
   // escape_frac 0: the way ahead is clear, the plain tanh law.
-  f().avoid_escape_frac = 0.0;
+  f().avoid.escape_frac = 0.0;
   Controller d(params_, robot_);
   see(d, observe({-0.1, 0.1, 0.0}, 0.0));
   EXPECT_EQ(d.mode(), Mode::kTanh);
@@ -342,10 +342,10 @@ TEST_F(Follower, BesideTheLeaderSteersAwayFromItEvenToATargetAhead) {
 TEST_F(Follower, InvalidHeadingCanUseTheLastValidHeading) {
   // heading_invalid last: a leader seen broadside with heading 0 at t = 0, then without a heading:
   // the slot still comes from heading 0 until heading_hold_s has passed, then assume_away.
-  f().heading_invalid = HeadingInvalid::kLast;
-  f().heading_hold_s = 2.0;
+  f().reading.heading_invalid = HeadingInvalid::kLast;
+  f().reading.heading_hold_s = 2.0;
   f().law = FollowLaw::kTanh;
-  f().avoid_radius_m = 0.0;
+  f().avoid.radius_m = 0.0;
   Controller c(params_, robot_);
   LeaderObservation o = observe({0.5, -0.5, 0.0}, 0.0);
   see(c, o, 0.0);
@@ -362,9 +362,9 @@ TEST_F(Follower, InvalidHeadingCanUseTheLastValidHeading) {
 TEST_F(Follower, UncertainHeadingWithLed3UsesTheBestFit) {
   // heading_invalid best_fit: the vision marks the heading uncertain but reports a guess: the
   // slot comes from it. Without a guess (NaN): assume_away.
-  f().heading_invalid = HeadingInvalid::kBestFit;
+  f().reading.heading_invalid = HeadingInvalid::kBestFit;
   f().law = FollowLaw::kTanh;
-  f().avoid_radius_m = 0.0;
+  f().avoid.radius_m = 0.0;
   Controller c(params_, robot_);
   LeaderObservation o = observe({0.5, -0.5, 0.0}, 0.0);
   o.heading_valid = false;
@@ -378,7 +378,7 @@ TEST_F(Follower, UncertainHeadingWithLed3UsesTheBestFit) {
   EXPECT_NEAR(c.target_m().x(), 0.5 + 0.2 * std::cos(away), kTol);
   EXPECT_NEAR(c.target_m().y(), -0.5 + 0.2 * std::sin(away), kTol);
   // assume_away ignores the uncertain heading even with LED3.
-  f().heading_invalid = HeadingInvalid::kAssumeAway;
+  f().reading.heading_invalid = HeadingInvalid::kAssumeAway;
   Controller d(params_, robot_);
   o.heading_rad = guess;
   see(d, o, 0.0);
@@ -390,12 +390,12 @@ TEST_F(Follower, AHeadingGuessTakesTheMirrorNearerTheLastMeasuredHeading) {
   // t = 1 s the vision only guesses, 0.2 rad (LED3 aside as for a leader swimming away). Its
   // mirror about the line of sight, 2 * 0 + pi - 0.2, is nearer the measured 180 deg: the slot
   // (alpha 0, 0.5 m: ahead of the leader) comes from the mirror, between us and the leader.
-  f().heading_invalid = HeadingInvalid::kBestFit;
+  f().reading.heading_invalid = HeadingInvalid::kBestFit;
   f().law = FollowLaw::kTanh;
-  f().alpha_rad = 0.0;
-  f().lateral_m = 0.5;
-  f().avoid_radius_m = 0.0;
-  f().heading_hold_s = 5.0;
+  f().slot.alpha_rad = 0.0;
+  f().slot.lateral_m = 0.5;
+  f().avoid.radius_m = 0.0;
+  f().reading.heading_hold_s = 5.0;
   Controller c(params_, robot_);
   LeaderObservation o = observe({0.5, 0.0, 0.0}, kPi);
   see(c, o, 0.0);
@@ -416,7 +416,7 @@ TEST_F(Follower, AHeadingGuessTakesTheMirrorNearerTheLastMeasuredHeading) {
   EXPECT_NEAR(d.target_m().x(), 0.5 + 0.5 * std::cos(0.2), kTol);
   EXPECT_EQ(d.stats().heading_mirrored, 0u);
   // heading_resolve none: the guess as it is, whatever was measured.
-  f().heading_resolve = HeadingResolve::kNone;
+  f().reading.heading_resolve = HeadingResolve::kNone;
   Controller e(params_, robot_);
   see(e, observe({0.5, 0.0, 0.0}, kPi), 0.0);
   see(e, o, 1.0);
@@ -427,11 +427,11 @@ TEST_F(Follower, AHeadingGuessTakesTheMirrorNearerTheLastMeasuredHeading) {
 TEST_F(Follower, SearchToAFixedSideHoldingTheDorsal) {
   // The two-leader experiment's lost rule: at once (hold_s 0) caudal 0.3, left pectoral 1 Hz (a
   // right turn whatever side the leader was last seen on), the dorsal as it was.
-  f().hold_s = 0.0;
-  f().search_side = SearchSide::kRight;
-  f().search_dorsal = SearchDorsal::kHold;
-  f().search_caudal_hz = 0.3;
-  f().search_pectoral_hz = 1.0;
+  f().lost.hold_s = 0.0;
+  f().lost.search_side = SearchSide::kRight;
+  f().lost.search_dorsal = SearchDorsal::kHold;
+  f().lost.search_caudal_hz = 0.3;
+  f().lost.search_pectoral_hz = 1.0;
   Controller c(params_, robot_);
   // Seen below and to the left: dorsal on (0.6 Hz), then lost.
   see(c, observe({0.5, -0.5, 0.1}, 0.0), 0.0);
@@ -455,7 +455,7 @@ TEST_F(Follower, SteeringIsDampedByTheRateOfTheLeadersRelativeHeading) {
   const double b_deg = 10.0 - rad2deg(0.5);
   expect_fins(out, 2.1, 0.0, 5.0 + 5.0 * std::fabs(b_deg) / 180.0, 0.0);
   // Without damping (the paper's rule): the left pectoral, toward the slot.
-  f().damping_s = 0.0;
+  f().steering.damping_s = 0.0;
   Controller plain(params_, robot_);
   see(plain, slot_at(polar(0.55, 10.0), 0.0), 0.0);
   EXPECT_NEAR(see(plain, slot_at(polar(0.55, 10.0), -0.1), 0.2).hz[kPectoralLeft],
@@ -478,8 +478,8 @@ TEST_F(Follower, DorsalHoldsThePitchInsideItsRange) {
     EXPECT_NEAR(see(o).hz[kDorsal], r.dorsal, kTol) << r.pitch_deg;
   }
   // Section 4.2, follower deeper: range [-45, -40].
-  f().pitch_lo_rad = deg2rad(-45.0);
-  f().pitch_hi_rad = deg2rad(-40.0);
+  f().depth.pitch_lo_rad = deg2rad(-45.0);
+  f().depth.pitch_hi_rad = deg2rad(-40.0);
   for (const PitchRow& r : {PitchRow{-30.0, 0.6}, PitchRow{-42.0, 0.0}, PitchRow{-50.0, 0.0}}) {
     LeaderObservation o = leader_for_slot({0.55, 0.0});
     o.pitch_rad = deg2rad(r.pitch_deg);
@@ -488,7 +488,7 @@ TEST_F(Follower, DorsalHoldsThePitchInsideItsRange) {
 }
 
 TEST_F(Follower, DorsalHoldVariantKeepsItsStateInsideTheRange) {
-  f().in_range = InRange::kHold;
+  f().depth.in_range = InRange::kHold;
   Controller c(params_, robot_);
   LeaderObservation o = leader_for_slot({0.55, 0.0});
   const double pitches[] = {2.0, 0.0, -0.9, -2.0, 0.0};
@@ -502,7 +502,7 @@ TEST_F(Follower, DorsalHoldVariantKeepsItsStateInsideTheRange) {
 // ---- lost leader ----------------------------------------------------------------------------
 
 TEST_F(Follower, LostLeaderHoldsTheLastCommandThenSearches) {
-  f().search_dorsal_hz = 0.3;  // the neutral-buoyancy default of load_controller_params
+  f().lost.search_dorsal_hz = 0.3;  // the neutral-buoyancy default of load_controller_params
   Controller c(params_, robot_);
   // Seen at t = 1 s: slot 0.55 m away at +10 deg -> left pectoral, caudal 2.1.
   LeaderObservation o = leader_for_slot(polar(0.55, 10.0));
@@ -523,7 +523,7 @@ TEST_F(Follower, LostLeaderHoldsTheLastCommandThenSearches) {
 }
 
 TEST_F(Follower, SearchStopVariantAndNeverSeenStart) {
-  f().search = SearchAction::kStop;
+  f().lost.search = SearchAction::kStop;
   Controller c(params_, robot_);
   expect_fins(nothing(c, 10.0), 0.0, 0.0, 0.0, 0.0);  // first step: hold the zero command
   EXPECT_EQ(c.mode(), Mode::kHold);
@@ -532,7 +532,7 @@ TEST_F(Follower, SearchStopVariantAndNeverSeenStart) {
 }
 
 TEST_F(Follower, UnseenStaleOrNonFiniteEstimatesUseTheLostPolicy) {
-  f().hold_s = 0.0;  // straight to the search, so the lost policy is visible in the output
+  f().lost.hold_s = 0.0;  // straight to the search, so the lost policy is visible in the output
   Controller c(params_, robot_);
   ControllerInputs in;
   LeaderEstimate e;
@@ -575,7 +575,7 @@ TEST_F(Follower, InvalidHeadingAssumesTheLeaderSwimsAway) {
 }
 
 TEST_F(Follower, InvalidHeadingStandsOffAtTheLateralDistance) {
-  f().heading_invalid = HeadingInvalid::kStandoff;
+  f().reading.heading_invalid = HeadingInvalid::kStandoff;
   // Leader 0.7 m ahead, no heading: zone distance 0.7 - 0.2 = 0.5, caudal 1.2 + 1.8 * 0.4 / 0.9.
   LeaderObservation o = observe({0.7, 0.0, 0.0}, 0.0);
   o.heading_valid = false;
@@ -585,13 +585,13 @@ TEST_F(Follower, InvalidHeadingStandsOffAtTheLateralDistance) {
   o.heading_valid = false;
   see(o);
   EXPECT_EQ(mode_, Mode::kDead);
-  f().heading_invalid = HeadingInvalid::kLost;
+  f().reading.heading_invalid = HeadingInvalid::kLost;
   see(o);
   EXPECT_EQ(mode_, Mode::kHold);
 }
 
 TEST_F(Follower, InvalidDistanceSteersAtTheBearing) {
-  f().distance_invalid = DistanceInvalid::kBearing;
+  f().reading.distance_invalid = DistanceInvalid::kBearing;
   LeaderObservation o = observe({0.0, 0.0, 0.0}, 0.0);
   o.distance_valid = false;
   o.heading_valid = false;
@@ -602,7 +602,7 @@ TEST_F(Follower, InvalidDistanceSteersAtTheBearing) {
   EXPECT_EQ(mode_, Mode::kBearingOnly);
   o.bearing_rad = deg2rad(-1.0);
   expect_fins(see(o), 1.2, 0.0, 0.0, 0.0);
-  f().distance_invalid = DistanceInvalid::kLost;
+  f().reading.distance_invalid = DistanceInvalid::kLost;
   see(o);
   EXPECT_EQ(mode_, Mode::kHold);
 }
@@ -630,16 +630,16 @@ TEST_F(Follower, NoCaudalWhileTheLeaderIsCloseAhead) {
   // dead ahead) with the slot 0.5 m beyond the leader's side: whatever the law asks, the caudal
   // stays off. At 0.3 m it is on again.
   f().law = FollowLaw::kTanh;
-  f().avoid_radius_m = 0.0;
-  f().alpha_rad = deg2rad(-90.0);
-  f().lateral_m = 0.5;
-  f().damping_s = 0.0;
+  f().avoid.radius_m = 0.0;
+  f().slot.alpha_rad = deg2rad(-90.0);
+  f().slot.lateral_m = 0.5;
+  f().steering.damping_s = 0.0;
   Controller c(params_, robot_);
   see(c, observe({0.2, 0.0, 0.0}, 0.0));
   EXPECT_EQ(c.command().hz[kCaudal], 0.0);
   // The slot at (0.2, -0.5) is 68 deg left: the right pectoral turns, as the law says.
   EXPECT_GT(c.command().hz[kPectoralRight], 5.0);
-  f().alpha_rad = 0.0;
+  f().slot.alpha_rad = 0.0;
   Controller e(params_, robot_);
   see(e, observe({0.3, 0.0, 0.0}, 0.0));  // way blocked only for the avoid rule (off here)
   EXPECT_NEAR(e.command().hz[kCaudal], 3.0 * std::tanh(0.8 / 0.6), kTol);
@@ -648,7 +648,7 @@ TEST_F(Follower, NoCaudalWhileTheLeaderIsCloseAhead) {
 // ---- several leaders ------------------------------------------------------------------------
 
 TEST_F(Follower, FollowsTheNearestUsableLeader) {
-  f().distance_invalid = DistanceInvalid::kBearing;
+  f().reading.distance_invalid = DistanceInvalid::kBearing;
   Controller c(params_, robot_);
   LeaderEstimate e;
   e.seen = true;
@@ -676,8 +676,8 @@ TEST_F(Follower, FollowsTheNearestUsableLeader) {
 // ---- outputs --------------------------------------------------------------------------------
 
 TEST_F(Follower, OutputsAreClampedToTheHardwareRange) {
-  f().approach_caudal_hz = 7.0;  // beyond the caudal's 3 Hz (load_controller_params refuses it)
-  f().pectoral_min_hz = -1.0;
+  f().approach.caudal_hz = 7.0;  // beyond the caudal's 3 Hz (load_controller_params refuses it)
+  f().steering.pectoral_min_hz = -1.0;
   Controller c(params_, robot_);
   FinCommand out = see(c, leader_for_slot(polar(2.0, 0.0)));
   EXPECT_NEAR(out.hz[kCaudal], 3.0, kTol);

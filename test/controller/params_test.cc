@@ -27,17 +27,17 @@ TEST(ControllerParams, ShortFollowerBlockGetsTheDefaults) {
   const FollowerParams& f = p.follower;
   EXPECT_EQ(p.role, Role::kFollower);
   EXPECT_EQ(f.law, FollowLaw::kZones);
-  EXPECT_NEAR(f.alpha_rad, kPi / 2, 1e-12);
-  EXPECT_EQ(f.lateral_m, 0.2);
-  EXPECT_EQ(f.dead_m, 0.1);
-  EXPECT_EQ(f.approach_m, 1.0);
-  EXPECT_NEAR(f.pitch_lo_rad, deg2rad(-1.0), 1e-12);
-  EXPECT_NEAR(f.pitch_hi_rad, deg2rad(1.0), 1e-12);
-  EXPECT_EQ(f.in_line_m, 0.2);
-  EXPECT_EQ(f.heading_invalid, HeadingInvalid::kBestFit);
+  EXPECT_NEAR(f.slot.alpha_rad, kPi / 2, 1e-12);
+  EXPECT_EQ(f.slot.lateral_m, 0.2);
+  EXPECT_EQ(f.zones.dead_m, 0.1);
+  EXPECT_EQ(f.zones.approach_m, 1.0);
+  EXPECT_NEAR(f.depth.pitch_lo_rad, deg2rad(-1.0), 1e-12);
+  EXPECT_NEAR(f.depth.pitch_hi_rad, deg2rad(1.0), 1e-12);
+  EXPECT_EQ(f.approach.in_line_m, 0.2);
+  EXPECT_EQ(f.reading.heading_invalid, HeadingInvalid::kBestFit);
   // Dorsal thrust 20 mN at 6 Hz against 1 mN of net buoyancy: 6 * 1 / 20 = 0.3 Hz holds depth.
-  EXPECT_NEAR(f.search_dorsal_hz, 0.3, 1e-12);
-  EXPECT_EQ(load("{}").follower.alpha_rad, f.alpha_rad);
+  EXPECT_NEAR(f.lost.search_dorsal_hz, 0.3, 1e-12);
+  EXPECT_EQ(load("{}").follower.slot.alpha_rad, f.slot.alpha_rad);
 }
 
 TEST(ControllerParams, EveryFollowerKeyIsRead) {
@@ -57,28 +57,28 @@ TEST(ControllerParams, EveryFollowerKeyIsRead) {
       "       bearing_caudal_hz: 1.0}\n");
   const FollowerParams& f = p.follower;
   EXPECT_EQ(f.law, FollowLaw::kTanh);
-  EXPECT_NEAR(f.alpha_rad, -kPi / 2, 1e-12);
-  EXPECT_EQ(f.follow_law, FollowSpeed::kConstant);
-  EXPECT_EQ(f.dead, DeadAction::kBackUp);
-  EXPECT_EQ(f.approach_target, ApproachTarget::kInLine);
-  EXPECT_EQ(f.in_line_m, 0.3);
-  EXPECT_EQ(f.tanh_scale_m, 0.5);
-  EXPECT_NEAR(f.pectoral_full_rad, deg2rad(77.5), 1e-12);
-  EXPECT_NEAR(f.pitch_lo_rad, deg2rad(-45.0), 1e-12);
-  EXPECT_EQ(f.in_range, InRange::kHold);
-  EXPECT_EQ(f.search, SearchAction::kStop);
-  EXPECT_EQ(f.heading_invalid, HeadingInvalid::kLeader);
-  EXPECT_EQ(f.distance_invalid, DistanceInvalid::kLost);
-  EXPECT_EQ(f.dorsal_hz, 6.0);
+  EXPECT_NEAR(f.slot.alpha_rad, -kPi / 2, 1e-12);
+  EXPECT_EQ(f.zones.follow_law, FollowSpeed::kConstant);
+  EXPECT_EQ(f.zones.dead, DeadAction::kBackUp);
+  EXPECT_EQ(f.approach.target, ApproachTarget::kInLine);
+  EXPECT_EQ(f.approach.in_line_m, 0.3);
+  EXPECT_EQ(f.tanh.scale_m, 0.5);
+  EXPECT_NEAR(f.steering.pectoral_full_rad, deg2rad(77.5), 1e-12);
+  EXPECT_NEAR(f.depth.pitch_lo_rad, deg2rad(-45.0), 1e-12);
+  EXPECT_EQ(f.depth.in_range, InRange::kHold);
+  EXPECT_EQ(f.lost.search, SearchAction::kStop);
+  EXPECT_EQ(f.reading.heading_invalid, HeadingInvalid::kLeader);
+  EXPECT_EQ(f.reading.distance_invalid, DistanceInvalid::kLost);
+  EXPECT_EQ(f.depth.dorsal_hz, 6.0);
 }
 
 TEST(ControllerParams, PectoralMaximumBelowTheDefaultMinimumLowersIt) {
   // Only pectoral_max_hz given, below the default minimum (5 Hz): the minimum follows it down.
   const FollowerParams f =
       load("{type: follower, steering: {pectoral_max_hz: 4}}").follower;
-  EXPECT_DOUBLE_EQ(f.pectoral_max_hz, 4.0);
-  EXPECT_DOUBLE_EQ(f.pectoral_min_hz, 4.0);
-  EXPECT_DOUBLE_EQ(f.spot_turn_hz, 4.0);
+  EXPECT_DOUBLE_EQ(f.steering.pectoral_max_hz, 4.0);
+  EXPECT_DOUBLE_EQ(f.steering.pectoral_min_hz, 4.0);
+  EXPECT_DOUBLE_EQ(f.steering.spot_turn_hz, 4.0);
   // Both given and inverted: named at the key that was written.
   EXPECT_NE(error_of("{type: follower, steering: {pectoral_min_hz: 6, pectoral_max_hz: 4}}")
                 .find("pectoral_min_hz: must not exceed pectoral_max_hz"),
@@ -163,7 +163,7 @@ TEST(ControllerParams, FromScenarioParsesThatRobotsBlock) {
       "    controller: {slot: {alpha_deg: 100, lateral_m: 0.2}, zones: {dead_m: 0}}\n";
   const Scenario s = load_scenario_text(text, "t.yaml");
   EXPECT_EQ(Controller::from_scenario(s, 0).params().leader.pectoral_left_hz, 1.0);
-  EXPECT_NEAR(Controller::from_scenario(s, 1).params().follower.alpha_rad, -kPi / 2, 1e-12);
+  EXPECT_NEAR(Controller::from_scenario(s, 1).params().follower.slot.alpha_rad, -kPi / 2, 1e-12);
   try {
     Controller::from_scenario(s, 2);
     FAIL();

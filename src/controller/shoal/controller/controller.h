@@ -212,53 +212,78 @@ struct LeaderParams {
   std::vector<ScriptEntry> script;  // sorted by at_s
 };
 
-struct FollowerParams {
-  FollowLaw law = FollowLaw::kZones;
+// `slot:` where the follower wants to be: x_goal = x_leader + lateral_m * Rz(alpha) * h.
+struct SlotParams {
   double alpha_rad = deg2rad(90.0);  // slot angle from the leader's heading, positive to the right
-  double lateral_m = 0.2;      // slot distance from the leader (horizontal)
-  SlotDistance slot_distance = SlotDistance::kHorizontal;
-  // Zones.
-  double dead_m = 0.1;
-  double approach_m = 1.0;
+  double lateral_m = 0.2;            // slot distance from the leader (horizontal)
+};
+
+// `zones:` the zones law (the paper, 3.1): approach, follow and dead zone by distance.
+struct ZonesParams {
+  double dead_m = 0.1;      // below: dead zone
+  double approach_m = 1.0;  // beyond: approach zone (> dead_m)
   FollowSpeed follow_law = FollowSpeed::kLinear;
-  double follow_max_hz = 3.0;
-  double follow_min_hz = 1.2;
-  double follow_constant_hz = 1.2;
+  double follow_max_hz = 3.0;       // caudal at the outer edge of the follow zone (linear)
+  double follow_min_hz = 1.2;       // caudal at its inner edge (linear)
+  double follow_constant_hz = 1.2;  // caudal in the follow zone (constant)
   DeadAction dead = DeadAction::kStop;
-  double back_up_hz = 1.0;
-  ApproachTarget approach_target = ApproachTarget::kLeader;
-  double in_line_m = 0.2;
-  double approach_caudal_hz = 3.0;
-  // Tanh.
-  double tanh_scale_m = 0.6;
-  double tanh_caudal_max_hz = 3.0;
-  TanhDistance tanh_distance = TanhDistance::kSlot;
-  // Steering.
-  double straight_rad = deg2rad(2.0);
-  double caudal_below_rad = deg2rad(20.0);
-  double spot_turn_rad = deg2rad(155.0);
+  double back_up_hz = 1.0;  // both pectorals in the dead zone (back_up)
+};
+
+// `approach:` the zones law's approach zone: where it heads for and how fast.
+struct ApproachParams {
+  ApproachTarget target = ApproachTarget::kLeader;
+  double in_line_m = 0.2;  // in_line: this far behind the leader; set to slot.lateral_m by
+                           // load_controller_params unless given
+  double caudal_hz = 3.0;
+};
+
+// `tanh:` the tanh law (the paper, 5.1): caudal = caudal_max_hz * tanh(d / scale_m).
+struct TanhParams {
+  double scale_m = 0.6;
+  double caudal_max_hz = 3.0;
+  TanhDistance distance = TanhDistance::kSlot;  // d: to the slot or to the leader
+};
+
+// `steering:` pectorals by the target's bearing b.
+struct SteeringParams {
+  double straight_rad = deg2rad(2.0);       // |b| below: caudal only
+  double caudal_below_rad = deg2rad(20.0);  // |b| below: caudal stays on
+  double spot_turn_rad = deg2rad(155.0);    // |b| beyond: turn on the spot
   double pectoral_min_hz = 5.0;
   double pectoral_max_hz = 10.0;
-  double pectoral_full_rad = deg2rad(180.0);
+  double pectoral_full_rad = deg2rad(180.0);  // |b| at which the pectoral reaches its maximum
   SpotTurn spot_turn = SpotTurn::kKeepDirection;
   double spot_turn_hz = 10.0;  // set to pectoral_max_hz by load_controller_params unless given
-  double damping_s = 1.0;  // bearing used = b + damping_s * d(leader's relative heading)/dt
-  double max_heading_rate_rad_s = deg2rad(90.0);  // faster changes are glitches: no damping
-  // Keeping clear of the leader.
-  double avoid_radius_m = 0.15;
-  double avoid_slot_frac = 0.7;
-  double avoid_escape_frac = 0.8;
-  double avoid_vertical_m = 0.10;
-  double avoid_front_m = 0.25;
-  double avoid_front_rad = deg2rad(45.0);
-  double avoid_caudal_hz = 1.2;
-  Eigen::Vector2d leader_center_m = Eigen::Vector2d(0.05, 0.0);  // hull centre from LED1, leader frame
-  // Depth by the leader's pitch.
+  // Bearing used = b + damping_s * d(leader's relative heading)/dt; faster changes of that
+  // heading than max_heading_rate_rad_s are glitches: no damping.
+  double damping_s = 1.0;
+  double max_heading_rate_rad_s = deg2rad(90.0);
+};
+
+// `avoid:` keeping clear of the leader followed (shoal's rule).
+struct AvoidParams {
+  double radius_m = 0.15;            // 0 = off
+  double slot_frac = 0.7;            // the radius is at least slot_frac * slot.lateral_m
+  double escape_frac = 0.8;          // 0 = off
+  double vertical_m = 0.10;          // only while the leader's LED1 is this close in depth
+  double front_m = 0.25;             // no caudal while the leader's hull centre is this close ahead
+  double front_rad = deg2rad(45.0);  // and within this of straight ahead; front_m 0 = off
+  double caudal_hz = 1.2;            // the most caudal while the tangent rule steers
+  // The leader's hull centre from its LED1, leader frame: set from the robot model.
+  Eigen::Vector2d leader_center_m = Eigen::Vector2d(0.05, 0.0);
+};
+
+// `depth:` the dorsal by the leader's pitch (positive = leader below).
+struct DepthParams {
   double pitch_lo_rad = -deg2rad(1.0);
   double pitch_hi_rad = deg2rad(1.0);
   double dorsal_hz = 0.6;
   InRange in_range = InRange::kOff;
-  // Lost leader.
+};
+
+// `lost:` (its first keys) no usable leader: hold the last command, then search.
+struct LostParams {
   double hold_s = 2.0;
   SearchAction search = SearchAction::kTurn;
   double search_pectoral_hz = 5.0;
@@ -266,12 +291,30 @@ struct FollowerParams {
   double search_dorsal_hz = 0.0;  // set by load_controller_params (neutral buoyancy by default)
   SearchDorsal search_dorsal = SearchDorsal::kFixed;
   SearchSide search_side = SearchSide::kLastSeen;
-  double stale_s = 1.0;
+};
+
+// `lost:` (its other keys) what a stale or partly invalid reading is taken for.
+struct ReadingParams {
+  double stale_s = 1.0;  // an estimate older than this counts as none
   HeadingInvalid heading_invalid = HeadingInvalid::kBestFit;
-  double heading_hold_s = 5.0;
+  double heading_hold_s = 5.0;  // how long a last heading stands in (last, last_measured)
   HeadingResolve heading_resolve = HeadingResolve::kLastMeasured;
   DistanceInvalid distance_invalid = DistanceInvalid::kApproximate;
-  double bearing_caudal_hz = 1.2;
+  double bearing_caudal_hz = 1.2;  // distance_invalid: bearing
+};
+
+struct FollowerParams {
+  FollowLaw law = FollowLaw::kZones;
+  SlotDistance slot_distance = SlotDistance::kHorizontal;  // the distance the laws go by
+  SlotParams slot;
+  ZonesParams zones;
+  ApproachParams approach;
+  TanhParams tanh;
+  SteeringParams steering;
+  AvoidParams avoid;
+  DepthParams depth;
+  LostParams lost;
+  ReadingParams reading;
 };
 
 struct ControllerParams {
@@ -343,22 +386,49 @@ class Controller {
   const ControllerParams& params() const { return p_; }
 
  private:
+  // The target a law steers for and the distance it goes by (robot frame, horizontal, m).
+  struct Aim {
+    Eigen::Vector2d target_m;
+    double distance_m;
+    bool standoff;  // heading_invalid: standoff chose them: steer at the bearing, no avoid rule
+  };
+
   void step_leader(const ControllerInputs& in);
   void step_follower(const ControllerInputs& in);
-  bool follow_observation(const LeaderObservation& o, int64_t utime);  // false: use the lost policy
-  bool follow_law(const LeaderObservation& o, int64_t utime);  // the law, before the front rule
+  void follow_observation(const LeaderObservation& o, int64_t utime);
+  void follow_law(const LeaderObservation& o, int64_t utime);  // the law, before the front rule
   void lost(const ControllerInputs& in);
   void steer_to(double bearing_rad, double caudal_hz);
-  // The bearing round the leader's hull centre `centre` (robot frame) when the straight way to
-  // `target` passes within avoid.radius_m of it; false when the way is clear.
+  // The rate of the leader's relative heading, for the steering's damping.
+  void track_heading_rate(const LeaderObservation& o, int64_t utime);
+  void depth_by_pitch(double pitch_rad);
+  void clamp_output();
+
+  // The invalid-reading policies (lost.stale_s, heading_invalid, heading_resolve,
+  // distance_invalid, heading_hold_s, bearing_caudal_hz).
+  // Whether the policies let the follower act on `o` at all (else it is passed over).
+  bool followable(const LeaderObservation& o) const;
+  // The observation as the policies read it: an approximate range or a heading guess (or its
+  // mirror) taken as valid.
+  LeaderObservation resolve_reading(const LeaderObservation& seen, int64_t utime);
+  // Distance unknown (distance_invalid: bearing): steer at the leader's bearing.
+  void follow_bearing(const LeaderObservation& o);
+  // The law's aim at the slot, from the heading or what heading_invalid takes instead.
+  Aim aim_at(const LeaderObservation& o, int64_t utime);
+
+  // The avoid rule (avoid.*).
+  // Steers round the leader when the way to the aim passes it; false when the way is clear.
+  bool avoid(const LeaderObservation& o, const Aim& aim);
+  // No caudal while the leader's hull centre is close ahead of ours (avoid.front_m).
+  void keep_off_front(const LeaderObservation& o);
   // The leader's hull centre from ours, given its LED1 (horizontal, our frame).
   Eigen::Vector2d leader_centre(const Eigen::Vector2d& led1, const LeaderObservation& o) const;
   // avoid.radius_m, or slot_frac of the slot's distance if more.
   double avoid_radius() const;
+  // The bearing round the leader's hull centre `centre` (robot frame) when the straight way to
+  // `target` passes within avoid_radius() of it; false when the way is clear.
   bool avoid_bearing(const Eigen::Vector2d& centre, const Eigen::Vector2d& target,
                      double* bearing) const;
-  void depth_by_pitch(double pitch_rad);
-  void clamp_output();
 
   ControllerParams p_;
   std::array<double, kNumFins> max_hz_{};
