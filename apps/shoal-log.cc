@@ -16,7 +16,8 @@
 namespace {
 
 const char* kUsage =
-    "usage: shoal-log metrics LOG [--json] [--from S] [--threshold M] [--scenario FILE]\n"
+    "usage: shoal-log metrics LOG [--json] [--from S] [--threshold M] [--converge-by S]\n"
+    "                             [--scenario FILE]\n"
     "       shoal-log csv LOG [-o DIR]            (--out DIR; default LOG.csv/)\n"
     "       shoal-log plot LOG [LOG ...] --out FILE.png [--from S]\n"
     "       shoal-log replay LOG [--scenario FILE]\n"
@@ -50,6 +51,7 @@ int run(int argc, char** argv) {
   }
   const shoal::app::Flags f(static_cast<int>(args.size()), args.data(),
                             {{"json", false}, {"from", true}, {"threshold", true},
+                             {"converge-by", true},
                              {"scenario", true}, {"out", true}, {"channels", true}},
                             kUsage);
   const auto& pos = f.positional();
@@ -66,6 +68,7 @@ int run(int argc, char** argv) {
     shoal::analysis::MetricsOptions opt;
     opt.from_s = f.get_double("from", -1.0);
     opt.converge_threshold_m = f.get_double("threshold", opt.converge_threshold_m);
+    opt.converge_by_s = f.get_double("converge-by", -1.0);
     const auto m = shoal::analysis::compute_metrics(log, scenario_for(log, f), opt);
     std::fputs((f.has("json") ? shoal::analysis::metrics_json(m) : shoal::analysis::metrics_text(m)).c_str(),
                stdout);

@@ -168,7 +168,8 @@ def run_shoal(job):
         duration = traj.t[-1]
         steady, conv = formation.default_windows(job.get('duration') or round(duration))
         r = subprocess.run([shoal_log, 'metrics', log, '--json', '--from', str(steady),
-                            '--threshold', str(formation.SLOT_THRESHOLD_M)],
+                            '--threshold', str(formation.SLOT_THRESHOLD_M),
+                            '--converge-by', str(conv)],
                            capture_output=True, text=True)
         shoal_metrics = json.loads(r.stdout)
         leaders = [i for i in traj.ids if traj.leds_on[i]]
@@ -178,7 +179,7 @@ def run_shoal(job):
         m['turn'] = {str(l): formation.turn_direction(traj, l) for l in leaders}
         m['shoal_log'] = {str(f['id']): {k: f.get(k) for k in (
             'leader_id', 'dist_leader_mean_m', 'dist_leader_std_m', 'dist_slot_mean_m',
-            'converge_time_s', 'collisions', 'depth_offset_mean_m')}
+            'converge_time_s', 'converged', 'collisions', 'depth_offset_mean_m')}
             for f in shoal_metrics['followers']}
         m['shoal_collisions'] = sum(f.get('collisions', 0) for f in shoal_metrics['followers'])
         m['sim_wall_s'] = shoal_metrics.get('wall_time_s')
@@ -339,6 +340,11 @@ def summarize(runs):
              if str(f['id']) in r['metrics']['shoal_log'] and
              r['metrics']['shoal_log'][str(f['id'])]['leader_id'] == f['leader_id']]
     s['crosscheck_max'] = float(max(diffs)) if diffs else None
+    # The same definition of convergence in both (docs/METRICS.md): one leader, same answer.
+    same = [(f['converged'] == r['metrics']['shoal_log'][str(f['id'])].get('converged'))
+            for r in ok if 'shoal_log' in r['metrics'] and len(r['metrics']['leader_radius_m']) == 1
+            for f in r['metrics']['followers'] if str(f['id']) in r['metrics']['shoal_log']]
+    s['crosscheck_converged'] = (int(sum(1 for x in same if not x)), len(same)) if same else None
     slots = collections.defaultdict(list)
     for f in fol:
         slots[alpha_key(f['alpha_deg'])].append(f)
@@ -700,6 +706,10 @@ All numbers, for the reference and for shoal, come from the same code,
 logfiles every 0.5 s; shoal's `SHOAL_TRUTH` via `shoal-log csv`, every perception tick). A
 robot's position is its LED1 (upper rear LED); z is down.
 
+Each definition is shoal's one (`docs/METRICS.md`): `shoal-log metrics` computes the same
+quantities under the same names (with this window, threshold and time: `--from 200 --threshold
+0.4 --converge-by 250`), and the cross-check rows below compare the two.
+
 - **steady window**: t >= 200 s of a 500 s run (0.4 of the duration).
 - **distance to the leader**: 3D LED1-to-LED1 distance; per trial its mean and sd over the
   steady window. "median" is the median over trials (and followers), "mean of means" the mean
@@ -715,7 +725,8 @@ robot's position is its LED1 (upper rear LED); z is down.
 - **contact episode**: a maximal run of consecutive samples with two robots' LED1s closer than
   0.10 m; its length is samples x the median sample interval. "episodes" counts them over all
   pairs and trials; "longest with a leader" is the longest episode involving a leader.
-  shoal's own physics contacts (`shoal-log metrics` `collisions`) are listed beside them.
+  Not the same as a **collision** (`shoal-log metrics` `collisions`: the two hulls touch), which
+  needs the robots' hull shapes and is listed beside them for shoal only.
 """
 
 
@@ -746,6 +757,10 @@ def fmt_summary_rows(name, summ, cols):
         ('cross-check: largest difference in mean distance, formation.py vs shoal-log metrics '
          '(same leader; with two leaders, to the nearest leader per sample)',
          lambda s: '-' if s['crosscheck_max'] is None else mm(s['crosscheck_max'])),
+        ('cross-check: followers whose `converged` differs, formation.py vs shoal-log metrics '
+         '(one leader)',
+         lambda s: '-' if s.get('crosscheck_converged') is None else
+         '%d of %d' % s['crosscheck_converged']),
         ('leader circle radius, median',
          lambda s: ', '.join('%.3f m' % v if len(s['radius']) == 1 else
                              '%.3f m (%s)' % (v, k.split(' ')[-1])
@@ -1124,6 +1139,13 @@ def main():
                                 'vs %.4f (shoal-log metrics)' % (
                                     name, col, r['seed'], f['id'], mine,
                                     sl['dist_leader_mean_m']))
+                        if sl and len(r['metrics']['leader_radius_m']) == 1 and \
+                                sl.get('converged') != f['converged']:
+                            check_problems.append(
+                                '%s (%s) seed %d: follower %d converged %s (formation.py) vs %s '
+                                '(shoal-log metrics): one definition, docs/METRICS.md' % (
+                                    name, col, r['seed'], f['id'], f['converged'],
+                                    sl.get('converged')))
 
     versions = [r['metrics']['version'] for e in results.values() for v in e.values()
                 for r in v if 'metrics' in r and r['metrics'].get('version')]

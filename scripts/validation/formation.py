@@ -6,7 +6,7 @@ its LED1 (upper rear LED). A follower's slot is (alpha, l): alpha from the leade
 positive to the right (toward +y when the heading is +x); the slot sits at leader LED1 +
 l * (cos(yaw_L + alpha), sin(yaw_L + alpha)) horizontally.
 
-Definitions (also printed in docs/VALIDATION.md):
+Definitions (shoal's one set, docs/METRICS.md; also printed in docs/VALIDATION.md):
 - steady window: t >= steady_from_s (200 s of a 500 s run; 0.4 of the duration in general);
 - distance to the leader: 3D LED1-to-LED1 distance, mean and sd over the steady window;
 - distance to the slot: horizontal, mean and sd over the steady window;

@@ -9,6 +9,7 @@
 #include "shoal/channels.h"
 #include "shoal/controller/controller.h"
 #include "shoal/frames.h"
+#include "shoal/json.h"
 #include "shoal/leader_estimate_t.hpp"
 #include "shoal/run_info_t.hpp"
 #include "shoal/run_summary_t.hpp"
@@ -31,24 +32,6 @@ double dist3(const robot_truth_t& a, const robot_truth_t& b) {
                    std::pow(a.position[2] - b.position[2], 2));
 }
 
-std::string json_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += c;
-    } else if (c == '\n') {
-      o += "\\n";
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", c);
-      o += b;
-    } else {
-      o += c;
-    }
-  }
-  return o;
-}
 
 // Contact: the two hulls (yawed boxes) overlap in depth and, horizontally, no separating axis
 // of the two rectangles shows a gap of more than 5 mm.
@@ -134,7 +117,8 @@ RunMetrics compute_metrics(const LogContents& log, const Scenario& s, const Metr
   const std::vector<truth_t> truth = truth_samples(log);
   if (truth.empty()) throw std::runtime_error("the log holds no SHOAL_TRUTH samples");
   m.sim_time_s = static_cast<double>(truth.back().utime) * 1e-6;
-  m.steady_from_s = opt.from_s >= 0 ? opt.from_s : 0.5 * m.sim_time_s;
+  m.steady_from_s = opt.from_s >= 0 ? opt.from_s : 0.4 * m.sim_time_s;
+  m.converge_by_s = opt.converge_by_s >= 0 ? opt.converge_by_s : 0.5 * m.sim_time_s;
 
   std::vector<int> leaders;
   for (const RobotSpec& r : s.robots) {
@@ -206,7 +190,7 @@ RunMetrics compute_metrics(const LogContents& log, const Scenario& s, const Metr
     mean_std(dz, &f.depth_offset_mean_m, &unused);
     f.samples = static_cast<int>(ds.size());
     f.converge_time_s = last_far;
-    f.converged = f.final_dist_slot_m <= opt.converge_threshold_m;
+    f.converged = f.converge_time_s <= m.converge_by_s;
     int best_n = -1;
     for (const auto& [id, n] : nearest_count) {
       if (n > best_n) {
@@ -292,7 +276,8 @@ std::string metrics_json(const RunMetrics& m) {
     << ", \"real_time_factor\": " << m.real_time_factor << ",\n";
   o << "  \"dropped\": " << m.dropped << ", \"late\": " << m.late << ", \"missing\": " << m.missing
     << ", \"steady_from_s\": " << m.steady_from_s
-    << ", \"converge_threshold_m\": " << m.converge_threshold_m << ",\n";
+    << ", \"converge_threshold_m\": " << m.converge_threshold_m
+    << ", \"converge_by_s\": " << m.converge_by_s << ",\n";
   o << "  \"log_error\": \"" << json_escape(m.log_error) << "\",\n";
   o << "  \"profile\": \"" << json_escape(m.profile) << "\", \"overrides\": [";
   for (size_t i = 0; i < m.overrides.size(); ++i) {

@@ -13,9 +13,11 @@
 
 namespace shoal::analysis {
 
+// The definitions, shared with the validation (scripts/validation/formation.py): docs/METRICS.md.
 struct MetricsOptions {
-  double from_s = -1.0;             // start of the steady window; < 0: the second half of the run
-  double converge_threshold_m = 0.13;  // "converged" = distance to the slot within 1 BL
+  double from_s = -1.0;             // start of the steady window; < 0: 0.4 of the run
+  double converge_threshold_m = 0.13;  // the slot distance "converged" keeps within: 1 BL
+  double converge_by_s = -1.0;      // converged: within the threshold after this; < 0: half the run
 };
 
 struct FollowerMetrics {
@@ -28,7 +30,7 @@ struct FollowerMetrics {
   double dist_slot_mean_m = 0.0, dist_slot_std_m = 0.0;      // horizontal, to the slot
   double depth_offset_mean_m = 0.0;  // follower depth - leader depth (positive: deeper)
   double converge_time_s = 0.0;      // last time the slot distance exceeded the threshold
-  bool converged = false;            // within the threshold at the end of the run
+  bool converged = false;            // converge_time_s <= converge_by_s
   int collisions = 0;                // contacts with any other robot (episodes)
   double final_dist_slot_m = 0.0, final_dist_leader_m = 0.0;
   // Where the follower ends in its leader's frame (x ahead, y right, z below), m.
@@ -54,6 +56,7 @@ struct RunMetrics {
   int64_t dropped = 0, late = 0, missing = 0;
   double steady_from_s = 0.0;
   double converge_threshold_m = 0.0;
+  double converge_by_s = 0.0;
   std::vector<FollowerMetrics> followers;
   std::vector<VisionMetrics> vision;
   std::vector<std::string> events;
