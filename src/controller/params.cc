@@ -78,7 +78,6 @@ SlotParams load_slot(ConfigNode& n) {
 
 ZonesParams load_zones(ConfigNode& n, const BluebotModel& robot) {
   ZonesParams p;
-  std::string s;
   n.get("dead_m", &p.dead_m, Range::positive());
   n.get("approach_m", &p.approach_m, Range::positive());
   if (p.approach_m <= p.dead_m) {
@@ -86,9 +85,8 @@ ZonesParams load_zones(ConfigNode& n, const BluebotModel& robot) {
            "approach_m (" + std::to_string(p.approach_m) + ") must exceed dead_m (" +
                std::to_string(p.dead_m) + ")");
   }
-  s = "linear";
-  n.get_enum("follow_law", &s, {"linear", "constant"});
-  p.follow_law = s == "constant" ? FollowSpeed::kConstant : FollowSpeed::kLinear;
+  n.get_enum("follow_law", &p.follow_law,
+             {{"linear", FollowSpeed::kLinear}, {"constant", FollowSpeed::kConstant}});
   n.get("follow_max_hz", &p.follow_max_hz, hz_range(robot, kCaudal));
   n.get("follow_min_hz", &p.follow_min_hz, hz_range(robot, kCaudal));
   if (p.follow_min_hz > p.follow_max_hz) {
@@ -96,9 +94,7 @@ ZonesParams load_zones(ConfigNode& n, const BluebotModel& robot) {
            "follow_min_hz must not exceed follow_max_hz");
   }
   n.get("follow_constant_hz", &p.follow_constant_hz, hz_range(robot, kCaudal));
-  s = "stop";
-  n.get_enum("dead", &s, {"stop", "back_up"});
-  p.dead = s == "back_up" ? DeadAction::kBackUp : DeadAction::kStop;
+  n.get_enum("dead", &p.dead, {{"stop", DeadAction::kStop}, {"back_up", DeadAction::kBackUp}});
   n.get("back_up_hz", &p.back_up_hz,
         Range::closed(0.0, std::min(robot.fins[kPectoralLeft].max_hz,
                                     robot.fins[kPectoralRight].max_hz)));
@@ -107,11 +103,9 @@ ZonesParams load_zones(ConfigNode& n, const BluebotModel& robot) {
 
 ApproachParams load_approach(ConfigNode& n, const BluebotModel& robot, double lateral_m) {
   ApproachParams p;
-  std::string s = "leader";
-  n.get_enum("target", &s, {"leader", "in_line", "slot"});
-  p.target = s == "in_line" ? ApproachTarget::kInLine
-             : s == "slot"  ? ApproachTarget::kSlot
-                            : ApproachTarget::kLeader;
+  n.get_enum("target", &p.target,
+             {{"leader", ApproachTarget::kLeader}, {"in_line", ApproachTarget::kInLine},
+              {"slot", ApproachTarget::kSlot}});
   p.in_line_m = lateral_m;
   n.get("in_line_m", &p.in_line_m, Range::non_negative());
   n.get("caudal_hz", &p.caudal_hz, hz_range(robot, kCaudal));
@@ -122,9 +116,8 @@ TanhParams load_tanh(ConfigNode& n, const BluebotModel& robot) {
   TanhParams p;
   n.get("scale_m", &p.scale_m, Range::positive());
   n.get("caudal_max_hz", &p.caudal_max_hz, hz_range(robot, kCaudal));
-  std::string s = "slot";
-  n.get_enum("distance", &s, {"slot", "leader"});
-  p.distance = s == "leader" ? TanhDistance::kLeader : TanhDistance::kSlot;
+  n.get_enum("distance", &p.distance,
+             {{"slot", TanhDistance::kSlot}, {"leader", TanhDistance::kLeader}});
   return p;
 }
 
@@ -154,9 +147,9 @@ SteeringParams load_steering(ConfigNode& n, const BluebotModel& robot) {
   }
   n.get_deg("pectoral_full_deg", &p.pectoral_full_rad, Range{0.0, 180.0, true, false});
   n.get("damping_s", &p.damping_s, Range::closed(0.0, 10.0));
-  std::string s = "keep_direction";
-  n.get_enum("spot_turn", &s, {"keep_direction", "right_keep_other"});
-  p.spot_turn = s == "right_keep_other" ? SpotTurn::kRightKeepOther : SpotTurn::kKeepDirection;
+  n.get_enum("spot_turn", &p.spot_turn,
+             {{"keep_direction", SpotTurn::kKeepDirection},
+              {"right_keep_other", SpotTurn::kRightKeepOther}});
   p.spot_turn_hz = p.pectoral_max_hz;
   n.get("spot_turn_hz", &p.spot_turn_hz, Range::closed(0.0, pect_max));
   return p;
@@ -187,20 +180,15 @@ DepthParams load_depth(ConfigNode& n, const BluebotModel& robot) {
   p.pitch_lo_rad = deg2rad(range[0]);
   p.pitch_hi_rad = deg2rad(range[1]);
   n.get("dorsal_hz", &p.dorsal_hz, hz_range(robot, kDorsal));
-  std::string s = "off";
-  n.get_enum("in_range", &s, {"off", "hold"});
-  p.in_range = s == "hold" ? InRange::kHold : InRange::kOff;
+  n.get_enum("in_range", &p.in_range, {{"off", InRange::kOff}, {"hold", InRange::kHold}});
   return p;
 }
 
 // The `lost:` block's keys of the lost policy proper.
 LostParams load_lost(ConfigNode& n, const BluebotModel& robot) {
   LostParams p;
-  std::string s;
   n.get("hold_s", &p.hold_s, Range::non_negative());
-  s = "turn";
-  n.get_enum("search", &s, {"turn", "stop"});
-  p.search = s == "stop" ? SearchAction::kStop : SearchAction::kTurn;
+  n.get_enum("search", &p.search, {{"turn", SearchAction::kTurn}, {"stop", SearchAction::kStop}});
   n.get("search_pectoral_hz", &p.search_pectoral_hz,
         Range::closed(0.0, std::min(robot.fins[kPectoralLeft].max_hz,
                                     robot.fins[kPectoralRight].max_hz)));
@@ -211,60 +199,44 @@ LostParams load_lost(ConfigNode& n, const BluebotModel& robot) {
   p.search_dorsal_hz = std::clamp(robot.net_buoyancy_n / dorsal.max_force_n * dorsal.full_scale_hz,
                                   0.0, dorsal.max_hz);
   n.get("search_dorsal_hz", &p.search_dorsal_hz, hz_range(robot, kDorsal));
-  s = "fixed";
-  n.get_enum("search_dorsal", &s, {"fixed", "hold"});
-  p.search_dorsal = s == "hold" ? SearchDorsal::kHold : SearchDorsal::kFixed;
-  s = "last_seen";
-  n.get_enum("search_side", &s, {"last_seen", "right", "left"});
-  p.search_side = s == "right"  ? SearchSide::kRight
-                  : s == "left" ? SearchSide::kLeft
-                                : SearchSide::kLastSeen;
+  n.get_enum("search_dorsal", &p.search_dorsal,
+             {{"fixed", SearchDorsal::kFixed}, {"hold", SearchDorsal::kHold}});
+  n.get_enum("search_side", &p.search_side,
+             {{"last_seen", SearchSide::kLastSeen}, {"right", SearchSide::kRight},
+              {"left", SearchSide::kLeft}});
   return p;
 }
 
 // The `lost:` block's keys of the invalid-reading policies.
 ReadingParams load_reading(ConfigNode& n, const BluebotModel& robot) {
   ReadingParams p;
-  std::string s;
   n.get("stale_s", &p.stale_s, Range::positive());
-  s = "best_fit";
-  n.get_enum("heading_invalid", &s,
-             {"best_fit", "assume_away", "standoff", "leader", "lost", "last"});
-  p.heading_invalid = s == "best_fit"   ? HeadingInvalid::kBestFit
-                      : s == "leader"   ? HeadingInvalid::kLeader
-                      : s == "lost"     ? HeadingInvalid::kLost
-                      : s == "last"     ? HeadingInvalid::kLast
-                      : s == "standoff" ? HeadingInvalid::kStandoff
-                                        : HeadingInvalid::kAssumeAway;
-  s = "approximate";
-  n.get_enum("distance_invalid", &s, {"bearing", "lost", "approximate"});
-  p.distance_invalid = s == "lost"          ? DistanceInvalid::kLost
-                       : s == "approximate" ? DistanceInvalid::kApproximate
-                                            : DistanceInvalid::kBearing;
+  n.get_enum("heading_invalid", &p.heading_invalid,
+             {{"best_fit", HeadingInvalid::kBestFit}, {"assume_away", HeadingInvalid::kAssumeAway},
+              {"standoff", HeadingInvalid::kStandoff}, {"leader", HeadingInvalid::kLeader},
+              {"lost", HeadingInvalid::kLost}, {"last", HeadingInvalid::kLast}});
+  n.get_enum("distance_invalid", &p.distance_invalid,
+             {{"bearing", DistanceInvalid::kBearing}, {"lost", DistanceInvalid::kLost},
+              {"approximate", DistanceInvalid::kApproximate}});
   n.get("heading_hold_s", &p.heading_hold_s, Range::non_negative());
-  s = "last_measured";
-  n.get_enum("heading_resolve", &s, {"last_measured", "none"});
-  p.heading_resolve = s == "none" ? HeadingResolve::kNone : HeadingResolve::kLastMeasured;
+  n.get_enum("heading_resolve", &p.heading_resolve,
+             {{"last_measured", HeadingResolve::kLastMeasured}, {"none", HeadingResolve::kNone}});
   n.get("bearing_caudal_hz", &p.bearing_caudal_hz, hz_range(robot, kCaudal));
   return p;
 }
 
 FollowerParams load_follower(ConfigNode& b, const BluebotModel& robot) {
   FollowerParams p;
-  std::string s;
 
-  s = "zones";
-  b.get_enum("law", &s, {"zones", "tanh"});
-  p.law = s == "tanh" ? FollowLaw::kTanh : FollowLaw::kZones;
+  b.get_enum("law", &p.law, {{"zones", FollowLaw::kZones}, {"tanh", FollowLaw::kTanh}});
 
   {
     ConfigNode n = b.child("slot");
     p.slot = load_slot(n);
     n.finish();
   }
-  s = "horizontal";
-  b.get_enum("slot_distance", &s, {"horizontal", "3d"});
-  p.slot_distance = s == "3d" ? SlotDistance::k3d : SlotDistance::kHorizontal;
+  b.get_enum("slot_distance", &p.slot_distance,
+             {{"horizontal", SlotDistance::kHorizontal}, {"3d", SlotDistance::k3d}});
   {
     ConfigNode n = b.child("zones");
     p.zones = load_zones(n, robot);

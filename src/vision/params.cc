@@ -113,12 +113,10 @@ VisionParams load_vision_params(ConfigNode node) {
       node.get(f.key, &(p.*f.real), f.range);
     }
   }
-  std::string parse = "fit";
-  node.get_enum("ray_parse", &parse, {"fit", "pitch_order"});
-  p.ray_parse = parse == "pitch_order" ? RayParse::kPitchOrder : RayParse::kFit;
-  std::string lone = "bearing";
-  node.get_enum("lone_blob", &lone, {"ignore", "bearing"});
-  p.lone_blob = lone == "ignore" ? LoneBlob::kIgnore : LoneBlob::kBearing;
+  node.get_enum("ray_parse", &p.ray_parse,
+                {{"fit", RayParse::kFit}, {"pitch_order", RayParse::kPitchOrder}});
+  node.get_enum("lone_blob", &p.lone_blob,
+                {{"ignore", LoneBlob::kIgnore}, {"bearing", LoneBlob::kBearing}});
   node.finish();
   std::string key;
   if (const std::string problem = relation_error(p, &key); !problem.empty()) node.fail(key, problem);

@@ -12,6 +12,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace shoal {
@@ -104,6 +105,22 @@ class ConfigNode {
   void get(const std::string& key, std::string* out);
   // A string that must be one of `choices`.
   void get_enum(const std::string& key, std::string* out, const std::vector<std::string>& choices);
+  // The same into an enum: `names` pairs each word of the file with its value; *out keeps its
+  // value (which must be one of them) when the key is absent.
+  template <class E>
+  void get_enum(const std::string& key, E* out,
+                const std::vector<std::pair<std::string, E>>& names) {
+    std::string word;
+    std::vector<std::string> choices;
+    for (const auto& [w, v] : names) {
+      choices.push_back(w);
+      if (v == *out && word.empty()) word = w;
+    }
+    get_enum(key, &word, choices);
+    for (const auto& [w, v] : names) {
+      if (w == word) *out = v;
+    }
+  }
   // A fixed-length numeric list, e.g. a position [x, y, z].
   void get_vector(const std::string& key, double* out, int n, Range range = Range::any());
   // Angles written in degrees in the file, stored in radians.
