@@ -151,5 +151,28 @@ TEST(Config, AssignmentRebindsAndLeavesTheTreeAlone) {
   EXPECT_EQ(k, 2);
 }
 
+enum class Shape { kRound, kSquare };
+
+TEST(Config, AChoiceIsReadIntoItsEnumAndAnUnknownWordIsNamedWithTheChoices) {
+  auto read = [](const std::string& text) {
+    ConfigNode n = ConfigNode::load_string(text, "shape.yaml");
+    Shape s = Shape::kSquare;  // the default
+    n.get_enum("shape", &s, {{"round", Shape::kRound}, {"square", Shape::kSquare}});
+    n.finish();
+    return s;
+  };
+  EXPECT_EQ(read("{}"), Shape::kSquare);
+  EXPECT_EQ(read("shape: round\n"), Shape::kRound);
+  try {
+    read("other: 1\nshape: oval\n");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("shape.yaml:2"), std::string::npos) << what;
+    EXPECT_NE(what.find("oval"), std::string::npos) << what;
+    EXPECT_NE(what.find("round, square"), std::string::npos) << what;
+  }
+}
+
 }  // namespace
 }  // namespace shoal
