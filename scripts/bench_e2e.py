@@ -346,7 +346,7 @@ def main():
         a.goal_reps = a.reps if a.quick else 3 * a.reps
     a.goal_reps = max(a.goal_reps, a.reps)
     build = os.path.abspath(a.build)
-    for b in ("shoal-sim", "shoal-run", "shoal-vision", "shoal-controller"):
+    for b in ("shoal-sim", "shoal-run", "shoal-vision", "shoal-controller", "shoal-netns"):
         if not os.access(os.path.join(build, "bin", b), os.X_OK):
             sys.exit(f"bench_e2e: {build}/bin/{b} missing: build first (make build)")
     info = machine()
@@ -357,7 +357,7 @@ def main():
         # of the run would otherwise mix two versions (or fail on a half-linked file).
         snap = os.path.join(tmp, "build")
         os.makedirs(os.path.join(snap, "bin"))
-        for b in ("shoal-sim", "shoal-run", "shoal-vision", "shoal-controller"):
+        for b in ("shoal-sim", "shoal-run", "shoal-vision", "shoal-controller", "shoal-netns"):
             for attempt in range(60):
                 try:
                     shutil.copy2(os.path.join(build, "bin", b), os.path.join(snap, "bin", b))

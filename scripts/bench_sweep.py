@@ -142,7 +142,9 @@ def main():
         inner = os.path.join(tmp, 'slurm.json')
         p = subprocess.run(['bash', os.path.join(ROOT, 'test', 'sweep', 'slurm_cluster.sh'),
                             sys.executable, os.path.abspath(__file__), '--build', a.build,
-                            '--reps', str(a.reps), '--slurm-inner', inner], cwd=ROOT)
+                            '--reps', str(a.reps), '--slurm-inner', inner], cwd=ROOT,
+                           env=dict(os.environ,
+                                    SHOAL_BIN=os.path.join(os.path.abspath(a.build), 'bin')))
         res['slurm'] = json.load(open(inner)) if p.returncode == 0 and os.path.exists(inner) \
             else {'error': 'the single-node Slurm did not start (see the output above)'}
         res['elapsed_s'] = time.monotonic() - t0
