@@ -30,6 +30,8 @@ double now_s() {
 Supervisor::~Supervisor() { stop_all(1.0); }
 
 size_t Supervisor::start(ProcessSpec spec) {
+  // What we printed so far goes out first, and not again from the child.
+  std::fflush(nullptr);
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
   if (pid == 0) {

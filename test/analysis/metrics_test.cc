@@ -100,6 +100,7 @@ TEST(Metrics, MatchHandComputedValues) {
   ASSERT_TRUE(log.complete());
   MetricsOptions opt;
   opt.from_s = 10.0;  // steady window: samples 10..20 (11 samples)
+  opt.converge_threshold_m = 0.13;
   const RunMetrics m = compute_metrics(log, scenario_from_log(log), opt);
   ASSERT_EQ(m.followers.size(), 2u);
   const FollowerMetrics& f = m.followers[0];

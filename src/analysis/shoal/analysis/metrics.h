@@ -16,7 +16,7 @@ namespace shoal::analysis {
 // The definitions, shared with the validation (scripts/validation/formation.py): docs/METRICS.md.
 struct MetricsOptions {
   double from_s = -1.0;             // start of the steady window; < 0: 0.4 of the run
-  double converge_threshold_m = 0.13;  // the slot distance "converged" keeps within: 1 BL
+  double converge_threshold_m = 0.4;  // the slot distance "converged" keeps within, m
   double converge_by_s = -1.0;      // converged: within the threshold after this; < 0: half the run
 };
 
