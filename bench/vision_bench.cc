@@ -12,10 +12,12 @@ namespace {
 
 using shoal::BluebotModel;
 
-// Two images with one leader 0.8 m away at bearing 30 deg, 10 deg below, drawn as 3 x 3 spots.
+// Two images with one leader 0.8 m away at bearing 30 deg, 10 deg below, drawn as 3 x 3 spots:
+// upright (img, for the blob passes) and as the cameras deliver them, turned by 180 degrees (raw,
+// for the vision).
 struct Scene {
   BluebotModel model;
-  std::vector<uint8_t> img[2];
+  std::vector<uint8_t> img[2], raw[2];
   Scene() {
     shoal::FisheyeLens lens(model.lens);
     const int w = model.lens.width_px, h = model.lens.height_px;
@@ -36,6 +38,7 @@ struct Scene {
           }
       }
     }
+    for (int cam = 0; cam < 2; ++cam) raw[cam].assign(img[cam].rbegin(), img[cam].rend());
   }
 };
 
@@ -44,7 +47,7 @@ void BM_VisionProcessPair(benchmark::State& state) {
   shoal::vision::Vision vision(s.model, shoal::vision::VisionParams{});
   int64_t tick = 0;
   for (auto _ : state) {
-    const auto& e = vision.process(s.img[0].data(), s.img[1].data(), tick, tick);
+    const auto& e = vision.process(s.raw[0].data(), s.raw[1].data(), tick, tick);
     benchmark::DoNotOptimize(e.leaders.data());
     ++tick;
   }
@@ -61,6 +64,18 @@ void BM_BlobsHandWritten(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_BlobsHandWritten);
+
+// The same pass on the raw frames, read as their upright views in place (the vision's way).
+void BM_BlobsHandWrittenTurned(benchmark::State& state) {
+  Scene s;
+  shoal::vision::BlobDetector det(s.model.lens.width_px, s.model.lens.height_px, 32);
+  constexpr auto kTurned = shoal::vision::BlobDetector::Orientation::kTurned180;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(det.detect(s.raw[0].data(), 40, 1, 1500, kTurned));
+    benchmark::DoNotOptimize(det.detect(s.raw[1].data(), 40, 1, 1500, kTurned));
+  }
+}
+BENCHMARK(BM_BlobsHandWrittenTurned);
 
 void BM_BlobsOpenCv(benchmark::State& state) {
   Scene s;

@@ -5,7 +5,9 @@ Entity tree (the layout in layout.py shows it):
   /tank/robots/R<i>          pose from SHOAL_TRUTH; hull box and LEDs below it (lit: blue)
   /tank/trails/R<i>          the last TRAIL_S seconds of its LED1's track
   /tank/slots/R<i>           a follower's target slot
-  /cams/R<i>/left|right      camera images; .../blobs: the vision's blobs and what it made of each
+  /cams/R<i>/left|right      camera images, turned upright for people (a frame comes as the camera
+                             delivers it, turned by 180 degrees: image_t.lcm); .../blobs: the
+                             vision's blobs (upright pixels) and what it made of each
   /plots/dist_leader/R<i>    3D distance LED1 to the nearest leader's LED1, m
   /plots/dist_slot/R<i>      horizontal distance to its slot, m
   /plots/depth/R<i>          its pressure sensor, m
@@ -46,6 +48,13 @@ def constant_names(prefix):
         return {}
     return {getattr(vision_blob_t, n): n[len(prefix):].lower()
             for n in dir(vision_blob_t) if n.startswith(prefix)}
+
+
+def upright(frame):
+    """A raw camera frame (row-major, as the Bluebot's upside-down camera module delivers it)
+    turned by 180 degrees into the upright view, where the vision's blob marks are: the turn
+    reverses the order of the pixels."""
+    return bytes(frame)[::-1]
 
 
 class Bridge:
@@ -237,7 +246,7 @@ class Bridge:
         self.count('image')
         side = 'left' if m.camera == 0 else 'right'
         self.log('/cams/R%d/%s' % (rid, side),
-                 rr.Image(bytes=m.data, width=m.width, height=m.height, color_model='L',
+                 rr.Image(bytes=upright(m.data), width=m.width, height=m.height, color_model='L',
                           datatype='u8'))
 
     def on_blobs(self, rid, m):

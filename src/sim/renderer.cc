@@ -75,6 +75,13 @@ constexpr double kFadeStep_m = 0.002;     // resolution of the distance fade tab
 // The per-texel pass works in blocks of at most this many texels of a row (stack buffer).
 constexpr int kTexelBlock = 128;
 
+// The Bluebot's camera modules are mounted upside down: a frame as a camera delivers it is the
+// upright view turned by 180 degrees. The cube's lookup table, the lens model, the LED blobs and
+// the noise stream work in upright pixels k = row * width + col (of n); the frame's pixel is
+// n - 1 - k, (height - 1 - row, width - 1 - col). The renderer's own lookup (lut16, lut32) is
+// laid out so and every other write goes there, so that the images are the bytes a robot's
+// camera gives without a pass to turn them.
+inline int raw_index(int k, int n) { return n - 1 - k; }
 
 // Material codes written by the rasteriser; the brightness is computed per texel.
 enum Material : uint8_t { kNothing = 0, kWall = 1, kFloor = 2, kHull = 3, kMirrored = 4 };
@@ -251,10 +258,12 @@ struct Renderer::Impl {
   // Gray level per texel, what its pixels show, after one 0 for the pixels outside the field
   // of view (lookup index -1): shade[1 + texel].
   std::vector<uint8_t> shade;
-  // cube.lut as shade indices (1 + texel, 0 outside the field of view) in 16 bits, when the
-  // atlas has fewer than 65535 texels (398 x 96 for the Bluebot's lens at face_px 96): half the
-  // bytes to stream per image, the lookup's cost.
+  // cube.lut as shade indices (1 + texel, 0 outside the field of view), per view in the raw
+  // frame's pixel order (raw_index), so that compose is a plain gather, as fast as an upright
+  // one: in 16 bits when the atlas has fewer than 65535 texels (398 x 96 for the Bluebot's lens
+  // at face_px 96), half the bytes to stream per image, the lookup's cost; else in lut32.
   std::vector<uint16_t> lut16;
+  std::vector<int32_t> lut32;
   uint64_t scene_version = 0;                // set_scene calls so far
   int cube_slot = -1;                        // the robot whose shared cube is in the atlas...
   uint64_t cube_version = 0;                 // ...for this scene_version
@@ -306,10 +315,22 @@ struct Renderer::Impl {
     atlas.resize(static_cast<size_t>(cube.atlas_width) * cube.atlas_height);
     depth.resize(atlas.size());
     shade.assign(1 + atlas.size(), 0);
-    if (atlas.size() < 65535) {
+    const bool narrow = atlas.size() < 65535;
+    if (narrow) {
       lut16.resize(cube.lut.size());
-      for (size_t k = 0; k < cube.lut.size(); ++k) {
-        lut16[k] = static_cast<uint16_t>(cube.lut[k].index + 1);
+    } else {
+      lut32.resize(cube.lut.size());
+    }
+    const int n = cube.image_width * cube.image_height;
+    for (size_t k = 0; k < cube.lut.size(); ++k) {
+      const size_t view = k / static_cast<size_t>(n);
+      const int up = static_cast<int>(k % static_cast<size_t>(n));  // upright pixel of the view
+      const size_t raw = view * static_cast<size_t>(n) + static_cast<size_t>(raw_index(up, n));
+      const int32_t shade_index = cube.lut[k].index + 1;
+      if (narrow) {
+        lut16[raw] = static_cast<uint16_t>(shade_index);
+      } else {
+        lut32[raw] = shade_index;
       }
     }
     if (t.type == "box") {
@@ -619,7 +640,7 @@ struct Renderer::Impl {
     const float sigma = static_cast<float>(deg2rad(p.led_blur_deg));
     const float reach = alpha + 4.0f * sigma;
     const int radius = static_cast<int>(std::ceil(reach * cube.max_px_per_rad)) + 1;
-    const int w = cube.image_width, h = cube.image_height;
+    const int w = cube.image_width, h = cube.image_height, n = w * h;
     const int uc = static_cast<int>(std::lround(u0)), vc = static_cast<int>(std::lround(v0));
     const float inv_sigma = 1.0f / sigma, fpeak = static_cast<float>(peak);
     for (int v = std::max(0, vc - radius); v <= std::min(h - 1, vc + radius); ++v) {
@@ -630,8 +651,9 @@ struct Renderer::Impl {
         const float theta = 2.0f * std::asin(std::min(1.0f, 0.5f * chord));
         const float x = std::max(0.0f, theta - alpha) * inv_sigma;
         if (x > 4.0f) continue;
-        const float value = out[k] + fpeak * std::exp(-0.5f * x * x);
-        out[k] = static_cast<uint8_t>(std::min(255.0f, value + 0.5f));
+        uint8_t& px = out[raw_index(k, n)];
+        const float value = px + fpeak * std::exp(-0.5f * x * x);
+        px = static_cast<uint8_t>(std::min(255.0f, value + 0.5f));
       }
     }
   }
@@ -666,7 +688,8 @@ struct Renderer::Impl {
   }
 
   // Sensor noise: per pixel, a sample of a table of normal draws (1/256 gray level units)
-  // picked by 16 random bits, four pixels per 64-bit draw of the image's own stream.
+  // picked by 16 random bits, four pixels per 64-bit draw of the image's own stream, drawn in
+  // the upright view's order.
   void add_noise(int robot_id, int camera, uint64_t frame, uint8_t* out) {
     Rng rng(derive_seed(static_cast<int64_t>(seed), static_cast<uint64_t>(2 * robot_id + camera),
                         frame));
@@ -675,9 +698,10 @@ struct Renderer::Impl {
     uint64_t bits = 0;
     for (int k = 0; k < n; ++k) {
       if ((k & 3) == 0) bits = rng.next_u64();
-      const int v = ((out[k] << 8) + table[bits & 0xffff] + 128) >> 8;
+      uint8_t& px = out[raw_index(k, n)];
+      const int v = ((px << 8) + table[bits & 0xffff] + 128) >> 8;
       bits >>= 16;
-      out[k] = static_cast<uint8_t>(std::clamp(v, 0, 255));
+      px = static_cast<uint8_t>(std::clamp(v, 0, 255));
     }
   }
 
@@ -1072,18 +1096,18 @@ struct Renderer::Impl {
     return static_cast<uint8_t>(std::min(255.0f, std::max(0.0f, v + 0.5f)));
   }
 
-  // Per fisheye pixel, the gray level of the texel it falls in (0 outside the field of view).
+  // Per pixel of the raw frame, the gray level of the texel it falls in (0 outside the field of
+  // view): the lookup is in raw order already.
   void compose(int view, uint8_t* out) const {
     const int n = cube.image_width * cube.image_height;
+    const uint8_t* level = shade.data();
     if (!lut16.empty()) {
       const uint16_t* lut = lut16.data() + static_cast<size_t>(view) * n;
-      const uint8_t* level = shade.data();
       for (int k = 0; k < n; ++k) out[k] = level[lut[k]];
       return;
     }
-    const LutEntry* lut = cube.lut.data() + static_cast<size_t>(view) * n;
-    const uint8_t* texel = shade.data() + 1;  // texel[-1] is 0
-    for (int k = 0; k < n; ++k) out[k] = texel[lut[k].index];
+    const int32_t* lut = lut32.data() + static_cast<size_t>(view) * n;
+    for (int k = 0; k < n; ++k) out[k] = level[lut[k]];
   }
 
   // Lamp light along the world-frame unit ray d from `cam` refracted out through the surface

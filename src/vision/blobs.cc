@@ -30,6 +30,36 @@ constexpr int64_t kValleyNum = 1, kValleyDen = 2;
 // flag its neighbour too, but such a word holds a bright byte anyway, so the answer is right.
 inline bool any_above(uint64_t x, uint64_t add) { return (((x + add) | x) & kHighs) != 0; }
 
+// The upright view of an image, read in place: the image itself, or (kTurned) a frame turned by
+// 180 degrees, whose pixel n - 1 - p is upright pixel p (lcmtypes/shoal_image_t.lcm).
+template <bool kTurned>
+struct Upright {
+  const uint8_t* data;
+  int last;  // n - 1
+  uint8_t operator[](int p) const { return data[kTurned ? last - p : p]; }
+  // Upright row v (of width w) as a pointer to its pixel 0: pixel u is row[u], or (turned)
+  // row[-u]. The raster scan walks rows so, as the plain pass of an upright image does.
+  const uint8_t* row(int v, int w) const { return data + (kTurned ? last - v * w : v * w); }
+  // Upright pixels u..u+7 of a row as one word; turned, they lie side by side backwards, which
+  // any_above does not mind.
+  static uint64_t word(const uint8_t* row, int u) {
+    uint64_t x;
+    std::memcpy(&x, kTurned ? row - u - 7 : row + u, sizeof x);
+    return x;
+  }
+};
+
+// From column u on, the first word of eight pixels of an upright row that holds a pixel above
+// the threshold, or the row's last partial word: dark words are skipped whole. A function of its
+// own, not inlined, so that the column stays in a register: inside the blob pass's large body
+// GCC kept it in memory, and this loop, most of the pass's time, ran at half speed
+// (bench_vision, BM_BlobsHandWritten and BM_BlobsHandWrittenTurned).
+template <bool kTurned>
+__attribute__((noinline)) int skip_dark(const uint8_t* row, int u, int w, uint64_t add) {
+  while (u + 8 <= w && !any_above(Upright<kTurned>::word(row, u), add)) u += 8;
+  return u;
+}
+
 }  // namespace
 
 BlobDetector::BlobDetector(int width_px, int height_px, int max_blobs)
@@ -47,33 +77,37 @@ BlobDetector::BlobDetector(int width_px, int height_px, int max_blobs)
   dropped_.assign(static_cast<size_t>(max_blobs), DroppedBlob{});
 }
 
-int BlobDetector::detect(const uint8_t* image, int threshold, int min_px, int max_px) {
+int BlobDetector::detect(const uint8_t* image, int threshold, int min_px, int max_px,
+                         Orientation orientation) {
+  return orientation == Orientation::kTurned180
+             ? detect_view<true>(image, threshold, min_px, max_px)
+             : detect_view<false>(image, threshold, min_px, max_px);
+}
+
+template <bool kTurned>
+int BlobDetector::detect_view(const uint8_t* image, int threshold, int min_px, int max_px) {
   count_ = 0;
   overflow_ = 0;
   num_dropped_ = 0;
   const int w = width_, h = height_;
   const bool word_scan = threshold >= 0 && threshold <= 127;
   const uint64_t add = kOnes * static_cast<uint64_t>(127 - (word_scan ? threshold : 0));
-  const uint8_t* img = image;
+  const Upright<kTurned> img{image, w * h - 1};
   uint8_t* visited = visited_.data();
   int32_t* queue = queue_.data();
   int tail = 0;
   for (int v = 0; v < h; ++v) {
-    const uint8_t* row = img + static_cast<ptrdiff_t>(v) * w;
+    const uint8_t* row = img.row(v, w);
     int u = 0;
     while (u < w) {
-      if (word_scan && u + 8 <= w) {
-        uint64_t x;
-        std::memcpy(&x, row + u, 8);
-        if (!any_above(x, add)) {
-          u += 8;
-          continue;
-        }
+      if (word_scan) {
+        u = skip_dark<kTurned>(row, u, w, add);
+        if (u >= w) break;
       }
       const int end = (word_scan && u + 8 <= w) ? u + 8 : u + 1;
       for (; u < end; ++u) {
         const int seed = v * w + u;
-        if (row[u] <= threshold || visited[seed]) continue;
+        if (row[kTurned ? -u : u] <= threshold || visited[seed]) continue;
         // Breadth-first fill; the queue keeps every pixel so visited can be cleared at the end.
         const int start = tail;
         int head = tail;

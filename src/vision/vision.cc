@@ -91,8 +91,10 @@ Vision::Vision(const BluebotModel& robot, const VisionParams& p)
 
 void Vision::reset() { std::fill(smoothed_.begin(), smoothed_.end(), -1.0); }
 
-int Vision::rays_from_camera(int cam, const uint8_t* image, Ray* out) {
-  const int n = detector_.detect(image, p_.threshold, p_.min_blob_px, p_.max_blob_px);
+int Vision::rays_from_camera(int cam, const uint8_t* raw, Ray* out) {
+  // The blob pass reads the raw frame as its upright view, where the lens model's pixels are.
+  const int n = detector_.detect(raw, p_.threshold, p_.min_blob_px, p_.max_blob_px,
+                                 BlobDetector::Orientation::kTurned180);
   stats_.overflow += detector_.overflow();
   int k = 0;
   for (int i = 0; i < detector_.num_dropped(); ++i) {

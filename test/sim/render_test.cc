@@ -99,6 +99,14 @@ Blob blob_near(const std::vector<uint8_t>& img, int w, int h, double u0, double 
   return b;
 }
 
+// The renderer writes raw frames, as the cameras deliver them (turned by 180 degrees,
+// image_t.lcm); the lens model is of the upright view. Checks against the lens model render
+// the frame and turn it back: a 180-degree turn of a row-major image reverses its pixels.
+void render_upright(Renderer& r, int robot_id, int camera, std::vector<uint8_t>* img) {
+  r.render(robot_id, camera, img->data());
+  std::reverse(img->begin(), img->end());
+}
+
 int max_pixel(const std::vector<uint8_t>& img) {
   int m = 0;
   for (uint8_t v : img) m = std::max<int>(m, v);
@@ -127,7 +135,7 @@ TEST(Render, LedBlobCentroidIsTheLensProjectionAcrossTheFieldOfView) {
                                         std::sin(off) * std::sin(roll), std::cos(off));
           const Eigen::Vector3d led = c + range * (cw.transpose() * dir_cam);
           r.set_scene({observer, {1, led, 1.0, true}});
-          r.render(0, cam, img.data());
+          render_upright(r, 0, cam, &img);
           double u0, v0;
           ASSERT_TRUE(lens.ray_to_pixel(cw * (led - c), &u0, &v0));
           const Blob b = blob_near(img, r.width(), r.height(), u0, v0, 6);
@@ -193,7 +201,7 @@ TEST(Render, SurfaceReflectionAppearsWhereTheMirrorPutsIt) {
   // the critical angle (48.6 degrees): a dimmer blob above the LED.
   const Eigen::Vector3d led(0, 1.0, 0.3);
   r.set_scene({observer, {1, led, 0.0, true}});
-  r.render(0, 1, img.data());
+  render_upright(r, 0, 1, &img);
   double u, v, um, vm;
   ASSERT_TRUE(lens.ray_to_pixel(cw * (led - c), &u, &v));
   ASSERT_TRUE(lens.ray_to_pixel(cw * (Eigen::Vector3d(led.x(), led.y(), -led.z()) - c), &um, &vm));
@@ -211,7 +219,7 @@ TEST(Render, SurfaceReflectionAppearsWhereTheMirrorPutsIt) {
   // where the surface transmits: no reflection.
   const Eigen::Vector3d near_led(0, 0.3, 0.3);
   r.set_scene({observer, {1, near_led, 0.0, true}});
-  r.render(0, 1, img.data());
+  render_upright(r, 0, 1, &img);
   ASSERT_TRUE(lens.ray_to_pixel(cw * (Eigen::Vector3d(0, 0.3, -0.3) - c), &um, &vm));
   EXPECT_FALSE(blob_near(img, r.width(), r.height(), um, vm, 5).found);
 }
@@ -236,7 +244,7 @@ TEST(Render, BackgroundShowsFloorWallHullAndSnellsWindow) {
   // Right camera (azimuth +80 degrees) turned to look along world +x, 0.3 m deep at the centre.
   const RobotPose observer{0, Eigen::Vector3d(0, 0, 0.3), -m.cameras[1].azimuth_rad, false};
   r.set_scene({observer});
-  r.render(0, 1, img.data());
+  render_upright(r, 0, 1, &img);
   auto at = [&](const Eigen::Vector3d& ray_cam) {
     double u, v;
     EXPECT_TRUE(lens.ray_to_pixel(ray_cam, &u, &v));
@@ -257,7 +265,7 @@ TEST(Render, BackgroundShowsFloorWallHullAndSnellsWindow) {
   // Another robot's hull 0.3 m ahead (its centre on the axis) hides the wall.
   const RobotPose blocker{1, Eigen::Vector3d(0.3, 0, 0.3) - m.hull_center_m, 0.0, false};
   r.set_scene({observer, blocker});
-  r.render(0, 1, img.data());
+  render_upright(r, 0, 1, &img);
   EXPECT_NEAR(at({0, 0, 1}), faded(p, p.hull_level, 0.3 - 0.5 * m.hull_length_m), 1);
 }
 
@@ -311,7 +319,7 @@ TEST(Render, HullsAreTheExactEllipsoid) {
       return t > 0.0 ? t : std::numeric_limits<double>::infinity();
     };
     for (int camera = 0; camera < 2; ++camera) {
-      r.render(0, camera, img.data());
+      render_upright(r, 0, camera, &img);
       const int n = cube.image_width * cube.image_height;
       for (int k = 0; k < n; ++k) {
         const int32_t texel = cube.lut[static_cast<size_t>(camera * n + k)].index;
@@ -353,7 +361,7 @@ TEST(Render, LampsShowOnlyThroughSnellsWindow) {
   const FisheyeLens lens(m.lens);
   std::vector<uint8_t> img(r.width() * r.height());
   r.set_scene({{0, Eigen::Vector3d(0, 0, 0.5), 0.0, false}});
-  r.render(0, 1, img.data());
+  render_upright(r, 0, 1, &img);
   double u, v;
   ASSERT_TRUE(lens.ray_to_pixel({0, -1, 0}, &u, &v));
   EXPECT_EQ(img[std::lround(v) * r.width() + std::lround(u)], 255);
@@ -416,8 +424,9 @@ TEST(Render, IdenticalScenesRenderIdenticalBytes) {
   int n = 0;
   for (size_t k = 0; k < ia.size(); ++k) {
     Eigen::Vector3d ray;
-    const bool inside = lens.pixel_to_ray(static_cast<double>(k % a.width()),
-                                          static_cast<double>(k / a.width()), &ray);
+    const size_t up = ia.size() - 1 - k;  // raw pixel k shows upright pixel `up`
+    const bool inside = lens.pixel_to_ray(static_cast<double>(up % a.width()),
+                                          static_cast<double>(up / a.width()), &ray);
     if (!inside || ia[k] == 255 || again[k] == 255) continue;
     const double d = static_cast<double>(ia[k]) - again[k];
     sq += d * d;
@@ -620,7 +629,7 @@ TEST(Render, CamerasApartEachSeeTheLedFromTheirOwnCentre) {
     camera_pose(m, observer, cam, &c, &cw);
     const Eigen::Vector3d led = c + 0.2 * (cw.transpose() * Eigen::Vector3d(0.5, 0.0, 0.866));
     r.set_scene({observer, {1, led, 1.0, true}});
-    r.render(0, cam, img.data());
+    render_upright(r, 0, cam, &img);
     double u0, v0;
     ASSERT_TRUE(lens.ray_to_pixel(cw * (led - c), &u0, &v0));
     const Blob b = blob_near(img, r.width(), r.height(), u0, v0, 6);

@@ -1,5 +1,6 @@
 """shoal-view record: the .rrd holds every robot and the log's time span, and its values match an
-independent computation from the log (a pose, a distance, an image's pixels, the blob marks).
+independent computation from the log (a pose, a distance, an image's pixels turned upright, the
+blob marks on its bright pixels).
 Also: a truncated log converts up to where it breaks, with exit status 3.
 
 Run: build/venv/bin/python3 test/view/convert_test.py --bin build/bin"""
@@ -140,18 +141,30 @@ def main():
         if found is None:
             fail('no follower saw a blob in 20 s')
         rid, img, blobs = found
+        # The log holds the raw frame, as the upside-down camera delivers it; the panel shows it
+        # turned upright by 180 degrees.
+        raw = np.frombuffer(bytes(img.data), np.uint8).reshape(img.height, img.width)
+        shown = np.rot90(raw, 2)
         buf = at(cols['/cams/R%d/left' % rid], img.utime * 1e-6, 'Image:buffer')
-        if buf is None or bytes(buf) != bytes(img.data):
-            fail('R%d left image at %.2f s differs from the log' % (rid, img.utime * 1e-6))
-        print('image: R%d left at %.2f s, %d bytes equal, mean %.1f' % (
-            rid, img.utime * 1e-6, len(img.data), np.frombuffer(bytes(img.data), np.uint8).mean()))
+        if buf is None or bytes(buf) != shown.tobytes():
+            fail('R%d left image at %.2f s is not the logged frame turned upright' % (
+                rid, img.utime * 1e-6))
+        print('image: R%d left at %.2f s, %d bytes equal to the logged frame turned by 180 degrees, '
+              'mean %.1f' % (rid, img.utime * 1e-6, len(img.data), raw.mean()))
         b = blobs[img.tick]
         pts = at(cols['/cams/R%d/left/blobs' % rid], b.utime * 1e-6, 'Points2D:positions') or []
         want = [(x.u_px, x.v_px) for x in b.blobs if x.camera == 0]
         if len(pts) != len(want) or any(abs(u - w) > 1e-4 for pu, pw in zip(pts, want)
                                         for u, w in zip(pu, pw)):
             fail('blob marks %s, the log has %s' % (pts, want))
-        print('blobs: R%d left at %.2f s: %d marks at the logged centroids %s' % (
+        # The marks (upright pixels) sit on bright pixels of the panel: each blob is a group of
+        # pixels above the vision's threshold (40), its centroid among them.
+        for u, v in want:
+            r, c = int(round(v)), int(round(u))
+            near = shown[max(0, r - 1):r + 2, max(0, c - 1):c + 2]
+            if near.size == 0 or near.max() <= 40:
+                fail('blob mark (%.1f, %.1f) on no bright pixel of the upright panel' % (u, v))
+        print('blobs: R%d left at %.2f s: %d marks at the logged centroids %s, on bright pixels' % (
             rid, b.utime * 1e-6, len(want), [(round(u, 1), round(v, 1)) for u, v in want]))
 
         # A truncated log: converted up to the break, exit status 3, and said so.

@@ -202,6 +202,25 @@ TEST(VisionBlobDebug, GlareTooBigIsRecordedAsRejected) {
   EXPECT_EQ(count_role(vision.blob_debug(), BlobRole::kLed1), 1);
 }
 
+// The vision takes raw frames (turned by 180 degrees, image_t.lcm) and records centroids in the
+// upright image: a spot at raw row 50, column 60 is upright pixel (u, v) = (W - 61, H - 51).
+TEST(VisionBlobDebug, CentroidsOfARawFrameAreUprightPixels) {
+  const BluebotModel model;
+  const int w = model.lens.width_px, h = model.lens.height_px;
+  std::vector<uint8_t> raw(static_cast<size_t>(w * h), 0);
+  for (int row = 49; row <= 51; ++row) {
+    for (int col = 59; col <= 61; ++col) raw[static_cast<size_t>(row * w + col)] = 200;
+  }
+  Vision vision(model, unsmoothed());
+  vision.process(raw.data(), nullptr, 0, 0);
+  ASSERT_EQ(vision.blob_debug().size(), 1u);
+  const BlobDebug& b = vision.blob_debug()[0];
+  EXPECT_EQ(b.camera, 0);
+  EXPECT_NEAR(b.u_px, w - 1 - 60, 1e-9);
+  EXPECT_NEAR(b.v_px, h - 1 - 50, 1e-9);
+  EXPECT_EQ(b.pixels, 9);
+}
+
 TEST(VisionBlobDebug, AnalyticRaysLeaveNoBlobs) {
   const BluebotModel model;
   Vision vision(model, unsmoothed());

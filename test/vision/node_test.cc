@@ -48,7 +48,8 @@ class VisionNodeTest : public ::testing::Test {
     m.num_rays = static_cast<int16_t>(m.rays.size());
     return m;
   }
-  void image(int cam, int64_t tick, int width = 0) {
+  // Publishes camera `cam`'s frame of `tick`: `pixels` (a raw frame), or a dark one.
+  void image(int cam, int64_t tick, int width = 0, const uint8_t* pixels = nullptr) {
     image_t m{};
     m.utime = tick * 200000;
     m.tick = tick;
@@ -59,6 +60,7 @@ class VisionNodeTest : public ::testing::Test {
     m.pixel_format = image_t::FORMAT_GRAY8;
     m.size = m.width * m.height;
     m.data.assign(static_cast<size_t>(m.size), 0);
+    if (pixels) m.data.assign(pixels, pixels + m.size);
     bus_.main().publish(channels::camera(kRobot, cam), m);
     drain();
   }
@@ -115,6 +117,21 @@ TEST_F(VisionNodeTest, BothImagesOfATickAreOneCycleWithItsBlobRecord) {
   EXPECT_FALSE(estimates_[0].seen);  // dark images
   EXPECT_EQ(blobs_, 1);
   EXPECT_EQ(node_->pairing().complete, 1u);
+}
+
+// Frames on the bus are raw, as the cameras deliver them (synth.h draws them so): a leader
+// ahead-right and above reads at its bearing and pitch.
+TEST_F(VisionNodeTest, RawFramesOfALeaderGiveItsBearingAndPitch) {
+  const test::RelPose pose{0.6, deg2rad(40.0), deg2rad(-15.0), deg2rad(120.0)};
+  test::Synth synth(model_);
+  synth.draw_leader(pose);
+  image(0, 7, 0, synth.left());
+  image(1, 7, 0, synth.right());
+  ASSERT_EQ(estimates_.size(), 1u);
+  ASSERT_TRUE(estimates_[0].seen);
+  const leader_obs_t& o = estimates_[0].leaders[0];
+  EXPECT_NEAR(o.bearing_rad, pose.bearing_rad, deg2rad(1.0));
+  EXPECT_NEAR(o.pitch_rad, pose.pitch_rad, deg2rad(1.0));
 }
 
 TEST_F(VisionNodeTest, TheSimsTickReleasesAHalfCycle) {

@@ -1,6 +1,8 @@
 // Test images made from the lens model alone: each LED centre is projected into each camera with
 // ray_to_pixel and drawn as an anti-aliased disc
 // of the emitter's physical size (at least the optics' blur). The truth comes from the same poses, never from the vision.
+// The images are raw frames, as the cameras deliver them and the vision takes them: the lens
+// model's upright pixel (x, y) is drawn at raw pixel (h - 1 - y, w - 1 - x) (image_t.lcm).
 #pragma once
 
 #include <Eigen/Core>
@@ -73,7 +75,6 @@ class Synth {
   // Adds peak * (covered fraction of each pixel) for a disc; light adds up and saturates.
   void draw_aa_disc(int cam, double u, double v, double radius_px, double peak) {
     constexpr int kSub = 8;
-    auto& img = images_[static_cast<size_t>(cam)];
     const int x0 = static_cast<int>(std::floor(u - radius_px - 0.5));
     const int x1 = static_cast<int>(std::ceil(u + radius_px + 0.5));
     const int y0 = static_cast<int>(std::floor(v - radius_px - 0.5));
@@ -91,7 +92,7 @@ class Synth {
           }
         }
         if (in == 0) continue;
-        uint8_t& px = img[static_cast<size_t>(y * w_ + x)];
+        uint8_t& px = pixel(cam, x, y);
         const double val = px + peak * in / (kSub * kSub);
         px = static_cast<uint8_t>(std::min(255L, std::lround(val)));
       }
@@ -112,7 +113,6 @@ class Synth {
     }
   }
   void draw_disc(int cam, double u, double v, double radius_px, int peak) {
-    auto& img = images_[static_cast<size_t>(cam)];
     const int r = static_cast<int>(std::ceil(radius_px + 1.0));
     for (int y = static_cast<int>(std::floor(v)) - r; y <= static_cast<int>(std::ceil(v)) + r; ++y) {
       for (int x = static_cast<int>(std::floor(u)) - r; x <= static_cast<int>(std::ceil(u)) + r; ++x) {
@@ -120,7 +120,7 @@ class Synth {
         const double d = std::hypot(x - u, y - v);
         const double cover = std::clamp(radius_px + 0.5 - d, 0.0, 1.0);  // soft edge, 1 px wide
         const int val = static_cast<int>(std::lround(peak * cover));
-        uint8_t& px = img[static_cast<size_t>(y * w_ + x)];
+        uint8_t& px = pixel(cam, x, y);
         px = static_cast<uint8_t>(std::max<int>(px, val));
       }
     }
@@ -128,10 +128,16 @@ class Synth {
   void draw_leader(const RelPose& pose) {
     for (const auto& p : led_points(model_, pose)) draw_led(p);
   }
+  // The raw frames.
   const uint8_t* left() const { return images_[0].data(); }
   const uint8_t* right() const { return images_[1].data(); }
 
  private:
+  // The raw frame's pixel showing upright pixel (x, y) (column, row) of camera `cam`.
+  uint8_t& pixel(int cam, int x, int y) {
+    return images_[static_cast<size_t>(cam)][static_cast<size_t>(w_ * h_ - 1 - (y * w_ + x))];
+  }
+
   BluebotModel model_;
   FisheyeLens lens_;
   int w_, h_;

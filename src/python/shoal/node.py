@@ -412,7 +412,13 @@ def run_controller(step, env=None, follower=None, on_first=None, estimate_timeou
 class Frame:
     """One vision cycle's inputs: the two camera images (image_t, 8-bit grayscale, row-major;
     either may be None when only one came) or, in analytic perception, the exact LED directions
-    (led_rays_t: unit vectors in the robot frame)."""
+    (led_rays_t: unit vectors in the robot frame).
+
+    The images are the frames as the Bluebot's cameras deliver them: the camera modules are
+    mounted upside down, so a frame is the upright view turned by 180 degrees. Raw pixel
+    (row, col) is upright pixel (height - 1 - row, width - 1 - col), as the robots' own code turns
+    each blob centroid back before its lens model (lcmtypes/shoal_image_t.lcm); the gray level is
+    the camera's blue channel."""
     __slots__ = ('utime', 'tick', 'left', 'right', 'rays')
 
     def __init__(self, utime, tick, left=None, right=None, rays=None):

@@ -11,8 +11,12 @@
 // the hulls analytically, and drawn as a blob in the fisheye image, so a blob's centroid is the
 // lens model's projection of the LED.
 //
-// Brightness is in gray levels of the 8-bit image at exposure 1 (emitters may exceed 255: they
-// saturate). World frame: origin at the tank centre on the water surface, z = depth (down).
+// The images are the frames as the robot's cameras deliver them: the Bluebot's camera modules
+// are mounted upside down, so a frame is the upright view (the lens model's pixels) turned by
+// 180 degrees, raw pixel (row, col) = upright pixel (height - 1 - row, width - 1 - col)
+// (lcmtypes/shoal_image_t.lcm). Brightness is in gray levels of the 8-bit image at exposure 1
+// (emitters may exceed 255: they saturate): the camera's blue channel, which the robots' vision
+// takes as gray. World frame: origin at the tank centre on the water surface, z = depth (down).
 #pragma once
 
 #include <Eigen/Core>
@@ -114,7 +118,8 @@ class Renderer {
   // Sets every robot's pose and LED state. No allocation after the first call with a count.
   void set_scene(const std::vector<RobotPose>& robots);
   // Renders camera 0 (left) or 1 (right) of robot `robot_id` of the current scene into
-  // out[row * width() + col]. Throws std::invalid_argument for an unknown robot or camera.
+  // out[row * width() + col], the raw frame (turned by 180 degrees, see above). Throws
+  // std::invalid_argument for an unknown robot or camera.
   void render(int robot_id, int camera, uint8_t* out);
   // The same, with the number of this camera's image (its noise stream) given: render() counts
   // them itself, one per call.
@@ -131,8 +136,9 @@ class Renderer {
   std::unique_ptr<Impl> impl_;
 };
 
-// Sets the scene to `robots` and writes DIR/R<id>_left.png and DIR/R<id>_right.png for each,
-// creating DIR if needed. Throws std::runtime_error when a file cannot be written.
+// Sets the scene to `robots` and writes DIR/R<id>_left.png and DIR/R<id>_right.png for each (the
+// raw frames, as a robot's camera saves them), creating DIR if needed. Throws std::runtime_error
+// when a file cannot be written.
 void write_snapshots(Renderer& r, const std::vector<RobotPose>& robots, const std::string& dir);
 // Writes an 8-bit gray image as PNG. Throws std::runtime_error naming the file and the reason.
 void write_png_gray(const std::string& path, const uint8_t* pixels, int width, int height);

@@ -34,12 +34,18 @@ struct DroppedBlob {
 // Buffers are sized at construction; detect() never allocates.
 class BlobDetector {
  public:
+  // How the image given to detect() lies: upright, or a camera's raw frame, turned by 180 degrees
+  // (lcmtypes/shoal_image_t.lcm), which is read as its upright view in place, without a copy.
+  enum class Orientation { kUpright, kTurned180 };
+
   BlobDetector(int width_px, int height_px, int max_blobs);
 
   // Finds blobs of pixels > threshold whose size lies in [min_px, max_px] (before any cut); keeps
   // the first max_blobs in raster order of their first pixel, parts top to bottom. Returns the
-  // number kept.
-  int detect(const uint8_t* image, int threshold, int min_px, int max_px);
+  // number kept. Raster order, centroids and everything else are the upright view's: a turned
+  // frame gives the very blobs, bit for bit, of the same frame turned upright.
+  int detect(const uint8_t* image, int threshold, int min_px, int max_px,
+             Orientation orientation = Orientation::kUpright);
 
   const Blob* blobs() const { return blobs_.data(); }
   int count() const { return count_; }
@@ -50,6 +56,9 @@ class BlobDetector {
   int num_dropped() const { return num_dropped_; }
 
  private:
+  template <bool kTurned>
+  int detect_view(const uint8_t* image, int threshold, int min_px, int max_px);
+
   int width_, height_, max_blobs_;
   std::vector<uint8_t> visited_;
   std::vector<int32_t> queue_;  // every bright pixel of the frame, blob after blob

@@ -1,7 +1,8 @@
 // The vision core: two camera images (or LED directions) in, the leaders' bearing, pitch, distance,
 // position and heading out. Pure: no bus, no files, no clocks (processing_ms is informational).
 //
-// Pipeline per cycle: threshold and blob pass per camera -> centroids back-projected through the
+// Pipeline per cycle: threshold and blob pass per camera, on each raw frame read as its upright
+// view (the camera modules are mounted upside down) -> centroids back-projected through the
 // shared lens into robot-frame rays -> duplicates from the front overlap merged -> LED parsing as
 // model fitting: every vertical pair (LED1 above LED2 at one azimuth) gives the range in closed
 // form, every further blob is tried as LED3 (heading fitted in 1-D), and "LED3 merged with LED1 or
@@ -133,7 +134,9 @@ enum class BlobReject : uint8_t {
 };
 struct BlobDebug {
   int camera = 0;                // 0 left, 1 right
-  double u_px = 0.0, v_px = 0.0; // centroid in that camera's image; pixel centres at integers
+  // Centroid in that camera's upright image (the lens model's pixels), not in the raw frame:
+  // raw (row, col) = (height - 1 - v_px, width - 1 - u_px). Pixel centres at integers.
+  double u_px = 0.0, v_px = 0.0;
   int pixels = 0;
   BlobRole role = BlobRole::kUnused;
   BlobReject reason = BlobReject::kNone;
@@ -148,8 +151,10 @@ class Vision {
   // parsing cannot handle (LED2 not directly below LED1). No allocation after construction.
   Vision(const BluebotModel& robot, const VisionParams& p);
 
-  // Full pipeline. left/right: width*height 8-bit grayscale, row-major (nullptr = that camera
-  // missing this cycle).
+  // Full pipeline. left/right: the cameras' raw frames as image_t carries them, width*height
+  // 8-bit grayscale, row-major, turned by 180 degrees (nullptr = that camera missing this
+  // cycle). The blob pass reads them as their upright views, in place: the estimate is the one
+  // the upright images give, bit for bit.
   const LeaderEstimate& process(const uint8_t* left, const uint8_t* right, int64_t utime,
                                 int64_t tick);
   // Stages 3-6 only: LED directions in the robot frame (unit vectors from the cameras' point),
@@ -215,9 +220,10 @@ class Vision {
                          // replaced by the published leader index at the end of parse()
     bool refused_small;  // refused in a pair by pair_min_area_frac
   };
-  // Also appends the camera's kept blobs to blob_debug_ (cam_ray_blob_ maps its rays to them)
-  // and its dropped ones to dropped_debug_.
-  int rays_from_camera(int cam, const uint8_t* image, Ray* out);
+  // Camera `cam`'s rays from its raw frame, read as its upright view. Also appends the camera's
+  // kept blobs to blob_debug_ (cam_ray_blob_ maps its rays to them) and its dropped ones to
+  // dropped_debug_.
+  int rays_from_camera(int cam, const uint8_t* raw, Ray* out);
   // A blob at pixel (u, v), camera-frame ray r, within rim_margin_px of the fisheye circle's rim
   // in a direction the other camera also sees.
   bool near_rim(int cam, const Eigen::Vector3d& r, double u, double v) const;
