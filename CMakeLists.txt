@@ -21,6 +21,10 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# No fused multiply-adds the source does not write: with contraction off, x86-64 and aarch64
+# give the robot side's arithmetic the same bits (README, "Determinism across architectures").
+# x86-64's baseline has no FMA, so this changes nothing there.
+add_compile_options(-ffp-contract=off)
 # lcm-gen's decode() reads its hash through a pointer GCC cannot follow once inlined: a false
 # positive inside generated code, which SYSTEM includes do not silence after inlining.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
@@ -40,7 +44,8 @@ pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 find_program(LCM_GEN lcm-gen REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
-find_package(ShoalOpenCV REQUIRED)
+# videoio: shoal-camera's V4L2 devices and video files (the vision needs core, imgproc, imgcodecs).
+find_package(ShoalOpenCV REQUIRED COMPONENTS videoio)
 if(SHOAL_BUILD_SIM)
   # The float64 build of Debian's Bullet: double precision keeps slow, small robots exact.
   pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
@@ -57,6 +62,7 @@ add_subdirectory(lcmtypes)
 add_subdirectory(src/python)
 add_subdirectory(src/common)
 add_subdirectory(src/vision)
+add_subdirectory(src/camera)
 add_subdirectory(src/controller)
 add_subdirectory(src/analysis)
 add_subdirectory(src/launch)

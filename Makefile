@@ -9,7 +9,7 @@ SCENARIO ?= config/scenarios/4_1_side_by_side.yaml
 PYTHON3 ?= $(shell test -x /usr/bin/python3 && echo /usr/bin/python3 || echo python3)
 VALIDATE_ARGS ?=
 
-.PHONY: all deps venv configure build demo test bench figures validate robot view viewer-screenshot spy clean
+.PHONY: all deps venv configure build demo test bench figures validate robot robot-build deb view viewer-screenshot spy clean
 
 all: build
 
@@ -61,11 +61,42 @@ viewer-screenshot: build
 spy: build
 	@bash scripts/lcm-spy.sh $(BUILD) $(if $(URL),--lcm-url '$(URL)')
 
-# The robot-side processes alone, as on the robot: no Bullet, no OSMesa.
-robot: deps
+# The robot-side processes alone, as on the robot: no Bullet, no OSMesa. `make robot` builds
+# them for this machine into build-robot/ and tests them; `make robot ARCH=amd64|arm64|armel`
+# into build-robot-ARCH/, the ARM ones cross-built against a sysroot of that architecture's
+# Debian 12 packages (scripts/robot-sysroot.sh, cmake/toolchains/) and tested under qemu-user,
+# in the loop with this machine's simulator (so the host build comes first).
+# `make deb ARCH=...` packages a robot build as build-robot-ARCH/shoal-robot_VERSION_ARCH.deb.
+ARCH ?=
+CROSS := $(filter arm64 armel,$(ARCH))
+robot-build: $(if $(CROSS),build)
+ifeq ($(strip $(ARCH)),)
+	@bash scripts/install-deps.sh
 	cmake -S . -B $(BUILD)-robot -G Ninja -DSHOAL_BUILD_SIM=OFF -DSHOAL_BUILD_BENCHMARKS=OFF
 	cmake --build $(BUILD)-robot -j $(JOBS)
+else ifeq ($(ARCH),amd64)
+	@bash scripts/install-deps.sh --robot-only
+	cmake --preset robot-amd64
+	cmake --build --preset robot-amd64 -j $(JOBS)
+else ifneq ($(CROSS),)
+	@bash scripts/install-deps.sh --cross $(ARCH)
+	@bash scripts/robot-sysroot.sh $(ARCH) build-robot-$(ARCH)/sysroot
+	cmake --preset robot-$(ARCH) -DSHOAL_HOST_BIN=$(abspath $(BUILD))/bin
+	cmake --build --preset robot-$(ARCH) -j $(JOBS)
+else
+	@echo "ARCH must be amd64, arm64 or armel (or unset: this machine, in build-robot/)" >&2; exit 2
+endif
+
+robot: robot-build
+ifeq ($(strip $(ARCH)),)
 	cd $(BUILD)-robot && ctest --output-on-failure -j $(JOBS)
+else
+	ctest --preset robot-$(ARCH) -j $(JOBS) --timeout 900
+endif
+
+deb: robot-build
+	@bash scripts/make-deb.sh $(if $(ARCH),$(ARCH),$$(dpkg --print-architecture)) \
+	  $(if $(ARCH),build-robot-$(ARCH),$(BUILD)-robot)
 
 clean:
-	rm -rf $(BUILD) $(BUILD)-robot
+	rm -rf $(BUILD) $(BUILD)-robot build-robot-amd64 build-robot-arm64 build-robot-armel

@@ -9,7 +9,11 @@ endfunction()
 
 shoal_app(shoal-vision shoal::vision)
 shoal_app(shoal-controller shoal::controller)
+# The robot's cameras onto its camera bus (V4L2, image sequences, video files: OpenCV videoio).
+shoal_app(shoal-camera shoal::camera)
 shoal_app(shoal-run shoal::launch)
+# One robot's camera, vision and controller on board (the systemd unit shoal-robot@ID.service).
+shoal_app(shoal-robot shoal::launch)
 # The private network namespace the tests and the sweep runner run their processes in.
 shoal_app(shoal-netns shoal::launch)
 shoal_app(shoal-log shoal::analysis)

@@ -35,6 +35,7 @@ const char* kUsage =
     "                 [--profile NAME|FILE] [--set PATH=VALUE ...]\n"
     "                 [--controller ID=CMD ...] [--vision ID=CMD ...]\n"
     "                 [--handshake-timeout S] [--response-timeout S] [--view [--view-port P]]\n"
+    "                 [--robot-bin DIR [--robot-sysroot PATH]]\n"
     "Starts shoal-sim, one shoal-vision per follower and one shoal-controller per robot, records\n"
     "the bus to an LCM log (default DIR/<scenario>-seed<N>.lcmlog, DIR = out), stops them all on\n"
     "exit or Ctrl-C and exits non-zero naming any process that failed. Without --lcm-url the bus\n"
@@ -47,6 +48,9 @@ const char* kUsage =
     "--image-transport: how the sim's camera frames reach the shoal-visions it starts: shm\n"
     "(default: shared memory on this host, with per-robot buses) or udp (image_t messages on\n"
     "each camera bus); a --vision ID=CMD robot always gets image_t messages.\n"
+    "--robot-bin DIR: every shoal-vision and shoal-controller from DIR (a robot build's bin/,\n"
+    "e.g. build-robot-arm64/bin) instead of this build's; programs of another architecture run\n"
+    "under its qemu-user emulator on DIR/../sysroot, or on --robot-sysroot PATH.\n"
     "--view starts the live viewer (shoal-view live) beside the run, at http://127.0.0.1:P\n"
     "(default 9090); the bus then stays on this host's loopback rather than in a namespace.\n";
 
@@ -79,6 +83,7 @@ int run(int argc, char** argv) {
                  {"no-log-images", false}, {"handshake-timeout", true}, {"view", false},
                  {"view-port", true}, {"image-transport", true}, {"response-timeout", true},
                  {"controller", shoal::app::Arg::kRepeated}, {"vision", shoal::app::Arg::kRepeated},
+                 {"robot-bin", true}, {"robot-sysroot", true},
                  {shoal::app::kSetFlag, shoal::app::Arg::kRepeated}, {shoal::app::kProfileFlag, true}},
                 kUsage);
   if (f.has("help")) {
@@ -99,6 +104,17 @@ int run(int argc, char** argv) {
   }
   RobotProcessConfig rc;
   rc.bin_dir = shoal::app::executable_dir();
+  if (f.has("robot-sysroot") && !f.has("robot-bin")) {
+    throw shoal::app::UsageError("--robot-sysroot goes with --robot-bin");
+  }
+  if (f.has("robot-bin")) {
+    rc.robot_bin = find_robot_binaries(f.get("robot-bin"), f.get("robot-sysroot"));
+    std::printf("shoal-run: robot programs from %s (%s%s)\n", rc.robot_bin.dir.c_str(),
+                elf_machine_name(rc.robot_bin.machine),
+                rc.robot_bin.emulator.empty()
+                    ? ""
+                    : (", under " + rc.robot_bin.emulator[0] + " on " + rc.robot_bin.sysroot).c_str());
+  }
   rc.scenario_path = scenario_path;
   rc.override_args = shoal::app::override_args(overrides);
   rc.seed = s.seed;
@@ -133,7 +149,18 @@ int run(int argc, char** argv) {
   }
   if (f.has("quiet")) a.push_back("--quiet");
   if (f.has("no-log-images")) a.push_back("--no-log-images");
-  a.insert(a.end(), {"--image-transport", f.get("image-transport", "shm"), "--report", report});
+  std::string transport = f.get("image-transport", "shm");
+  if (transport == "shm" && !rc.robot_bin.dir.empty() && !rc.robot_bin.shares_frames()) {
+    if (f.has("image-transport")) {
+      throw shoal::app::UsageError("--image-transport shm: the " +
+                                   std::string(elf_machine_name(rc.robot_bin.machine)) +
+                                   " programs of --robot-bin cannot share frames; use udp");
+    }
+    transport = "udp";
+    std::printf("shoal-run: images as image_t messages (udp): the %s programs cannot share "
+                "frames in memory\n", elf_machine_name(rc.robot_bin.machine));
+  }
+  a.insert(a.end(), {"--image-transport", transport, "--report", report});
   for (const auto& [id, cmd] : own_controllers) {
     a.insert(a.end(), {"--controller-name", std::to_string(id) + "=" + own_process_name("controller", id, cmd)});
   }

@@ -46,7 +46,7 @@ install(FILES ${PROJECT_BINARY_DIR}/cmake/shoalConfig.cmake
         DESTINATION ${SHOAL_INSTALL_CMAKEDIR})
 
 # The programs, and the plotting script shoal-log looks for in ../share/shoal beside bin/.
-set(shoal_programs shoal-controller shoal-vision shoal-run shoal-log shoal-netns)
+set(shoal_programs shoal-controller shoal-vision shoal-camera shoal-run shoal-log shoal-netns)
 if(SHOAL_BUILD_SIM)
   list(APPEND shoal_programs shoal-sim)
 endif()

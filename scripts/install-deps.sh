@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages shoal needs, by name. A no-op when all are present.
-# Usage: scripts/install-deps.sh [--robot-only]
+# Usage: scripts/install-deps.sh [--robot-only | --cross arm64|armel]
+#   --cross ARCH: what a robot-side cross build needs on the host besides the robot-only set:
+#   Debian's cross compiler, mmdebstrap for the target's sysroot, qemu-user to run its tests.
 set -euo pipefail
 
 common=(
@@ -11,6 +13,10 @@ common=(
   # OpenCV: only the modules the vision and its tests use (libopencv-dev would pull
   # in VTK, Qt, GDAL and MPI, over 200 packages); cmake/FindShoalOpenCV.cmake finds them.
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
+  # shoal-camera on the robot: its cameras (V4L2) and recorded video through OpenCV's videoio
+  libopencv-videoio-dev
+  # make deb: dpkg-shlibdeps names the Debian packages the robot programs need
+  dpkg-dev
   # multi-process tests: private network namespaces (unshare, ip)
   iproute2 util-linux
   # shoal-log plot, shoal-sweep
@@ -25,7 +31,16 @@ sim=(libbullet-dev libosmesa6-dev libgl-dev libpng-dev
   chromium python3-websocket)
 
 pkgs=("${common[@]}")
-if [[ "${1:-}" != "--robot-only" ]]; then pkgs+=("${sim[@]}"); fi
+case "${1:-}" in
+  --robot-only) ;;
+  --cross)
+    case "${2:-}" in
+      arm64|armel) pkgs+=(mmdebstrap "crossbuild-essential-$2" qemu-user-static) ;;
+      *) echo "install-deps: --cross takes arm64 or armel, not '${2:-}'" >&2; exit 2 ;;
+    esac ;;
+  "") pkgs+=("${sim[@]}") ;;
+  *) echo "install-deps: unknown option '$1'" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${pkgs[@]}"; do

@@ -20,6 +20,16 @@ target_include_directories(shoal_common PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(shoal_common PUBLIC shoal::lcmtypes Eigen3::Eigen yaml-cpp)
+# The shared-memory frames' 64-bit sequence numbers: ARMv5TE (armel) has no 64-bit atomic
+# instructions, so GCC calls libatomic for them.
+include(CheckCXXSourceCompiles)
+check_cxx_source_compiles("#include <atomic>
+#include <cstdint>
+std::atomic<int64_t> x{0};
+int main() { return static_cast<int>(x.load()); }" SHOAL_ATOMIC64_INLINE)
+if(NOT SHOAL_ATOMIC64_INLINE)
+  target_link_libraries(shoal_common PUBLIC atomic)
+endif()
 # Bare profile names are also looked up in the source tree's config/profiles/.
 set_source_files_properties(overrides.cc PROPERTIES
                             COMPILE_DEFINITIONS SHOAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -59,6 +59,10 @@ ImageTransport parse_image_transport(const std::string& name) {
   throw std::invalid_argument("image transport '" + name + "': use udp or shm");
 }
 
+constexpr const char* kNoLockFreeAtomics =
+    "shared-memory images need lock-free 64-bit atomics, which this machine lacks: use "
+    "--image-transport udp";
+
 const char* image_transport_name(ImageTransport t) {
   return t == ImageTransport::kUdp ? "udp" : "shm";
 }
@@ -71,6 +75,7 @@ std::string shm_segment_name(int pid, int run, int robot_id) {
 ShmImageWriter::ShmImageWriter(const std::string& name, int robot_id, int width, int height,
                                int slots)
     : name_(name), robot_id_(robot_id), width_(width), height_(height), slots_(slots) {
+  if (!kShmImagesSupported) throw ShmError(kNoLockFreeAtomics);
   if (width <= 0 || height <= 0 || slots < 2) {
     throw ShmError("shared-memory images: bad segment shape " + std::to_string(width) + "x" +
                    std::to_string(height) + ", " + std::to_string(slots) + " slots");
@@ -173,6 +178,7 @@ void ShmImageReader::unmap() {
 
 void ShmImageReader::map(const shm_images_t& ref) {
   unmap();
+  if (!kShmImagesSupported) throw ShmError(kNoLockFreeAtomics);
   const std::string& name = ref.segment;
   if (name.size() < 2 || name[0] != '/' || name.find('/', 1) != std::string::npos) {
     throw ShmError("shared-memory images: '" + name + "' is not a segment name");

@@ -55,9 +55,20 @@ ProcessSpec own_process(const RobotProcessConfig& c, ProcessRole role, const cha
   return p;
 }
 
+// The robot-side program's command line: from robot_bin (emulated where it must be), else bin_dir.
+std::vector<std::string> robot_command(const RobotProcessConfig& c, const std::string& program,
+                                       std::vector<std::string> args) {
+  std::vector<std::string> argv = c.robot_bin.dir.empty()
+                                      ? std::vector<std::string>{c.bin_dir + "/" + program}
+                                      : c.robot_bin.command(program);
+  argv.insert(argv.end(), args.begin(), args.end());
+  return argv;
+}
+
 ProcessSpec ours(const RobotProcessConfig& c, ProcessRole role, const std::string& program, int id,
-                 std::vector<std::string> argv) {
+                 std::vector<std::string> args) {
   ProcessSpec p;
+  std::vector<std::string> argv = robot_command(c, program, std::move(args));
   p.name = program + " R" + std::to_string(id);
   p.role = role;
   argv.insert(argv.end(), c.override_args.begin(), c.override_args.end());
@@ -72,14 +83,14 @@ ProcessSpec ours(const RobotProcessConfig& c, ProcessRole role, const std::strin
 ProcessSpec vision_process(const RobotProcessConfig& c, int id, const std::string& own_cmd) {
   if (!own_cmd.empty()) return own_process(c, ProcessRole::kVision, "vision", id, own_cmd);
   return ours(c, ProcessRole::kVision, "shoal-vision", id,
-              {c.bin_dir + "/shoal-vision", "--robot", std::to_string(id), "--config",
+              {"--robot", std::to_string(id), "--config",
                c.scenario_path, "--lcm-url", c.url, "--robot-bus", robot_bus_name(c.robot_bus)});
 }
 
 ProcessSpec controller_process(const RobotProcessConfig& c, int id, const std::string& own_cmd) {
   if (!own_cmd.empty()) return own_process(c, ProcessRole::kController, "controller", id, own_cmd);
   return ours(c, ProcessRole::kController, "shoal-controller", id,
-              {c.bin_dir + "/shoal-controller", "--robot", std::to_string(id), "--scenario",
+              {"--robot", std::to_string(id), "--scenario",
                c.scenario_path, "--lcm-url", c.url, "--robot-bus", robot_bus_name(c.robot_bus),
                "--seed", std::to_string(c.seed)});
 }

@@ -1,6 +1,7 @@
 #include "shoal/vision/node.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
@@ -116,6 +117,11 @@ bool VisionNode::receive_rays(const void* data, int size) {
 
 void VisionNode::on_image(const ImageView& img, double now_s) {
   if (!pairer_.pending()) pending_since_s_ = now_s;
+  if (img.header.tick < 0) {
+    last_hw_image_s_ = now_s;
+    last_hw_utime_ = img.header.utime;
+    hw_stop_reported_ = false;
+  }
   pairer_.add(img.header.camera, img.header.utime, img.header.tick, img.pixels);
 }
 
@@ -130,7 +136,7 @@ void VisionNode::on_frames(int64_t utime, int64_t tick, const uint8_t* left,
   emit(c);
 }
 
-void VisionNode::emit(const Cycle& c) {
+void VisionNode::emit(const Cycle& c, bool counted) {
   const LeaderEstimate& e = vision_.process(c.left, c.right, c.utime, c.tick);
   // Frames read in place from shared memory: not published if the sim has written their slot
   // meanwhile (real time).
@@ -138,7 +144,7 @@ void VisionNode::emit(const Cycle& c) {
     ++stats_.shm_stale;
     return;
   }
-  publish(e);
+  publish(e, counted);
   if (out_->wants_blobs()) {
     to_message(vision_, &blobs_msg_);
     blobs_msg_.robot_id = robot_id_;
@@ -150,11 +156,12 @@ void VisionNode::on_rays(const Eigen::Vector3d* rays, int n, int64_t utime, int6
   publish(vision_.process_rays(rays, n, utime, tick));
 }
 
-void VisionNode::publish(const LeaderEstimate& e) {
+void VisionNode::publish(const LeaderEstimate& e, bool counted) {
   to_message(e, &estimate_msg_);
   estimate_msg_.robot_id = robot_id_;
   if (timing_ == Timing::kZero) estimate_msg_.processing_ms = 0.0f;
   out_->send_estimate(estimate_msg_);
+  if (!counted) return;
   ++stats_.cycles;
   stats_.seen += e.seen ? 1 : 0;
   stats_.total_ms += e.processing_ms;
@@ -168,13 +175,25 @@ void VisionNode::on_tick(const tick_t& t, double now_s) {
 void VisionNode::on_wall(double now_s) {
   // Hardware frames: a half cycle nobody completes is processed alone after one period.
   if (pairer_.pending() && now_s - pending_since_s_ > period_s_) pairer_.flush();
+  // Hardware frames that stopped coming: a cycle without images says the leader is unseen.
+  if (last_hw_image_s_ >= 0.0 && !hw_stop_reported_ && !pairer_.pending() &&
+      now_s - last_hw_image_s_ > kImagesStoppedPeriods * period_s_) {
+    hw_stop_reported_ = true;
+    ++stats_.images_stopped;
+    Cycle c;
+    c.utime = last_hw_utime_ + std::llround((now_s - last_hw_image_s_) * 1e6);
+    emit(c, false);
+  }
   protocol_.on_wall(now_s);
 }
 
 double VisionNode::next_deadline_s() const {
-  const double hello = protocol_.next_deadline_s();
-  if (!pairer_.pending()) return hello;
-  return std::min(hello, pending_since_s_ + period_s_);
+  double until = protocol_.next_deadline_s();
+  if (last_hw_image_s_ >= 0.0 && !hw_stop_reported_) {
+    until = std::min(until, last_hw_image_s_ + kImagesStoppedPeriods * period_s_);
+  }
+  if (!pairer_.pending()) return until;
+  return std::min(until, pending_since_s_ + period_s_);
 }
 
 bool VisionNode::finished(double) const { return stop_ || protocol_.final_tick_seen(); }

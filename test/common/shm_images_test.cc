@@ -34,7 +34,22 @@ bool exists(const std::string& name) {
   return true;
 }
 
+// Machines without lock-free 64-bit atomics (armel) refuse segments: the test below says so.
+#define SKIP_WITHOUT_SHARED_FRAMES() \
+  if (!kShmImagesSupported) GTEST_SKIP() << "no lock-free 64-bit atomics here"
+
+TEST(ShmImages, WithoutLockFree64BitAtomicsSegmentsAreRefusedNamingUdp) {
+  if (kShmImagesSupported) GTEST_SKIP() << "this machine shares frames";
+  try {
+    ShmImageWriter w(unique_name(3), 3, kW, kH);
+    FAIL() << "a segment was made";
+  } catch (const ShmError& e) {
+    EXPECT_NE(std::string(e.what()).find("--image-transport udp"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ShmImages, WhatIsWrittenIsRead) {
+  SKIP_WITHOUT_SHARED_FRAMES();
   ShmImageWriter w(unique_name(3), 3, kW, kH);
   ShmImageReader r;
   for (int k = 0; k < 10; ++k) {
@@ -55,6 +70,7 @@ TEST(ShmImages, WhatIsWrittenIsRead) {
 }
 
 TEST(ShmImages, ASlotWrittenAgainIsStale) {
+  SKIP_WITHOUT_SHARED_FRAMES();
   ShmImageWriter w(unique_name(1), 1, kW, kH);
   ShmImageReader r;
   const auto f = frame(1);
@@ -75,6 +91,7 @@ TEST(ShmImages, ASlotWrittenAgainIsStale) {
 }
 
 TEST(ShmImages, FramesMadeInPlaceAreReadAsWritten) {
+  SKIP_WITHOUT_SHARED_FRAMES();
   // begin() hands out the next slot's memory (the sim renders into it), commit() closes it.
   ShmImageWriter w(unique_name(4), 4, kW, kH);
   ShmImageReader r;
@@ -116,6 +133,7 @@ TEST(ShmImages, FramesMadeInPlaceAreReadAsWritten) {
 }
 
 TEST(ShmImages, AnotherProcessReadsTheFrames) {
+  SKIP_WITHOUT_SHARED_FRAMES();
   ShmImageWriter w(unique_name(2), 2, kW, kH);
   const auto left = frame(5), right = frame(6);
   shm_images_t ref;
@@ -136,6 +154,7 @@ TEST(ShmImages, AnotherProcessReadsTheFrames) {
 }
 
 TEST(ShmImages, TheWriterRemovesItsSegment) {
+  SKIP_WITHOUT_SHARED_FRAMES();
   const std::string name = unique_name(4);
   {
     ShmImageWriter w(name, 4, kW, kH);
@@ -156,6 +175,7 @@ std::string error_of(const shm_images_t& ref, ShmImageReader* r) {
 }
 
 TEST(ShmImages, BadSegmentsAndReferencesAreRefusedByName) {
+  SKIP_WITHOUT_SHARED_FRAMES();
   ShmImageWriter w(unique_name(5), 5, kW, kH);
   const auto f = frame(0);
   shm_images_t good;
@@ -203,6 +223,7 @@ TEST(ShmImages, BadSegmentsAndReferencesAreRefusedByName) {
 }
 
 TEST(ShmImages, StaleSegmentsOfDeadSimsAreRemoved) {
+  SKIP_WITHOUT_SHARED_FRAMES();
   // A process that made a segment and died without removing it (as a killed sim would).
   const pid_t child = fork();
   ASSERT_GE(child, 0);

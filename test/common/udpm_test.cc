@@ -1,12 +1,13 @@
 // shoal's receiver of LCM's UDP multicast packets against LCM itself and against hand-made
 // datagrams: short and fragmented messages, order, foreign and broken packets, fragments out of
 // order or repeated, messages left unfinished, datagrams the kernel dropped, and LCM's channel
-// patterns. Run in a private network namespace (test/scripts/in-netns.sh).
+// patterns. Run in a private network namespace (shoal-netns).
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <random>
 #include <string>
@@ -265,6 +266,11 @@ TEST(Udpm, AnUnfinishedMessageIsCountedWhenTheSendersNextOneStarts) {
 }
 
 TEST(Udpm, DatagramsTheKernelDroppedAreCounted) {
+  if (std::getenv("SHOAL_UNDER_EMULATION")) {
+    // qemu-user drops the SO_RXQ_OVFL control message ("Unsupported ancillary data"): the
+    // count is the kernel's, so it is checked on the machine the test runs on natively.
+    GTEST_SKIP() << "qemu-user does not pass SO_RXQ_OVFL's ancillary data";
+  }
   // A receive buffer far too small for what is sent before anyone reads.
   Bus bus("udpm://239.255.76.67:7901?ttl=0&recv_buf_size=4096");
   Collector c(bus);

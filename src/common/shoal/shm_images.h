@@ -8,7 +8,8 @@
 // Segment layout (all fields native-endian: both ends are on one host):
 //   SegmentHeader, kHeaderBytes long
 //   `slots` slots, slot_stride bytes apart, each: SlotHeader (kSlotHeaderBytes), then the left
-//   frame, then the right frame, width * height bytes each (GRAY8, row-major)
+//   frame, then the right frame, width * height bytes each (GRAY8, row-major; the raw frames,
+//   turned by 180 degrees as image_t's data is: lcmtypes/shoal_image_t.lcm)
 // Writing a slot is a sequence lock: its sequence number is odd while the frames are written and
 // even once they are whole, one more each time, so a reader that sees the same even number before
 // and after reading knows it read one whole write, and a reader holding an older number knows the
@@ -34,6 +35,11 @@ ImageTransport parse_image_transport(const std::string& name);
 const char* image_transport_name(ImageTransport t);
 
 // A segment that cannot be made, opened or read, named, with what to do about it.
+// Whether this machine can share frames: the sequence lock needs 64-bit atomics that are
+// lock-free (and so work between processes). ARMv5TE (armel) has none; there the writer and the
+// reader refuse, naming the other transport.
+constexpr bool kShmImagesSupported = __atomic_always_lock_free(sizeof(uint64_t), 0);
+
 class ShmError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;

@@ -8,13 +8,16 @@
 #include <vector>
 
 #include "shoal/bus.h"
+#include "shoal/launch/robot_binaries.h"
 #include "shoal/launch/supervisor.h"
 #include "shoal/scenario.h"
 
 namespace shoal::launch {
 
 struct RobotProcessConfig {
-  std::string bin_dir;                     // where shoal-vision and shoal-controller are
+  std::string bin_dir;                     // this build's programs (and venv, python beside it)
+  RobotBinaries robot_bin;                 // shoal-vision and shoal-controller; bin_dir's when
+                                           // its dir is empty
   std::string scenario_path;               // as given: our processes apply the overrides
   std::vector<std::string> override_args;  // --profile and --set, passed on
   std::string scenario_for_env;            // SHOAL_SCENARIO: the overrides applied

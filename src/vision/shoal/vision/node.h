@@ -8,7 +8,10 @@
 // inputs' utime and tick, and after an image cycle's estimate the cycle's blob record. Images
 // are paired by tick (CyclePairer); a half cycle is released by the sim's tick that follows its
 // images, by the next cycle's image, or (hardware frames, tick -1) one perception period after
-// it came. It leaves at the sim's final tick.
+// it came. It leaves at the sim's final tick. On hardware, when no image has come for
+// kImagesStoppedPeriods perception periods, it publishes one estimate with nothing seen (a cycle
+// without images, stamped with the last image's utime plus the time since): the cameras stopped,
+// so the leader is reported unseen rather than its last estimate standing.
 #pragma once
 
 #include <Eigen/Core>
@@ -51,11 +54,14 @@ struct VisionNodeStats {
   uint64_t bad_images[6] = {};   // by ImageError
   uint64_t bad_total = 0;        // images (and shared-memory notices) refused
   uint64_t shm_stale = 0;        // shared-memory frames overwritten before they were used
+  uint64_t images_stopped = 0;   // hardware: the images stopped (an unseen estimate each time)
 };
 
 class VisionNode {
  public:
   enum class Input { kCamLeft, kCamRight, kCamsShm, kLedRays, kHello, kTick };
+  // Hardware frames: periods without an image after which the leader is reported unseen.
+  static constexpr double kImagesStoppedPeriods = 3.0;
 
   VisionNode(const BluebotModel& model, const VisionParams& params, const VisionNodeOptions& opt,
              NodeTransport* out);
@@ -94,8 +100,9 @@ class VisionNode {
   std::string summary(const BusStats& bus) const;
 
  private:
-  void emit(const Cycle& c);
-  void publish(const LeaderEstimate& e);
+  // `counted`: a cycle of the stats (not the estimate that says the hardware images stopped).
+  void emit(const Cycle& c, bool counted = true);
+  void publish(const LeaderEstimate& e, bool counted = true);
   void refuse(ImageError err);
   bool receive_shm(const void* data, int size);
   bool receive_rays(const void* data, int size);
@@ -109,6 +116,11 @@ class VisionNode {
   LensParams lens_;
   CyclePairer pairer_;
   double pending_since_s_ = 0.0;
+  // Hardware frames: when the last came (-1: none yet), its utime, and whether their stop has
+  // been reported.
+  double last_hw_image_s_ = -1.0;
+  int64_t last_hw_utime_ = 0;
+  bool hw_stop_reported_ = false;
   // Reused every cycle: nothing is allocated once they have grown.
   leader_estimate_t estimate_msg_;
   vision_blobs_t blobs_msg_;
