@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "shoal/fmath.h"
+
 namespace shoal {
 namespace {
 constexpr int kTableSize = 2048;
@@ -68,7 +70,7 @@ double FisheyeLens::rho_of_theta(double theta) const {
 }
 
 double FisheyeLens::off_axis_angle(const Eigen::Vector3d& ray) {
-  return std::atan2(std::hypot(ray.x(), ray.y()), ray.z());
+  return std::atan2(shoal::hypot(ray.x(), ray.y()), ray.z());
 }
 
 bool FisheyeLens::pixel_to_ray(double u, double v, Eigen::Vector3d* ray) const {
@@ -79,7 +81,7 @@ bool FisheyeLens::pixel_to_ray(double u, double v, Eigen::Vector3d* ray) const {
   const double inv_det = 1.0 / (p_.c - p_.d * p_.e);
   const double xs = inv_det * (dr - p_.d * dc);           // along rows
   const double ys = inv_det * (-p_.e * dr + p_.c * dc);   // along columns
-  const double rho = std::hypot(xs, ys);
+  const double rho = shoal::hypot(xs, ys);
   const double zs = poly(rho);
   // Sensor (xs: rows, ys: cols, zs: backward) -> camera (x: cols, y: rows, z: forward).
   Eigen::Vector3d r(ys, xs, -zs);
@@ -93,7 +95,7 @@ bool FisheyeLens::ray_to_pixel(const Eigen::Vector3d& ray, double* u, double* v)
   const double theta = off_axis_angle(ray);
   const double rho = rho_of_theta(theta);
   if (rho < 0.0) return false;
-  const double planar = std::hypot(ray.x(), ray.y());
+  const double planar = shoal::hypot(ray.x(), ray.y());
   const double xs = planar > 0.0 ? ray.y() / planar * rho : 0.0;  // rows
   const double ys = planar > 0.0 ? ray.x() / planar * rho : 0.0;  // cols
   const double row = p_.c * xs + p_.d * ys + p_.center_row_px;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 
+#include "shoal/fmath.h"
 #include "shoal/frames.h"
 
 namespace shoal {
@@ -74,7 +75,7 @@ void load_tank(ConfigNode t, TankSpec* tank) {
 bool inside_tank(const TankSpec& t, const Eigen::Vector3d& p) {
   if (p.z() < 0.0 || p.z() > t.depth_m) return false;
   if (t.type == "box") return std::fabs(p.x()) < 0.5 * t.length_m && std::fabs(p.y()) < 0.5 * t.width_m;
-  return std::hypot(p.x(), p.y()) < 0.5 * t.diameter_m;
+  return shoal::hypot(p.x(), p.y()) < 0.5 * t.diameter_m;
 }
 
 void load_start(ConfigNode s, const TankSpec& tank, const std::string& who, StartSpec* st) {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "shoal/fmath.h"
 #include "shoal/controller/laws.h"
 
 namespace shoal::controller {
@@ -317,7 +318,7 @@ void Controller::keep_off_front(const LeaderObservation& o) {
   // distance is used even when the vision marks it uncertain (a few per cent off at most).
   if (a.front_m > 0.0 && std::isfinite(o.distance_m) &&
       std::fabs(o.position_m.z()) < a.vertical_m) {
-    const double h = std::hypot(o.position_m.x(), o.position_m.y());
+    const double h = shoal::hypot(o.position_m.x(), o.position_m.y());
     const double scale = o.distance_m / std::max(o.position_m.norm(), 1e-9);
     const Eigen::Vector2d centre = leader_centre(scale * o.position_m.head<2>(), o);
     if (h > 0.0 && centre.norm() < a.front_m &&

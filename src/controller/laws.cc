@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "shoal/fmath.h"
+
 namespace shoal::controller {
 
 SlotGeometry slot_geometry(const SlotParams& slot, SlotDistance distance,
@@ -13,7 +15,7 @@ SlotGeometry slot_geometry(const SlotParams& slot, SlotDistance distance,
   g.heading = Eigen::Vector2d(std::cos(heading_rad), std::sin(heading_rad));
   const double a = heading_rad + slot.alpha_rad;
   g.slot_m = leader_m + slot.lateral_m * Eigen::Vector2d(std::cos(a), std::sin(a));
-  g.slot_distance_m = distance == SlotDistance::k3d ? std::hypot(g.slot_m.norm(), dz_m)
+  g.slot_distance_m = distance == SlotDistance::k3d ? shoal::hypot(g.slot_m.norm(), dz_m)
                                                     : g.slot_m.norm();
   return g;
 }

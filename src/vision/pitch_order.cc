@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 
+#include "shoal/fmath.h"
 #include "shoal/frames.h"
 
 namespace shoal::vision {
@@ -11,7 +12,7 @@ namespace shoal::vision {
 namespace {
 
 double azimuth(const Eigen::Vector3d& r) { return std::atan2(r.y(), r.x()); }
-double pitch(const Eigen::Vector3d& r) { return std::atan2(r.z(), std::hypot(r.x(), r.y())); }
+double pitch(const Eigen::Vector3d& r) { return std::atan2(r.z(), shoal::hypot(r.x(), r.y())); }
 
 }  // namespace
 
@@ -44,7 +45,7 @@ bool parse_pitch_order(const Eigen::Vector3d rays[3], const BluebotModel& robot,
   // LED3 at the horizontal distance `reach` from LED1 along its ray: a quadratic in the range;
   // the root that puts LED3 nearer LED1's height.
   const Eigen::Vector3d& r3 = u[static_cast<size_t>(led3)];
-  const double reach = std::hypot(robot.leds_m[2].x() - robot.leds_m[0].x(),
+  const double reach = shoal::hypot(robot.leds_m[2].x() - robot.leds_m[0].x(),
                                   robot.leds_m[2].y() - robot.leds_m[0].y());
   const double qa = r3.x() * r3.x() + r3.y() * r3.y();
   const double qb = -2.0 * (p1.x() * r3.x() + p1.y() * r3.y());

@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "shoal/fmath.h"
 #include "shoal/frames.h"
 #include "shoal/vision/pitch_order.h"
 
@@ -51,13 +52,13 @@ Vision::Vision(const BluebotModel& robot, const VisionParams& p)
   for (int i = 0; i < 2; ++i) cam_to_robot_[i] = camera_to_robot(robot.cameras[i].azimuth_rad);
   cam_origin_ = 0.5 * (robot.cameras[0].position_m + robot.cameras[1].position_m);
   const Eigen::Vector3d o2 = robot.leds_m[1] - robot.leds_m[0];
-  if (std::hypot(o2.x(), o2.y()) > 1e-9 || !(o2.z() > 0.0)) {
+  if (shoal::hypot(o2.x(), o2.y()) > 1e-9 || !(o2.z() > 0.0)) {
     throw std::invalid_argument("vision: the LED parsing needs LED2 directly below LED1");
   }
   led2_drop_m_ = o2.z();
   led3_offset_ = robot.leds_m[2] - robot.leds_m[0];
-  led3_reach_m_ = std::hypot(led3_offset_.x(), led3_offset_.y());
-  if (std::hypot(led3_offset_.x(), led3_offset_.y()) < 1e-6) {
+  led3_reach_m_ = shoal::hypot(led3_offset_.x(), led3_offset_.y());
+  if (shoal::hypot(led3_offset_.x(), led3_offset_.y()) < 1e-6) {
     throw std::invalid_argument("vision: LED3 must lie horizontally apart from LED1");
   }
   {
@@ -143,13 +144,13 @@ int Vision::rays_from_camera(int cam, const uint8_t* raw, Ray* out) {
 
 bool Vision::near_rim(int cam, const Eigen::Vector3d& r, double u, double v) const {
   // The rim point at this blob's azimuth about the optical axis.
-  const double rho = std::hypot(r.x(), r.y());
+  const double rho = shoal::hypot(r.x(), r.y());
   if (!(rho > 0.0)) return false;
   const double rim = 0.5 * lens_.params().fov_rad - 1e-6;
   const Eigen::Vector3d edge(std::sin(rim) * r.x() / rho, std::sin(rim) * r.y() / rho, std::cos(rim));
   double ue, ve;
   if (!lens_.ray_to_pixel(edge, &ue, &ve)) return false;  // the rim lies outside the image here
-  if (std::hypot(u - ue, v - ve) > p_.rim_margin_px) return false;
+  if (shoal::hypot(u - ue, v - ve) > p_.rim_margin_px) return false;
   // Only when the other camera sees this direction too.
   const Eigen::Vector3d robot = cam_to_robot_[cam] * r;
   double uo, vo;
@@ -410,7 +411,7 @@ void Vision::add_hypotheses(int pi) {
   const Eigen::Vector3d p1c(range_h * std::cos(pr.azimuth), range_h * std::sin(pr.azimuth),
                             range_h * pr.tan1);
   // LED3's pitch matches LED1's within the tolerance, beyond what its 86 mm can change it by.
-  const double r3 = std::hypot(led3_offset_.x(), led3_offset_.y());
+  const double r3 = shoal::hypot(led3_offset_.x(), led3_offset_.y());
   const double z3 = p1c.z() + led3_offset_.z();
   const double span =
       range_h > r3 ? std::max(std::fabs(std::atan2(z3, range_h - r3) - upper.pitch),

@@ -7,6 +7,8 @@
 
 #include <cmath>
 
+#include "shoal/fmath.h"
+
 namespace shoal {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -42,7 +44,7 @@ inline Eigen::Matrix3d camera_to_robot(double azimuth) {
 // Bearing and pitch of a direction in the robot frame (BLUEBOT.md).
 inline double bearing_of(const Eigen::Vector3d& p) { return std::atan2(p.y(), p.x()); }
 inline double pitch_of(const Eigen::Vector3d& p) {
-  return std::atan2(p.z(), std::hypot(p.x(), p.y()));
+  return std::atan2(p.z(), shoal::hypot(p.x(), p.y()));
 }
 
 }  // namespace shoal
