@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # `make bench`: the Google Benchmark suites (repetitions, aggregates only, JSON into
-# bench-results/), shoal-sweep's studies (scripts/bench_sweep.py), then the end-to-end runs
+# bench-results/), shoal-sweep's studies (scripts/bench_sweep.py), the robot side's costs
+# (scripts/bench_robot.py), then the end-to-end runs
 # (scripts/bench_e2e.py), which regenerate
 # docs/BENCHMARKS.md. Builds nothing: `make bench` has built BUILD already.
 # Usage: scripts/bench.sh [BUILD] [--quick] [more bench_e2e.py flags]
@@ -41,6 +42,16 @@ done
 # shoal-sweep's figures (bench-results/sweep.json), which bench_e2e.py puts in the document.
 /usr/bin/python3 "$root/scripts/bench_sweep.py" --build "$build" --reps "$sweep_reps" \
   --out "$out/sweep.json"
+
+# What the robot side costs on a robot (bench-results/robot.json, which bench_e2e.py renders):
+# instructions per cycle under callgrind and qemu, peak memory, sizes, the installed size on
+# Debian 12 arm64 (apt: network), the Pi Zero estimate. A failure leaves the section saying
+# "not measured" rather than stopping the benchmarks (nor an older robot.json standing).
+rm -f "$out/robot.json"
+robot_args=()
+[[ $quick == 1 ]] && robot_args=(--quick)
+/usr/bin/python3 "$root/scripts/bench_robot.py" --build "$build" --out "$out/robot.json" \
+  "${robot_args[@]}" || echo "bench: scripts/bench_robot.py failed; its section says not measured" >&2
 
 cmd="scripts/bench.sh${*:+ $*} (Google Benchmark: --benchmark_repetitions=$reps)"
 exec python3 "$root/scripts/bench_e2e.py" --build "$build" --gbench "$out" --command "$cmd" "$@"

@@ -4,7 +4,8 @@ and 12 followers round a circling leader, rendered and analytic perception, in-p
 multi-process lockstep; peak resident memory of every process of the multi-process runs; a
 least-squares cost model per stage, its prediction at 50 robots beside the 50-robot swarm
 measured (config/scenarios/swarm_50.yaml, issue 17); the issues' goals. Writes bench-results/e2e.csv (medians),
-bench-results/e2e_runs.csv (every run) and regenerates docs/BENCHMARKS.md.
+bench-results/e2e_runs.csv (every run) and regenerates docs/BENCHMARKS.md, with what the robot
+side costs on a robot (bench-results/robot.json, from scripts/bench_robot.py).
 
 Runs are interleaved: each repetition goes once through every configuration, so an in-process
 run and its multi-process twin are measured next to each other under the same load, and a ratio
@@ -339,6 +340,9 @@ def main():
     ap.add_argument("--command", default=None, help="command line to quote in the document")
     ap.add_argument("--sweep", default=os.path.join(ROOT, "bench-results", "sweep.json"),
                     help="shoal-sweep figures from scripts/bench_sweep.py (a section if present)")
+    ap.add_argument("--robot", default=os.path.join(ROOT, "bench-results", "robot.json"),
+                    help="the robot side's costs from scripts/bench_robot.py (a section; a "
+                         "note that they were not measured if absent)")
     a = ap.parse_args()
     if a.quick:
         a.reps, a.duration = 1, min(a.duration, 30.0)
@@ -1035,6 +1039,7 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
       "the sim is descheduled for the processes its messages wake.")
     P("")
 
+    L += robot_section(a.robot)
     L += sweep_section(a.sweep)
 
     if gbench:
@@ -1054,6 +1059,283 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
               f"{'' if cv is None else f'{100 * cv:.0f} %'} |")
         P("")
     return "\n".join(L)
+
+
+def robot_section(path):
+    """## On the robot: the figures of scripts/bench_robot.py (bench-results/robot.json); a note
+    that they were not measured when the file is missing or is not what this expects."""
+    head = ["## On the robot: what it costs", ""]
+    how = ("(`/usr/bin/python3 scripts/bench_robot.py --build build --out "
+           "bench-results/robot.json` writes it; `scripts/bench.sh` runs it)")
+    try:
+        with open(path) as f:
+            r = json.load(f)
+    except (OSError, ValueError):
+        return head + [f"Not measured: no `bench-results/robot.json` {how}.", ""]
+    try:
+        return head + robot_body(r)
+    except (KeyError, TypeError, ValueError, IndexError, ZeroDivisionError) as e:
+        return head + [f"Not measured: `bench-results/robot.json` is incomplete ({e!r}) {how}.",
+                       ""]
+
+
+def robot_body(r):
+    L = []
+    P = L.append
+
+    def k(n):
+        """A count: 1234 -> 1.23 k, 1234567 -> 1.23 M."""
+        if n is None:
+            return "-"
+        for div, unit in ((1e9, " G"), (1e6, " M"), (1e3, " k")):
+            if abs(n) >= div:
+                return f"{n / div:.3g}{unit}"
+        return f"{n:.0f}"
+
+    def mb(kib):
+        return "-" if kib is None else f"{kib * 1024 / 1e6:.1f} MB"
+
+    def why(e):
+        return "not measured: " + e.get("error", "?")
+
+    x86, arm = r.get("x86", {}), r.get("arm", {})
+    P(f"Measured by `{r['command']}` (run by `scripts/bench.sh` before the runs above; "
+      f"{r['elapsed_s']:.0f} s, {r['date']}). Instructions are counted on the real processes of a "
+      f"lockstep run of the paper's hexagon (`{r['scenario']}`: rendered, seed {r['seed']}, 0.5 s "
+      f"perception clocks with jitter; {r['duration_s']:.0f} s simulated): `shoal-run --vision "
+      "ID=CMD --controller ID=CMD` puts the same shoal-vision and shoal-controller in the robots' "
+      "places under the counting tool, and such a vision gets its images as `image_t` messages "
+      "on its camera bus, as from shoal-camera on a robot. x86-64: valgrind's callgrind "
+      "(inclusive Ir of a function, summed over its calls, over the cycles the node reports at "
+      "its end). AArch64 and armel: qemu-user's own log of what it executes (`qemu-aarch64-static "
+      "-cpu cortex-a53` and `qemu-arm-static -cpu arm1176`, the boards' CPUs, whose features the "
+      "libraries choose their code by, `-d in_asm,exec,nochain -D FIFO`: every translated block "
+      "once with its instructions, every execution of a block once; the script reads it from a "
+      "FIFO and sums), follower 1 only. Counts are of user-space instructions: the kernel's "
+      "share (the UDP receives and sends, a few system calls per cycle) is not in them. The "
+      "cores' counts repeat exactly for the same binaries and inputs, the whole processes' "
+      "nearly (below): one run each, no median.")
+    P("")
+    builds = r.get("builds", {})
+    notes = []
+    for arch, b in builds.items():
+        if b and b.get("sources_newer"):
+            notes.append(f"`{b['build']}` (linked {b['linked']}) is older than its sources "
+                         f"(changed {b['newest_source']}): its figures are of older code")
+    if notes:
+        P("**Stale builds:** " + "; ".join(notes) + ".")
+        P("")
+
+    # Instructions per cycle
+    P("### Instructions per cycle")
+    P("")
+    P("`Vision::process` and `Controller::step` are the pure cores; `VisionNode::emit` adds the "
+      "estimate and blob messages out, `ControllerNode::step` the fin command out; `whole process "
+      "per cycle` is everything the process ran between cycles: the event loop, receiving and "
+      "decoding the messages, the cycle, the announcements (x86-64: `run_on_bus` over the cycles; "
+      "ARM: from the first cycle's entry to the last's, over the cycles in between); it holds "
+      "some work timed by the wall clock (an announcement every second, timeouts), so it moves "
+      "from run to run (a vision's by well under 1 %, a controller's, whose cycle is small, by "
+      "up to a fifth) and grows under an emulator, whose cycles take longer. `run` is the whole "
+      "run, start-up included.")
+    P("")
+    P("| build, counted by | robot | cycles | `Vision::process` | `VisionNode::emit` | vision, "
+      "whole process per cycle | vision run | `Controller::step` | `ControllerNode::step` | "
+      "controller, whole process per cycle | controller run |")
+    P("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    per = lambda e, f: None if e is None or e.get(f) is None or not e.get("cycles") \
+        else e[f] / e["cycles"]
+    if "error" in x86:
+        P(f"| x86-64, callgrind | | | {why(x86)} | | | | | | | |")
+    else:
+        v, c = x86["vision"], x86["controller"]
+        v1, c1 = v.get("1"), c.get("1")
+        P(f"| x86-64 (`build`), callgrind | follower 1 | {v1['cycles']} | "
+          f"{k(per(v1, 'process'))} | {k(per(v1, 'emit'))} | {k(per(v1, 'loop'))} | "
+          f"{k(v1['total'])} | {k(per(c1, 'step'))} | {k(per(c1, 'node_step'))} | "
+          f"{k(per(c1, 'loop'))} | {k(c1['total'])} |")
+        fol = sorted(i for i in v)
+        cf = [c[i] for i in fol if i in c]
+
+        def spread(es, f):
+            xs = [per(e, f) for e in es if per(e, f) is not None]
+            if not xs:
+                return "-"
+            return f"{k(sum(xs) / len(xs))} ({k(min(xs))}-{k(max(xs))})"
+        P(f"| x86-64, callgrind: mean (min-max) | followers {fol[0]}-{fol[-1]} | "
+          f"{min(v[i]['cycles'] for i in fol)}-{max(v[i]['cycles'] for i in fol)} | "
+          f"{spread(v.values(), 'process')} | {spread(v.values(), 'emit')} | "
+          f"{spread(v.values(), 'loop')} | | {spread(cf, 'step')} | {spread(cf, 'node_step')} | "
+          f"{spread(cf, 'loop')} | |")
+        lead = [i for i in c if i not in v]
+        for i in lead:
+            e = c[i]
+            P(f"| x86-64, callgrind | leader {i} (no vision) | {e['cycles']} | | | | | "
+              f"{k(per(e, 'step'))} | {k(per(e, 'node_step'))} | {k(per(e, 'loop'))} | "
+              f"{k(e['total'])} |")
+    for arch, label in (("arm64", "AArch64 (`build-robot-arm64`)"),
+                        ("armel", "ARMv5TE soft-float (`build-robot-armel`)")):
+        e = arm.get(arch, {"error": "not run"})
+        if "error" in e:
+            P(f"| {label}, qemu | follower 1 | | {why(e)} | | | | | | | |")
+            continue
+        vv, cc = e["vision"], e["controller"]
+        P(f"| {label}, qemu | follower 1 | {vv['cycles']} | {k(vv['process']['per_call'])} | "
+          f"- | {k(vv['process'].get('process_per_cycle'))} | {k(vv['total'])} | "
+          f"{k(cc['step']['per_call'])} | {k(cc['node_step']['per_call'])} | "
+          f"{k(cc['step'].get('process_per_cycle'))} | {k(cc['total'])} |")
+    P("")
+    if "error" not in x86 and "error" not in arm.get("arm64", {"error": 1}):
+        a64 = arm["arm64"]["vision"]["process"]["per_call"]
+        x1 = per(x86["vision"]["1"], "process")
+        msg = (f"Follower 1's `Vision::process` takes {a64 / x1:.1f}x the x86-64 instructions on "
+               "AArch64")
+        if "error" not in arm.get("armel", {"error": 1}):
+            ael = arm["armel"]["vision"]["process"]["per_call"]
+            cel = arm["armel"]["controller"]["step"]["per_call"]
+            c64 = arm["arm64"]["controller"]["step"]["per_call"]
+            msg += (f", {ael / a64:.1f}x AArch64's on armel, whose floating point is all libgcc "
+                    f"calls (soft-float: `Controller::step`, mostly floating point, takes "
+                    f"{cel / c64:.0f}x AArch64's instructions there)")
+        if notes:
+            msg += " (but a stale build above runs other code)"
+        P(msg + ". `VisionNode::emit` is reached by a tail call from its `std::function`, whose "
+          "return qemu's log does not show: not counted on ARM.")
+        P("")
+
+    # Memory
+    P("### Peak resident memory")
+    P("")
+    mem = r.get("memory", {})
+    sm = r.get("startup_memory", {})
+    P("Peak RSS (`/usr/bin/time -f %M`, the kernel's ru_maxrss) of the same runs' processes: "
+      "x86-64 natively (every follower's vision, every robot's controller: the largest), ARM "
+      "follower 1 under qemu-user, whose figure includes the emulator itself (its translated "
+      "code and its own heap: an upper bound, not the robot's figure). `start-up` is `PROGRAM "
+      "--help` (loaded, nothing run), to show what qemu adds. The native figure is what to "
+      "expect on a robot (the same code; armel's 32-bit pointers only make it smaller). Budget "
+      "(Raspberry Pi Zero W): vision < 30 MB, controller < 10 MB.")
+    P("")
+    P("| process | x86-64, native | AArch64, qemu | armel, qemu | start-up: x86-64 / AArch64 "
+      "qemu / armel qemu | budget |")
+    P("|---|---:|---:|---:|---|---|")
+    for role, budget in (("vision", 30.0), ("controller", 10.0)):
+        prog = "shoal-" + role
+        nat = max(mem[role].values()) if "error" not in mem and mem.get(role) else None
+        cells = [mb(nat) if nat else (why(mem) if "error" in mem else "-")]
+        for arch in ("arm64", "armel"):
+            e = arm.get(arch, {})
+            cells.append(mb(e[role].get("peak_rss_kb")) if "error" not in e and role in e
+                         else "-")
+        st = " / ".join(mb(sm.get(arch, {}).get(prog)) for arch in ("amd64", "arm64", "armel"))
+        verdict = "" if nat is None else \
+            f"< {budget:.0f} MB: {'PASS' if nat * 1024 / 1e6 < budget else 'MISS'}"
+        P(f"| {prog} | " + " | ".join(cells) + f" | {st} | {verdict} |")
+    P("")
+
+    # Sizes
+    P("### Binary and package sizes")
+    P("")
+    sizes, debs = r.get("sizes", {}), r.get("debs", {})
+    archs = ["amd64", "arm64", "armel"]
+    P("Stripped as `scripts/make-deb.sh` strips them (`strip --strip-unneeded`, the "
+      "architecture's strip), with the unstripped size (debug information: RelWithDebInfo "
+      "builds) in brackets; the packages are `scripts/make-deb.sh ARCH` on a copy of each build's "
+      "programs; `Installed-Size` is the package's own, in its control file. Decimal units.")
+    P("")
+    P("| | " + " | ".join(f"{a} (`{sizes.get(a, {}).get('build', '?')}`)" for a in archs) + " |")
+    P("|---|" + "---:|" * len(archs))
+    progs = ["shoal-camera", "shoal-vision", "shoal-controller", "shoal-robot"]
+    for prog in progs:
+        row = []
+        for a in archs:
+            e = sizes.get(a, {})
+            s_ = e.get("programs", {}).get(prog) if "error" not in e else None
+            row.append(f"{s_['stripped'] / 1e3:.0f} kB ({s_['unstripped'] / 1e6:.1f} MB)"
+                       if s_ and s_.get("stripped") else "not built")
+        P(f"| `{prog}` | " + " | ".join(row) + " |")
+    row = []
+    for a in archs:
+        d = debs.get(a, {"error": "not run"})
+        row.append(why(d) if "error" in d else f"{d['bytes'] / 1e3:.0f} kB (`{d['file']}`)")
+    P("| .deb | " + " | ".join(row) + " |")
+    P("| its Installed-Size | " + " | ".join(
+        "-" if "error" in debs.get(a, {"error": 1}) else mb(debs[a]["installed_kb"])
+        for a in archs) + " |")
+    P("")
+    inst = r.get("installed", {"error": "not run"})
+    if "error" in inst:
+        P(f"Installed with its dependencies on a bare Debian 12 arm64: {why(inst)}.")
+    else:
+        dv, nr = inst["variants"]["default"], inst["variants"]["no-recommends"]
+        arm_deb = debs["arm64"]
+        P(f"Installed with its dependencies on a bare Debian 12 arm64 (a copy of "
+          f"`{inst['root']}`: {inst['base_packages']} packages, {mb(inst['base_kb'])}; "
+          f"`apt-get update`, then `apt-get install -s ./{arm_deb['file']}` in it, and the sum of "
+          "the Installed-Size, in the package lists, of every package it would add): "
+          f"**{mb(dv['total_kb'])}**, {dv['packages']} packages besides shoal-robot; with "
+          f"`--no-install-recommends` {mb(nr['total_kb'])}, {nr['packages']} packages. The "
+          "largest: " + ", ".join(f"{n} {mb(s_)}" for n, s_ in dv["largest"]) + ".")
+        each = inst.get("each_dependency")
+        if each:
+            P("")
+            P("What each of the package's direct dependencies pulls in alone on the same root "
+              "(`apt-get install -s DEP`, with its Recommends; they overlap): " +
+              ", ".join(f"`{n}` {mb(e['kb'])} ({e['packages']} "
+                        f"package{'s' if e['packages'] != 1 else ''})"
+                        for n, e in sorted(each.items(), key=lambda kv: -kv[1]["kb"])
+                        if e["packages"]) + ".")
+    P("")
+
+    # Estimate
+    P("### Estimate: the cycle time on a Pi Zero W and a Pi Zero 2 W")
+    P("")
+    est = r.get("estimate", {"error": "not run"})
+    if isinstance(est, dict) and "error" in est:
+        P(why(est) + ".")
+        P("")
+        return L
+    P(f"**An estimate, not a measurement on the boards**: follower 1's instructions per cycle "
+      "(vision and controller, each the whole process per cycle, user space) from the count of "
+      "the build the board runs, divided by an assumed number of instructions per clock (IPC) "
+      f"and the clock, against the paper's {r['paper_cycle_s']:.1f} s perception cycle (one "
+      "cycle: both cameras' images through the vision, its estimate through the controller).")
+    P("")
+    P("| board | CPU | build | instructions per cycle (vision + controller) | assumed IPC "
+      "(range) | clock | estimated cycle time (range) | share of the "
+      f"{r['paper_cycle_s']:.1f} s cycle |")
+    P("|---|---|---|---:|---|---:|---:|---:|")
+    for e in est:
+        lo, hi = e["cycle_s_range"]
+        P(f"| {e['board']} | {e['cpu']} | {e['build']} | {k(e['instr'])} ({k(e['vision_instr'])} "
+          f"+ {k(e['controller_instr'])}) | {e['ipc']} ({e['ipc_range'][0]}-{e['ipc_range'][1]}) "
+          f"| {e['clock_hz'] / 1e9:.1f} GHz | {1e3 * e['cycle_s']:.2f} ms ({1e3 * lo:.2f}-"
+          f"{1e3 * hi:.2f}) | {100 * e['share_of_period']:.1f} % |")
+    P("")
+    P("Assumptions:")
+    P("")
+    for e in est:
+        P(f"- {e['board']}: IPC {e['ipc']} ({e['ipc_range'][0]}-{e['ipc_range'][1]}): "
+          f"{e['why']}. Instructions: {e['source']}.")
+    P("- The Pi Zero W runs the armel build: Debian 12's armhf needs ARMv7, so on the ARMv6 it is "
+      "armel (ARMv5TE baseline, soft-float ABI), whose floating point is libgcc calls counted in "
+      "the instructions, although the ARM1176 has a VFP unit; the Pi Zero 2 W runs arm64.")
+    P("- A cycle's work runs on one core: the vision, then the controller, which waits for its "
+      "estimate; the Zero 2 W's other cores do not shorten it, but leave shoal-camera and the "
+      "kernel theirs. On the Zero W one core does all of it.")
+    if "error" not in x86:
+        v = x86["vision"]
+        xs = [per(e, "loop") for e in v.values() if per(e, "loop")]
+        if xs and per(v["1"], "loop"):
+            P(f"- Follower 1 stands for the followers: on x86-64 their visions' whole process per "
+              f"cycle spans {k(min(xs))}-{k(max(xs))} instructions (follower 1: "
+              f"{k(per(v['1'], 'loop'))}), with what each sees.")
+    P("- Not in it: the kernel's time (receiving two 49 kB images and sending the messages: "
+      "system calls and copies), shoal-camera's capture and conversion (V4L2, the blue channel, "
+      "resizing), cache and memory stalls beyond what the IPC assumes, and throttling of the "
+      "clock when the board is hot.")
+    P("")
+    return L
 
 
 def sweep_section(path):

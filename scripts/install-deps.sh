@@ -28,7 +28,9 @@ sim=(libbullet-dev libosmesa6-dev libgl-dev libpng-dev
   # shoal-sweep's Slurm backend and its test (a single-node Slurm started by test/sweep/slurm.sh)
   slurm-wlm munge
   # shoal-view's browser test (test/view/browser_test.py: headless Chromium over DevTools)
-  chromium python3-websocket)
+  chromium python3-websocket
+  # make bench: the robot side's instruction counts (callgrind) and peak memory (GNU time)
+  valgrind time)
 
 pkgs=("${common[@]}")
 case "${1:-}" in
