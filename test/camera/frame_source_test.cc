@@ -103,7 +103,10 @@ TEST_F(FrameSourceTest, AVideoFileIsReadFrameByFrameToItsEnd) {
     ASSERT_EQ(src->read(&f, &why), ReadStatus::kFrame) << i;
     EXPECT_EQ(f.cols, 320);
     EXPECT_EQ(f.rows, 240);
-    EXPECT_NEAR(f.at<cv::Vec3b>(120, 160)[0], 200, 8);  // JPEG is lossy
+    // JPEG is lossy, and OpenCV's own MJPEG codec rounds otherwise on aarch64 (181 there, 200
+    // here): the channels stay apart, blue bright and red dark.
+    EXPECT_GT(f.at<cv::Vec3b>(120, 160)[0], 150);
+    EXPECT_LT(f.at<cv::Vec3b>(120, 160)[2], 100);
   }
   EXPECT_EQ(src->read(&f, &why), ReadStatus::kEnd);
   ASSERT_TRUE(src->rewind());
