@@ -65,6 +65,21 @@ Overrides overrides_from(const Flags& f) {
   return o;
 }
 
+int robot_id_from(const Flags& f) {
+  f.require("robot");
+  const int id = f.get_int("robot", -1);
+  if (id < 0) throw UsageError("--robot must be a non-negative id, got '" + f.get("robot") + "'");
+  return id;
+}
+
+RobotBus robot_bus_from(const Flags& f) {
+  try {
+    return parse_robot_bus(f.get("robot-bus", "per-robot"));
+  } catch (const BusError& e) {
+    throw UsageError(std::string("--robot-bus: ") + e.what());
+  }
+}
+
 std::vector<std::string> override_args(const Overrides& o) {
   std::vector<std::string> out;
   if (!o.profile.empty()) out.insert(out.end(), {"--profile", o.profile});

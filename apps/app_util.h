@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "shoal/bus.h"
 #include "shoal/overrides.h"
 
 namespace shoal::app {
@@ -55,6 +56,11 @@ inline constexpr const char* kProfileFlag = "profile";
 Overrides overrides_from(const Flags& f);
 // The same as arguments, to pass on to a child process.
 std::vector<std::string> override_args(const Overrides& o);
+
+// The robot a robot-side program serves: `--robot ID`, required, a non-negative integer.
+int robot_id_from(const Flags& f);
+// `--robot-bus per-robot|shared` (default per-robot), which bus its inputs arrive on.
+RobotBus robot_bus_from(const Flags& f);
 
 // Runs body(); prints any exception as "PROGRAM: error: ..." and returns the exit code
 // (2 for usage errors, 1 for other errors). Never lets an exception escape main.

@@ -78,9 +78,7 @@ int run(int argc, char** argv) {
     std::puts(kUsage);
     return 0;
   }
-  const int robot_id = flags.get_int("robot", -1);
-  flags.require("robot");
-  if (robot_id < 0) throw app::UsageError("--robot must be a non-negative id");
+  const int robot_id = app::robot_id_from(flags);
   camera::SourceSpec left_src, right_src;
   try {
     left_src = camera::parse_source(flags.require("left"));
@@ -102,7 +100,7 @@ int run(int argc, char** argv) {
     throw app::UsageError("--period must be a positive number of seconds");
   }
   const std::string main_url = Bus::resolve_url(flags.get("lcm-url"));
-  const RobotBus mode = parse_robot_bus(flags.get("robot-bus", "per-robot"));
+  const RobotBus mode = app::robot_bus_from(flags);
 
   // Our own messages name the device or file that failed; OpenCV's warnings would repeat them.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);

@@ -36,8 +36,7 @@ int run(int argc, char** argv) {
                           {app::kSetFlag, app::Arg::kRepeated},
                           {app::kProfileFlag, true}},
                          kUsage);
-  const int id = flags.get_int("robot", -1);
-  if (id < 0) throw app::UsageError("--robot ID is required (0, 1, ...)");
+  const int id = app::robot_id_from(flags);
   const Scenario scenario = load_scenario_file(
       flags.require("scenario"), flags.get_int("seed", -1), app::overrides_from(flags));
   controller::ControllerNodeOptions opt;
@@ -47,7 +46,7 @@ int run(int argc, char** argv) {
   }
   app::install_stop_handlers();
   const std::string url = Bus::resolve_url(flags.get("lcm-url"));
-  opt.listen_url = robot_bus_url(url, id, parse_robot_bus(flags.get("robot-bus", "per-robot")));
+  opt.listen_url = robot_bus_url(url, id, app::robot_bus_from(flags));
   BusTransport bus(id, url, opt.listen_url);
   controller::ControllerNode node(scenario, id, opt, &bus);
   run_on_bus(node, bus, app::stop_requested);

@@ -44,9 +44,7 @@ int run(int argc, char** argv) {
     std::puts(kUsage);
     return 0;
   }
-  const int robot_id = flags.get_int("robot", -1);
-  flags.require("robot");
-  if (robot_id < 0) throw app::UsageError("--robot must be a non-negative id");
+  const int robot_id = app::robot_id_from(flags);
 
   vision::VisionNodeConfig config;
   std::string note;
@@ -60,7 +58,7 @@ int run(int argc, char** argv) {
   if (!note.empty()) std::fprintf(stderr, "shoal-vision: %s\n", note.c_str());
 
   const std::string url = Bus::resolve_url(flags.get("lcm-url"));
-  const RobotBus mode = parse_robot_bus(flags.get("robot-bus", "per-robot"));
+  const RobotBus mode = app::robot_bus_from(flags);
   vision::VisionNodeOptions opt;
   opt.robot_id = robot_id;
   opt.listen_url = camera_bus_url(url, robot_id, mode);
