@@ -279,7 +279,10 @@ def lockstep(bin_dir, out, duration, vision=None, controller=None):
     shoal-run's output, the run's procs directory)."""
     cmd = [os.path.join(bin_dir, "shoal-netns"), os.path.join(bin_dir, "shoal-run"),
            "--scenario", SCENARIO, "--duration", str(duration), "--out", out, "--quiet",
-           "--handshake-timeout", "300", "--response-timeout", "300"]
+           "--handshake-timeout", "300", "--response-timeout", "300",
+           # Images as image_t messages, as shoal-camera sends them on a robot (and the only way
+           # they reach an armel vision: no shared-memory frames without 64-bit atomics).
+           "--image-transport", "udp"]
     for flag, cmds in (("--vision", vision or {}), ("--controller", controller or {})):
         for rid, c in cmds.items():
             cmd += [flag, f"{rid}={c}"]
