@@ -10,9 +10,11 @@ Columns: (a) the reference data in test/validation/reference/ (scripts/reference
 (b) shoal --profile reference --perception analytic (skipped, with a note, while shoal-sim
 does not list --profile), (c) shoal as shipped, analytic, (d) shoal as shipped, rendered.
 Trial i is --seed i. Every run's log is reduced with scripts/validation/formation.py (the same
-code that reduced the reference) and deleted. --check evaluates loose bounds meant for ctest
-(reference files consistent, shoal tanh followers end within 0.4 m of their slot) and exits 1
-if one fails.
+code that reduced the reference) and deleted. --check evaluates bounds meant for ctest's
+reduced run and exits 1 if one fails: on the 5.1 experiments, column (b) against the reference
+data (the report's (b) vs (a) targets, the mean's bound widened by three standard errors for the
+few trials), shoal's tanh followers end within 0.4 m of their slot, formation.py and shoal-log
+metrics agree, and the reference files agree with themselves.
 """
 import argparse
 import collections
@@ -265,8 +267,60 @@ def load_more_reference(ref_dir, name):
     return {'doc': doc, 'runs': reference_runs(doc)}
 
 
+def check_against_reference(name, a_runs, b_runs):
+    """--check: shoal's column (b) (its physics with the paper's law, `--profile reference`)
+    against the reference data, as the full report's (b) vs (a) targets do, with each bound
+    widened for the reduced run's few trials. Returns (problems, lines saying what was held)."""
+    a, b = summarize(a_runs), summarize(b_runs)
+    if a is None or b is None:
+        return ['%s: (b) vs (a) not compared: column %s has no results' % (
+            name, 'a' if a is None else 'b')], []
+    means_a = np.array([f['dist_leader_mean_m'] for r in a_runs if 'metrics' in r
+                        for f in r['metrics']['followers']])
+    n_a, n_b = len(means_a), b['n_followers']
+    # The reference's trial-to-trial spread stands for both samples (two trials cannot give
+    # their own): the standard error of the difference of the two means.
+    se = float(means_a.std(ddof=1)) * math.sqrt(1.0 / n_a + 1.0 / n_b) if n_a > 1 else 0.0
+    problems, held = [], []
+
+    def bound(what, ok, text):
+        (held if ok else problems).append('%s (b) vs (a): %s: %s' % (name, what, text))
+
+    # The report's 10 mm on the mean of trial means, plus three standard errors.
+    tol = 0.010 + 3.0 * se
+    bound('mean of trial means within 10 mm + 3 standard errors',
+          abs(b['mean_of_means'] - a['mean_of_means']) <= tol,
+          '%s vs %s (bound %s, standard error %s with %d and %d trials)' % (
+              mm(b['mean_of_means']), mm(a['mean_of_means']), mm(tol), mm(se), n_b, n_a))
+    # The report's max(5 mm, 50 %) on the median trial sd: a median of two is still a median
+    # of the same within-trial spread, which the few trials do not widen much.
+    tol = max(0.005, 0.5 * a['median_sd'])
+    bound('median trial sd within max(5 mm, 50 %)',
+          abs(b['median_sd'] - a['median_sd']) <= tol,
+          '%s vs %s (bound %s)' % (mm(b['median_sd']), mm(a['median_sd']), mm(tol)))
+    # Every follower of the reference converges in these experiments where it does in all.
+    if a['converged'] == a['n_followers']:
+        bound('every follower converges, as in the reference',
+              b['converged'] == b['n_followers'],
+              '%d/%d vs %d/%d' % (b['converged'], b['n_followers'], a['converged'],
+                                  a['n_followers']))
+    # The report's 20 s on the time to converge, on the mean rather than the median (a median
+    # of two trials has no standard error to speak of), plus three standard errors: the random
+    # starts spread it over 9-95 s in the reference's trials.
+    t_a, t_b = (np.array([f['t_last_s'] for r in rs if 'metrics' in r
+                          for f in r['metrics']['followers']]) for rs in (a_runs, b_runs))
+    se_t = float(t_a.std(ddof=1)) * math.sqrt(1.0 / n_a + 1.0 / n_b) if n_a > 1 else 0.0
+    tol = 20.0 + 3.0 * se_t
+    bound('mean convergence time within 20 s + 3 standard errors',
+          abs(t_b.mean() - t_a.mean()) <= tol,
+          '%.1f s vs %.1f s (bound %.1f s, standard error %.1f s)' % (
+              t_b.mean(), t_a.mean(), tol, se_t))
+    return problems, held
+
+
 def check_reference(ref, name):
-    """Trial 0 of the stored metrics against a recomputation from the stored time series."""
+    """The reference files agree with themselves: trial 0's stored metrics against a
+    recomputation from its stored time series (a corrupt or mismatched file, not shoal)."""
     problems = []
     doc = ref['doc']
     m0 = doc['trials'][0]
@@ -1114,7 +1168,19 @@ def main():
             r['verdict'] = hardware_verdict(name, r['metrics'])
         hardware[name] = r
 
+    check_held = []
     if args.check:
+        for name in experiments:
+            a_runs, b_runs = runs.get(name, {}).get('a'), results.get(name, {}).get('b')
+            if name not in SECTION5[:4] or not has_profile:  # the 5.1 targets, as evaluate()
+                continue
+            if not a_runs or not b_runs:
+                check_problems.append('%s: no %s to compare' % (
+                    name, 'reference data' if not a_runs else 'column (b) runs'))
+                continue
+            p, h = check_against_reference(name, a_runs, b_runs)
+            check_problems += p
+            check_held += h
         for name in experiments:
             for col in ('c', 'd'):
                 for r in results.get(name, {}).get(col, []):
@@ -1172,6 +1238,8 @@ def main():
         report, sum(1 for r in targets.rows if r[1] is True),
         sum(1 for r in targets.rows if r[1] is False), time.time() - t_start))
     if args.check:
+        for h in check_held:
+            print('check held: ' + h)
         for p in check_problems:
             print('CHECK FAILED: ' + p)
         if check_problems:

@@ -8,9 +8,13 @@ set(validation ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME validation_formation
          COMMAND ${SHOAL_PYTHON3} ${validation}/formation_test.py
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(validation_formation PROPERTIES TIMEOUT 60)
+add_test(NAME validation_check_bounds
+         COMMAND ${SHOAL_PYTHON3} ${validation}/check_test.py
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(validation_formation validation_check_bounds PROPERTIES TIMEOUT 60)
 if(SHOAL_BUILD_SIM)
-  # A reduced validation run: the reference files and shoal's tanh followers, loose bounds.
+  # A reduced validation run: shoal's (b) column against the reference data, the tanh followers,
+  # the two reductions and the reference files, within validate.py --check's bounds.
   add_test(NAME validation_check
            COMMAND bash ${validation}/check.sh ${SHOAL_PYTHON3} ${PROJECT_BINARY_DIR}/bin
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
