@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -21,7 +22,8 @@ const char* kUsage =
     "       shoal-log csv LOG [-o DIR]            (--out DIR; default LOG.csv/)\n"
     "       shoal-log plot LOG [LOG ...] --out FILE.png [--from S]\n"
     "       shoal-log replay LOG [--scenario FILE]\n"
-    "       shoal-log compare LOG_A LOG_B [--channels REGEX]\n";
+    "       shoal-log compare LOG_A LOG_B [--channels REGEX]  (fails when REGEX, or any\n"
+    "                             alternative of it, matches no channel of either log)\n";
 
 using shoal::analysis::LogContents;
 
@@ -95,11 +97,25 @@ int run(int argc, char** argv) {
   if (cmd == "compare") {
     if (pos.size() < 3) throw shoal::app::UsageError(kUsage);
     const LogContents a = load(pos[1], &cut), b = load(pos[2], &cut);
-    const auto r = shoal::analysis::compare_logs(a, b, f.get("channels", ".*"));
+    shoal::analysis::CompareResult r;
+    try {
+      r = shoal::analysis::compare_logs(a, b, f.get("channels", ".*"));
+    } catch (const std::invalid_argument& e) {
+      throw shoal::app::UsageError(std::string("--channels: ") + e.what());
+    }
     if (r.identical) {
-      std::printf("shoal-log compare: identical (%zu messages compared, wall-clock fields "
-                  "ignored)\n", r.messages_compared);
+      std::printf("shoal-log compare: identical (%zu messages compared on %zu channel%s, "
+                  "wall-clock fields ignored)\n", r.messages_compared, r.channels.size(),
+                  r.channels.size() == 1 ? "" : "s");
+      for (const auto& [channel, n] : r.channels) {
+        std::printf("  %s: %zu message%s\n", channel.c_str(), n, n == 1 ? "" : "s");
+      }
       return cut ? 3 : 0;
+    }
+    if (!r.unmatched.empty()) {
+      std::printf("shoal-log compare: NOTHING COMPARED for '%s': %s\n", r.unmatched.c_str(),
+                  r.first_difference.c_str());
+      return 1;
     }
     std::printf("shoal-log compare: DIFFERENT: %s\n", r.first_difference.c_str());
     return 1;

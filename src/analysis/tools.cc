@@ -2,11 +2,14 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <map>
 #include <regex>
+#include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "shoal/channels.h"
 #include "shoal/convert.h"
@@ -45,9 +48,88 @@ std::string describe(const LogEvent& ev) {
 
 }  // namespace
 
+std::vector<PatternAlternative> pattern_alternatives(const std::string& re) {
+  struct Group {
+    size_t begin, end;  // its content: [begin, end)
+    int parent;
+    bool checked;              // plain or (?:...), and not inside a lookahead
+    std::vector<size_t> bars;  // its own '|', not those of groups inside it
+  };
+  std::vector<Group> groups{{0, re.size(), -1, true, {}}};
+  std::vector<int> open{0};
+  for (size_t i = 0; i < re.size(); ++i) {
+    const char c = re[i];
+    if (c == '\\') {
+      ++i;
+    } else if (c == '[') {  // a bracket expression: '|' and parentheses are literal in it
+      for (++i; i < re.size() && re[i] != ']'; ++i) {
+        if (re[i] == '\\') ++i;
+      }
+    } else if (c == '(') {
+      size_t begin = i + 1;
+      bool plain = true;
+      if (begin < re.size() && re[begin] == '?') {
+        plain = begin + 1 < re.size() && re[begin + 1] == ':';
+        begin = std::min(begin + 2, re.size());
+      }
+      const int parent = open.back();
+      groups.push_back({begin, re.size(), parent, plain && groups[parent].checked, {}});
+      open.push_back(static_cast<int>(groups.size()) - 1);
+      i = begin - 1;
+    } else if (c == ')' && open.size() > 1) {
+      groups[open.back()].end = i;
+      open.pop_back();
+    } else if (c == '|') {
+      groups[open.back()].bars.push_back(i);
+    }
+  }
+  // The k-th alternative of group g as [lo, hi).
+  auto span = [&](int g, size_t k) {
+    const Group& G = groups[g];
+    return std::pair{k == 0 ? G.begin : G.bars[k - 1] + 1, k == G.bars.size() ? G.end : G.bars[k]};
+  };
+  std::vector<PatternAlternative> out;
+  for (int g = 0; g < static_cast<int>(groups.size()); ++g) {
+    if (!groups[g].checked || groups[g].bars.empty()) continue;
+    for (size_t k = 0; k <= groups[g].bars.size(); ++k) {
+      std::vector<bool> keep(re.size(), true);
+      auto restrict_to = [&](int group, std::pair<size_t, size_t> alt) {
+        for (size_t j = groups[group].begin; j < groups[group].end; ++j) {
+          if (j < alt.first || j >= alt.second) keep[j] = false;
+        }
+      };
+      const auto alt = span(g, k);
+      restrict_to(g, alt);
+      // Around it, only the alternatives it is part of.
+      for (int child = g, p = groups[g].parent; p >= 0; child = p, p = groups[p].parent) {
+        for (size_t m = 0; m <= groups[p].bars.size(); ++m) {
+          const auto outer = span(p, m);
+          if (groups[child].begin >= outer.first && groups[child].begin <= outer.second) {
+            restrict_to(p, outer);
+            break;
+          }
+        }
+      }
+      PatternAlternative a;
+      a.text = re.substr(alt.first, alt.second - alt.first);
+      for (size_t j = 0; j < re.size(); ++j) {
+        if (keep[j]) a.pattern += re[j];
+      }
+      out.push_back(std::move(a));
+    }
+  }
+  return out;
+}
+
 CompareResult compare_logs(const LogContents& a, const LogContents& b,
                            const std::string& channel_regex) {
-  const std::regex re(channel_regex);
+  std::regex re;
+  try {
+    re = std::regex(channel_regex);
+  } catch (const std::regex_error& e) {
+    throw std::invalid_argument("the channel pattern '" + channel_regex +
+                                "' is not a regular expression (ECMAScript): " + e.what());
+  }
   const bool all = channel_regex == ".*";
   auto group = [&](const LogContents& log) {
     std::map<std::string, std::vector<const LogEvent*>> g;
@@ -60,6 +142,53 @@ CompareResult compare_logs(const LogContents& a, const LogContents& b,
   };
   const auto ga = group(a), gb = group(b);
   CompareResult r;
+  // What the logs hold, for a message about a pattern that matches none of it.
+  auto logs_channels = [&] {
+    std::set<std::string> names;
+    for (const LogContents* log : {&a, &b}) {
+      for (const LogEvent& ev : log->events) names.insert(ev.channel);
+    }
+    std::string list;
+    size_t n = 0;
+    for (const std::string& name : names) {
+      if (++n > 12) {
+        list += ", ... (" + std::to_string(names.size()) + " channels)";
+        break;
+      }
+      list += (list.empty() ? "" : ", ") + name;
+    }
+    return names.empty() ? std::string("the logs hold no messages")
+                         : "the logs' channels: " + list;
+  };
+  if (ga.empty() && gb.empty()) {
+    r.identical = false;
+    r.unmatched = channel_regex;
+    r.first_difference = "no channel of either log matches the pattern '" + channel_regex +
+                         "', so nothing was compared (" + logs_channels() + ")";
+    return r;
+  }
+  for (const PatternAlternative& alt : pattern_alternatives(channel_regex)) {
+    std::regex alone;
+    try {
+      alone = std::regex(alt.pattern);
+    } catch (const std::regex_error&) {
+      continue;  // a reduction that is no regular expression of its own: not checked
+    }
+    auto matches = [&](const auto& g) {
+      for (const auto& [ch, _] : g) {
+        if (std::regex_match(ch, alone)) return true;
+      }
+      return false;
+    };
+    if (!matches(ga) && !matches(gb)) {
+      r.identical = false;
+      r.unmatched = alt.text;
+      r.first_difference = "the alternative '" + alt.text + "' of the pattern '" + channel_regex +
+                           "' matches no channel of either log (the pattern with it alone: '" +
+                           alt.pattern + "'; " + logs_channels() + ")";
+      return r;
+    }
+  }
   for (const auto& [ch, _] : gb) {
     if (!ga.count(ch)) {
       r.identical = false;
@@ -91,6 +220,7 @@ CompareResult compare_logs(const LogContents& a, const LogContents& b,
                            std::to_string(eb.size());
       return r;
     }
+    r.channels.emplace_back(ch, n);
   }
   return r;
 }

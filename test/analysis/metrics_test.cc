@@ -5,7 +5,10 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
+#include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "shoal/analysis/logfile.h"
@@ -172,6 +175,73 @@ TEST(Compare, IdenticalLogsAndFirstDifference) {
   const CompareResult r = compare_logs(a, b);
   EXPECT_FALSE(r.identical);
   EXPECT_NE(r.first_difference.find(b.events[7].channel), std::string::npos);
+  std::remove(path.c_str());
+}
+
+TEST(Compare, PatternMatchingNoChannelComparesNothingAndFails) {
+  const std::string path = make_log();
+  const LogContents a = read_log(path);
+  const CompareResult r = compare_logs(a, a, "SHOAL_TRUTHX");
+  EXPECT_FALSE(r.identical);
+  EXPECT_EQ(r.messages_compared, 0u);
+  EXPECT_EQ(r.unmatched, "SHOAL_TRUTHX");
+  EXPECT_NE(r.first_difference.find("'SHOAL_TRUTHX'"), std::string::npos);
+  EXPECT_NE(r.first_difference.find(channels::leader(1)), std::string::npos);  // what there is
+  // Two empty logs: nothing to compare either.
+  EXPECT_FALSE(compare_logs(LogContents{}, LogContents{}).identical);
+  EXPECT_THROW(compare_logs(a, a, "SHOAL_(TRUTH"), std::invalid_argument);
+  std::remove(path.c_str());
+}
+
+TEST(Compare, AlternativeMatchingNoChannelIsNamed) {
+  const std::string path = make_log();
+  const LogContents a = read_log(path);
+  CompareResult r = compare_logs(a, a, "SHOAL_TRUTH|SHOAL_R1_LEADERX");
+  EXPECT_FALSE(r.identical);
+  EXPECT_EQ(r.unmatched, "SHOAL_R1_LEADERX");
+  EXPECT_NE(r.first_difference.find("'SHOAL_R1_LEADERX'"), std::string::npos);
+  // Inside a group: the log has estimates but no fin commands.
+  r = compare_logs(a, a, "SHOAL_R[0-9]+_(LEADER|FINS)");
+  EXPECT_FALSE(r.identical);
+  EXPECT_EQ(r.unmatched, "FINS");
+  EXPECT_NE(r.first_difference.find("'SHOAL_R[0-9]+_(FINS)'"), std::string::npos);
+  // Within brackets, escaped, or in a lookahead, '|' separates no alternatives to check.
+  EXPECT_TRUE(compare_logs(a, a, "SHOAL_TRUTH|SHOAL_R[1|7]_LEADER").identical);
+  EXPECT_TRUE(compare_logs(a, a, "SHOAL_TRUTH|SHOAL_R1_LEADER\\|?").identical);
+  EXPECT_TRUE(compare_logs(a, a, "SHOAL_(?!TICK|HELLO).*").identical);
+  EXPECT_TRUE(compare_logs(a, a, "SHOAL_(TRUTH|R1_(?:LEADER|LEADER))").identical);
+  std::remove(path.c_str());
+}
+
+TEST(Compare, PatternAlternativesReduceTheirGroups) {
+  const auto alts = pattern_alternatives("SHOAL_TRUTH|SHOAL_R[0-9|]+_(FINS|(?:LEAD|DEPTH)X)");
+  ASSERT_EQ(alts.size(), 6u);
+  EXPECT_EQ(alts[0].text, "SHOAL_TRUTH");
+  EXPECT_EQ(alts[0].pattern, "SHOAL_TRUTH");
+  EXPECT_EQ(alts[1].text, "SHOAL_R[0-9|]+_(FINS|(?:LEAD|DEPTH)X)");
+  EXPECT_EQ(alts[1].pattern, alts[1].text);
+  EXPECT_EQ(alts[2].text, "FINS");
+  EXPECT_EQ(alts[2].pattern, "SHOAL_R[0-9|]+_(FINS)");
+  EXPECT_EQ(alts[3].pattern, "SHOAL_R[0-9|]+_((?:LEAD|DEPTH)X)");
+  EXPECT_EQ(alts[4].text, "LEAD");
+  EXPECT_EQ(alts[4].pattern, "SHOAL_R[0-9|]+_((?:LEAD)X)");
+  EXPECT_EQ(alts[5].pattern, "SHOAL_R[0-9|]+_((?:DEPTH)X)");
+  EXPECT_TRUE(pattern_alternatives("SHOAL_R1_\\(FINS\\|LEADER\\)").empty());
+}
+
+TEST(Compare, CountsTheMessagesOfEachChannel) {
+  const std::string path = make_log();
+  const LogContents a = read_log(path);
+  CompareResult r = compare_logs(a, a);
+  ASSERT_TRUE(r.identical) << r.first_difference;
+  EXPECT_TRUE(r.unmatched.empty());
+  // make_log: one run info, 21 truth messages, 21 estimates of robot 1 (channels by name).
+  std::map<std::string, size_t> want = {
+      {channels::kRunInfo, 1}, {channels::kTruth, 21}, {channels::leader(1), 21}};
+  EXPECT_EQ(r.channels, (std::vector<std::pair<std::string, size_t>>(want.begin(), want.end())));
+  EXPECT_EQ(r.messages_compared, 43u);
+  r = compare_logs(a, a, channels::kTruth);
+  EXPECT_EQ(r.channels, (std::vector<std::pair<std::string, size_t>>{{channels::kTruth, 21}}));
   std::remove(path.c_str());
 }
 
