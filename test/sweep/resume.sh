@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Resume: `shoal-sweep run` killed midway (SIGKILL: no chance to tidy up; then SIGTERM, as
 # Ctrl-C or kill does) and run again finishes the study without rerunning finished runs: their
-# status files keep attempt 1 and their modification times. The killed runs leave no process.
+# status files keep attempt 1 and their modification times. The killed runs leave no process:
+# the hanging run's own (the pid its status names, checked in /proc) is gone.
 source "$(dirname "$0")/lib.sh"
+source "$(dirname "$0")/child.sh"
+hang='sleep 100000'  # the command line of a run hanging by SHOAL_SWEEP_TEST_FAULTS
 f=$(sweep_file resume none in-process analytic 12 20)
 D=$WORK/resume
 snapshot() { py "sorted((os.path.basename(os.path.dirname(s)), os.stat(s).st_mtime_ns, json.load(open(s))['attempt']) for s in glob.glob(sys.argv[1] + '/runs/*/status.json') if json.load(open(s))['state'] == 'done')" "$D"; }
@@ -22,14 +25,13 @@ for sig in KILL TERM; do
   sp=$!
   bg_pids+=($sp)
   wait_running "*-s$s-*"
-  child=$(status_of "$D" "*-s$s-*" child_pid)
+  child=$(run_child "$D" "*-s$s-*" "$hang")
   kill -$sig $sp
   rc=0
   wait $sp 2>/dev/null || rc=$?
   before=$(snapshot)
   [[ $sig == KILL || $rc == 143 ]] || fail "SIGTERM: exit $rc, want 143"
-  for _ in $(seq 50); do kill -0 "$child" 2>/dev/null || break; sleep 0.1; done
-  kill -0 "$child" 2>/dev/null && fail "SIG$sig: the run's process $child lives on"
+  gone_within "$child" "$hang" "SIG$sig"
   st=$("$SWEEP" status "$D")
   grep -q 'killed   [12]$' <<<"$st" || fail "SIG$sig: status does not show the killed run: $st"
   ! grep -q 'running' <<<"$st" || fail "SIG$sig: status shows a run running: $st"

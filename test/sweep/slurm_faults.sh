@@ -4,8 +4,11 @@
 # and run s4's task process dies at once (kill -9: a node lost), leaving its status 'running'.
 # Each is detected from the run files and squeue (no sacct here: no accounting storage), only
 # those four are resubmitted (attempt 2's array), the study completes, and their status files
-# say attempt 2. With --retries 0 the command exits non-zero naming the failed run.
+# say attempt 2; s1's own process (the pid its status names, checked in /proc) dies with its
+# task. With --retries 0 the command exits non-zero naming the failed run.
 source "$(dirname "$0")/lib.sh"
+source "$(dirname "$0")/child.sh"
+hang='sleep 100000'  # the command line of a run hanging by SHOAL_SWEEP_TEST_FAULTS
 command -v sbatch >/dev/null || fail "no sbatch: run me under test/sweep/slurm_cluster.sh"
 ! command -v sacct >/dev/null || ! sacct -n >/dev/null 2>&1 || fail "sacct works here; the test means to do without"
 f=$(sweep_file faults none in-process analytic 6 10)
@@ -22,7 +25,7 @@ done
 [[ $(status_of "$D" '*-s1-*' state) == running ]] || fail "s1 never ran: $(cat "$WORK/run.err")"
 job=$(cat "$D/slurm/attempt-1/job_id")
 task=$(status_of "$D" '*-s1-*' slurm_job)
-child=$(status_of "$D" '*-s1-*' child_pid)
+child=$(run_child "$D" '*-s1-*' "$hang")
 # status while it runs: the run in its Slurm task, and the job in the queue.
 st=$("$SWEEP" status "$D")
 grep -q "running: $(basename "$D"/runs/*-s1-*) (Slurm task $task, attempt 1)" <<<"$st" &&
@@ -34,9 +37,11 @@ for _ in $(seq 300); do
   sleep 0.1
 done
 [[ $(status_of "$D" '*-s4-*' state) == running ]] || fail "s4 never ran"
-kill -KILL "$(status_of "$D" '*-s4-*' pid)"
+task_pid=$(status_of "$D" '*-s4-*' pid)
+[[ $task_pid =~ ^[0-9]+$ ]] || fail "s4's status names no task process (pid $task_pid)"
+kill -KILL "$task_pid"
 wait $sp || fail "study did not complete: $(cat "$WORK/run.err")"
-kill -0 "$child" 2>/dev/null && fail "the killed task's run (pid $child) lives on"
+gone_within "$child" "$hang" "s1's task killed"
 for s in 1 2 3 4; do
   [[ $(status_of "$D" "*-s$s-*" attempt) == 2 && $(status_of "$D" "*-s$s-*" state) == done ]] ||
     fail "s$s: not done at attempt 2"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The live viewer: beside a real-time hexagon run (shoal-run --realtime --view) a pose reaches it
-# within 1 s of being published; joining a lockstep run late, leaving it (SIGTERM) and dying in it
-# (SIGKILL) changes nothing: the run's truth equals the in-process run's, bit for bit.
+# The live viewer: beside a real-time hexagon run (shoal-run --realtime --view) half the poses it
+# shows reach it within 0.15 s of being published (the median), and every one within 1 s; joining
+# a lockstep run late, leaving it (SIGTERM) and dying in it (SIGKILL) changes nothing: the run's
+# truth equals the in-process run's, bit for bit.
 source "$(dirname "$0")/../e2e/lib.sh"
 s=$SCEN/5_2_hexagon.yaml
 port=$((20000 + RANDOM % 20000))
@@ -20,6 +21,11 @@ grep -q "viewer at http://127.0.0.1:$port" "$WORK/rt.out" || fail "shoal-run did
 [[ $(json "$stats" "m['shm_errors']") == "{}" ]] || fail "the viewer could not read the frames: $(json "$stats" "m['shm_errors']")"
 [[ $(json "$stats" "m['images']") -ge 20 ]] || fail "the viewer showed $(json "$stats" "m['images']") camera images"
 echo "real time: camera images shown $(json "$stats" "m['images']"), $(json "$stats" "m['shm_stale']") frames gone before they were read"
+# The median is 0.02-0.05 s on a 2-core machine, up to 0.12 s with two busy processes beside the
+# run; the slowest pose, up to 0.94 s then. (A viewer that falls behind skips to the newest pose, so
+# a stall shows in the max only.)
+python3 -c "import json,sys; m=json.load(open(sys.argv[1])); sys.exit(0 if m['lag_median_s'] <= 0.15 else 1)" "$stats" \
+  || fail "the poses took $(json "$stats" "round(m['lag_median_s'], 4)") s to reach the viewer (median; want 0.15 s at most)"
 python3 -c "import json,sys; m=json.load(open(sys.argv[1])); sys.exit(0 if m['lag_max_s'] < 1.0 else 1)" "$stats" \
   || fail "a pose took $(json "$stats" "m['lag_max_s']") s to reach the viewer"
 echo "real time: poses shown $(json "$stats" "m['truth_logged']"), lag median $(json "$stats" "round(m['lag_median_s'], 4)") s, max $(json "$stats" "round(m['lag_max_s'], 4)") s"
