@@ -14,7 +14,9 @@ cat "$WORK/rt.out" "$WORK"/rt/*.procs/shoal-view.log
 stats=$(ls "$WORK"/rt/*.procs/viewer.json)
 cat "$stats"
 grep -q "viewer at http://127.0.0.1:$port" "$WORK/rt.out" || fail "shoal-run did not print the viewer's URL"
-[[ $(json "$stats" "m['truth_logged']") -ge 100 ]] || fail "the viewer showed too few poses"
+# About 230 poses are shown on a quiet machine; one that falls behind skips to the newest, so fewer
+# under load (77-106 with two busy processes beside the run): 50 is enough for the lag figures.
+[[ $(json "$stats" "m['truth_logged']") -ge 50 ]] || fail "the viewer showed too few poses ($(json "$stats" "m['truth_logged']"))"
 [[ $(json "$stats" "m['camera_buses']") == "[1, 2, 3, 4, 5, 6]" ]] || fail "the viewer did not join the six camera buses"
 # The frames come through shared memory (shoal-run's default) and the viewer reads them out of it
 # (it shows the latest of each camera, so fewer than the run made when it falls behind).
