@@ -3,12 +3,14 @@
 experiments, and runs the section 4 hardware scenarios: writes docs/VALIDATION.md and
 docs/validation/*.png (generated; never edit them by hand).
 
-  scripts/validate.py [--bin DIR] [--trials 30] [--hexagon-rendered-trials 10] [-j N]
-                      [--experiments A,B,...] [--duration 500] [--out docs] [--check]
+  scripts/validate.py [--bin DIR] [--trials 30] [--hexagon-trials 60]
+                      [--hexagon-rendered-trials 10] [-j N] [--experiments A,B,...]
+                      [--duration 500] [--out docs] [--check]
 
 Columns: (a) the reference data in test/validation/reference/ (scripts/reference_data.py),
 (b) shoal --profile reference --perception analytic (skipped, with a note, while shoal-sim
-does not list --profile), (c) shoal as shipped, analytic, (d) shoal as shipped, rendered.
+does not list --profile), (c) shoal as shipped, analytic, (d) shoal as shipped, rendered,
+(m) shoal's physics with the paper's law (--profile paper_law), analytic; then ablations.
 Trial i is --seed i. Every run's log is reduced with scripts/validation/formation.py (the same
 code that reduced the reference) and deleted. --check evaluates bounds meant for ctest's
 reduced run and exits 1 if one fails: on the 5.1 experiments, column (b) against the reference
@@ -52,6 +54,7 @@ COLUMNS = collections.OrderedDict([
     ('b', 'shoal --profile reference, analytic'),
     ('c', 'shoal shipped, analytic'),
     ('d', 'shoal shipped, rendered'),
+    ('m', "shoal's physics with the paper's law (`--profile paper_law`), analytic"),
     ('e', 'shipped, analytic, steering.damping_s 0 (the paper steers on the bearing alone)'),
     ('f', 'shipped, analytic, avoid.radius_m 0 (the paper has no avoid rule)'),
     ('g', "shipped, analytic, vision.smoothing_alpha 0.3 (the robots' distance EMA)"),
@@ -77,6 +80,8 @@ ABLATIONS = {
     'l': ['followers.*.controller.lost.heading_resolve=none'],
 }
 RENDERED_COLUMNS = ('d', 'h', 'i', 'j', 'k', 'l')
+# Columns run with a profile, by name.
+PROFILES = {'b': 'reference', 'm': 'paper_law'}
 # The reference's two-leader experiment turns right at once when it sees no leader (caudal 0.1,
 # left pectoral 0.1, the dorsal as it was) where its other experiments keep the last commands.
 # It fixes only the first leader's heading (+x): the second keeps the heading drawn at random
@@ -150,7 +155,7 @@ def run_shoal(job):
     if job.get('duration'):
         cmd += ['--duration', str(job['duration'])]
     if job.get('profile'):
-        cmd += ['--profile', 'reference']
+        cmd += ['--profile', job['profile']]
     for a in job.get('sets', []):
         cmd += ['--set', a]
     cmd += ['--perception', job['perception'], '--log', log, '--quiet']
@@ -355,6 +360,27 @@ def alpha_key(deg):
     return int(round(deg)) % 360
 
 
+def se_mean(x):
+    """Standard error of the mean of x (sample sd / sqrt(n)); None below two values."""
+    x = np.asarray(x, dtype=float)
+    return float(x.std(ddof=1) / math.sqrt(len(x))) if len(x) > 1 else None
+
+
+def se_boot(x, stat=np.median, n=1000):
+    """Bootstrap standard error of stat(x) (fixed seed: reproducible); None below two."""
+    x = np.asarray(x, dtype=float)
+    if len(x) < 2:
+        return None
+    rng = np.random.default_rng(0)
+    return float(np.std([stat(x[rng.integers(0, len(x), len(x))]) for _ in range(n)]))
+
+
+def se_count(k, n):
+    """Standard error of a count k of n (binomial, p estimated as k / n)."""
+    p = k / n if n else 0.0
+    return math.sqrt(n * p * (1.0 - p))
+
+
 def summarize(runs):
     """Aggregates of a list of reduced runs (one column of one experiment)."""
     ok = [r for r in runs if 'metrics' in r]
@@ -385,7 +411,16 @@ def summarize(runs):
         'radius': {' '.join(k): float(np.median(v)) for k, v in sorted(radii.items())},
         'shoal_collisions': (int(sum(r['metrics'].get('shoal_collisions', 0) for r in ok))
                              if 'shoal_collisions' in ok[0]['metrics'] else None),
+        'se_mean_of_means': se_mean(means), 'se_median_sd': se_boot(sds),
+        't_last_median_se': se_boot(t_last),
+        'se_converged': se_count(int(sum(f['converged'] for f in fol)), len(fol)),
     }
+    # Trials in which every follower stays within SLOT_THRESHOLD_M of its leader once it should
+    # have converged (shoal's runs; the reference files do not store it).
+    after = [[f.get('dist_leader_max_after_m') for f in r['metrics']['followers']] for r in ok]
+    if all(v is not None for a in after for v in a):
+        s['runs_near_leader'] = int(sum(all(v <= formation.SLOT_THRESHOLD_M for v in a)
+                                        for a in after))
     # Cross-check: formation.py against shoal-log metrics over the same window.
     # With several leaders shoal-log measures the distance to the nearest leader per sample.
     diffs = [abs(f.get('dist_nearest_leader_mean_m', f['dist_leader_mean_m']) -
@@ -403,6 +438,7 @@ def summarize(runs):
     for f in fol:
         slots[alpha_key(f['alpha_deg'])].append(f)
     s['slots'] = {k: {'mean': float(np.mean([f['dist_leader_mean_m'] for f in v])),
+                      'se': se_mean([f['dist_leader_mean_m'] for f in v]),
                       'sd': float(np.median([f['dist_leader_sd_m'] for f in v])),
                       'slot_mean': float(np.mean([f['dist_slot_mean_m'] for f in v])),
                       'converged': int(sum(f['converged'] for f in v)), 'n': len(v)}
@@ -421,6 +457,7 @@ def summarize(runs):
         s['split_mode'] = splits.most_common(1)[0][0]
         s['split_mode_count'] = splits.most_common(1)[0][1]
         s['split_mean_left'] = float(np.mean([k[0] for k in splits.elements()]))
+        s['split_mean_left_se'] = se_mean([k[0] for k in splits.elements()])
         s['dist_by_turn'] = {k: float(np.mean(v)) for k, v in sorted(dist_by_turn.items())}
         s['dist_by_turn_se'] = bootstrap_se_by_turn(ok)
     return s
@@ -445,36 +482,68 @@ def bootstrap_se_by_turn(runs, n=1000):
     return {k: float(np.std(v)) for k, v in sorted(means.items())}
 
 
-def hexagon_rendered_trials(runs, lo=0.38, hi=0.68, sd_max=0.05, every_sample=False):
-    """Trials in which the five non-front slots hold: each one's steady mean distance to the
-    leader within [lo, hi] and its sd <= sd_max (as the issue describes the reference's trial:
-    "five slots 464-610 mm with sd <= 34 mm"); every_sample: also its minimum and maximum."""
-    good = 0
-    for r in runs:
-        if 'metrics' not in r:
-            continue
-        fs = [f for f in r['metrics']['followers'] if alpha_key(f['alpha_deg']) != 0]
-        if every_sample:
-            ok = all(lo <= f['dist_leader_min_m'] and f['dist_leader_max_m'] <= hi for f in fs)
-        else:
-            ok = all(lo <= f['dist_leader_mean_m'] <= hi for f in fs)
-        if ok and all(f['dist_leader_sd_m'] <= sd_max for f in fs):
-            good += 1
-    return good
+def hexagon_holds(metrics, lo=0.38, hi=0.68, sd_max=0.05, every_sample=False):
+    """Whether the five non-front slots of one hexagon trial hold: each one's steady mean
+    distance to the leader within [lo, hi] and its sd <= sd_max (as the issue describes the
+    reference's trial: "five slots 464-610 mm with sd <= 34 mm"); every_sample: also its
+    minimum and maximum."""
+    fs = [f for f in metrics['followers'] if alpha_key(f['alpha_deg']) != 0]
+    if every_sample:
+        ok = all(lo <= f['dist_leader_min_m'] and f['dist_leader_max_m'] <= hi for f in fs)
+    else:
+        ok = all(lo <= f['dist_leader_mean_m'] <= hi for f in fs)
+    return ok and all(f['dist_leader_sd_m'] <= sd_max for f in fs)
+
+
+def hexagon_rendered_trials(runs, every_sample=False):
+    """How many trials hold (hexagon_holds)."""
+    return sum(1 for r in runs if 'metrics' in r and hexagon_holds(r['metrics'],
+                                                                   every_sample=every_sample))
 
 
 # ---------------------------------------------------------------------------------------------
 # Targets
 
+def fmt_unit(x, unit):
+    if x is None:
+        return '-'
+    return {'mm': '%.1f mm' % (x * 1000.0), 's': '%.1f s' % x, 'n': '%.1f' % x,
+            'm': '%.3f m' % x}[unit]
+
+
 class Targets:
+    """Rows of (name, met, numbers, se, tolerance, flag). se: the standard errors of the
+    statistic compared, shoal's and the reference's (or the bound's side only); flag: a
+    comparison whose tolerance is below twice the combined standard error (a coin toss), or a
+    bound the value lies within two standard errors of."""
     def __init__(self):
         self.rows = []
+        self.info = []
 
-    def add(self, name, met, numbers):
-        self.rows.append((name, bool(met), numbers))
+    @staticmethod
+    def _se(se, tol, unit, value=None, bound=None):
+        shoal, ref = se if se else (None, None)
+        se_text = '%s / %s' % (fmt_unit(shoal, unit), fmt_unit(ref, unit)) if se else '-'
+        tol_text = fmt_unit(tol, unit) if tol is not None else '-'
+        flag = ''
+        if tol is not None and shoal is not None and ref is not None:
+            combined = math.hypot(shoal, ref)
+            if tol < 2.0 * combined:
+                flag = '**tolerance below 2 x combined SE (%s)**' % fmt_unit(combined, unit)
+        elif bound is not None and value is not None and shoal:
+            if abs(value - bound) < 2.0 * shoal:
+                flag = '**within 2 SE of its bound**'
+        return se_text, tol_text, flag
+
+    def add(self, name, met, numbers, se=None, tol=None, unit='mm', value=None, bound=None):
+        self.rows.append((name, bool(met), numbers) + self._se(se, tol, unit, value, bound))
+
+    def add_info(self, name, met, numbers, se=None, tol=None, unit='mm'):
+        """A comparison shown for information, not counted as a target."""
+        self.info.append((name, bool(met), numbers) + self._se(se, tol, unit))
 
     def skip(self, name, why):
-        self.rows.append((name, None, why))
+        self.rows.append((name, None, why, '-', '-', ''))
 
 
 def mm(x):
@@ -497,29 +566,36 @@ def evaluate(summaries, runs, n_trials, open_loop_radius, open_loop_note,
             continue
         t.add(label + ': mean of trial means within 10 mm',
               abs(b['mean_of_means'] - a['mean_of_means']) <= 0.010,
-              '%s vs %s' % (mm(b['mean_of_means']), mm(a['mean_of_means'])))
+              '%s vs %s' % (mm(b['mean_of_means']), mm(a['mean_of_means'])),
+              se=(b['se_mean_of_means'], a['se_mean_of_means']), tol=0.010)
         tol = max(0.005, 0.5 * a['median_sd'])
         t.add(label + ': median trial sd within max(5 mm, 50 %)',
               abs(b['median_sd'] - a['median_sd']) <= tol,
-              '%s vs %s (tolerance %s)' % (mm(b['median_sd']), mm(a['median_sd']), mm(tol)))
+              '%s vs %s' % (mm(b['median_sd']), mm(a['median_sd'])),
+              se=(b['se_median_sd'], a['se_median_sd']), tol=tol)
         # With fewer shoal trials than reference trials, the reference's count is scaled.
         a_conv = a['converged'] * b['n_followers'] / a['n_followers']
         t.add(label + ': converged count within 3',
               abs(b['converged'] - a_conv) <= 3,
               '%d/%d vs %d/%d' % (b['converged'], b['n_followers'], a['converged'],
-                                  a['n_followers']))
+                                  a['n_followers']),
+              se=(b['se_converged'], a['se_converged']), tol=3, unit='n')
         t.add(label + ': median convergence time within 20 s',
               abs(b['t_last_median'] - a['t_last_median']) <= 20,
-              '%.1f s vs %.1f s' % (b['t_last_median'], a['t_last_median']))
+              '%.1f s vs %.1f s' % (b['t_last_median'], a['t_last_median']),
+              se=(b['t_last_median_se'], a['t_last_median_se']), tol=20.0, unit='s')
     hx = summaries.get('5_2_hexagon', {})
     a, b = hx.get('a'), hx.get('b')
     if '5_2_hexagon' not in summaries:
         pass
     elif a and b:
-        worst = max(abs(b['slots'][k]['mean'] - a['slots'][k]['mean'])
-                    for k in a['slots'] if k in b['slots'])
-        t.add('5_2_hexagon (b) vs (a): every slot\'s mean within 30 mm', worst <= 0.030,
-              'largest difference %s' % mm(worst))
+        diffs = {k: abs(b['slots'][k]['mean'] - a['slots'][k]['mean'])
+                 for k in a['slots'] if k in b['slots']}
+        k = max(diffs, key=diffs.get)
+        t.add('5_2_hexagon (b) vs (a): every slot\'s mean within 30 mm', diffs[k] <= 0.030,
+              'largest difference %s (slot alpha %d: %s vs %s)' % (
+                  mm(diffs[k]), k, mm(b['slots'][k]['mean']), mm(a['slots'][k]['mean'])),
+              se=(b['slots'][k]['se'], a['slots'][k]['se']), tol=0.030)
         for col, s in (('a', a), ('b', b)):
             front = s['slots'].get(0, {}).get('sd', 0)
             others = max(v['sd'] for k, v in s['slots'].items() if k != 0)
@@ -535,36 +611,61 @@ def evaluate(summaries, runs, n_trials, open_loop_radius, open_loop_note,
         t.add('5_2_two_leaders (b) vs (a): same split (followers with the left-/right-turning '
               'leader, most common over trials)', a['split_mode'] == b['split_mode'],
               '%s vs %s' % (b['split_mode'], a['split_mode']))
-        diffs = [abs(b['dist_by_turn'][k] - a['dist_by_turn'][k])
-                 for k in a['dist_by_turn'] if k in b['dist_by_turn']]
-        t.add('5_2_two_leaders (b) vs (a): distances to the leader within 30 mm',
-              bool(diffs) and max(diffs) <= 0.030,
-              ', '.join('%s: %s vs %s' % (k, mm(b['dist_by_turn'].get(k)), mm(v))
-                        for k, v in a['dist_by_turn'].items()) +
-              ' (standard errors over trials: %s)' % ', '.join(
-                  '%s %s / %s' % (k, mm(b['dist_by_turn_se'].get(k)), mm(v))
-                  for k, v in a['dist_by_turn_se'].items()))
+
+        def by_turn(bb, aa):
+            diffs = {k: abs(bb['dist_by_turn'][k] - aa['dist_by_turn'][k])
+                     for k in aa['dist_by_turn'] if k in bb['dist_by_turn']}
+            k = max(diffs, key=diffs.get) if diffs else None
+            text = ', '.join('%s: %s vs %s' % (kk, mm(bb['dist_by_turn'].get(kk)), mm(v))
+                             for kk, v in aa['dist_by_turn'].items())
+            se = (bb['dist_by_turn_se'].get(k), aa['dist_by_turn_se'].get(k)) if k else None
+            return bool(diffs) and max(diffs.values()) <= 0.030, text, se, k
+
+        ok, text, se, k = by_turn(b, a)
+        t.add_info('5_2_two_leaders (b) vs (a), %d trials: distances to the leader within 30 mm '
+                   '(information: at this sample the tolerance is below twice the combined '
+                   'standard error; the %s-turning leader\'s standard errors shown)'
+                   % (b['n_runs'], k), ok, text, se=se, tol=0.030)
         more = (more_samples or {}).get('5_2_two_leaders')
         if more:
             ma, mb = more
             n = min(ma['n_runs'], mb['n_runs'])
-            diffs = [abs(mb['dist_by_turn'][k] - ma['dist_by_turn'][k])
-                     for k in ma['dist_by_turn'] if k in mb['dist_by_turn']]
+            ok, text, se, k = by_turn(mb, ma)
             # The most common split flips between (2, 4) and (3, 3) with the sample (the
             # reference's own 30 and 120 trials differ): the mean count is the steadier measure.
-            t.add('5_2_two_leaders (b) vs (a), %d trials each (the 30-trial means carry standard '
-                  'errors of about 30 mm each): followers with the left-turning leader within '
-                  '0.3 per trial on average, distances to the leader within 30 mm' % n,
-                  abs(mb['split_mean_left'] - ma['split_mean_left']) <= 0.3 and bool(diffs) and
-                  max(diffs) <= 0.030,
-                  'with the left-turning leader %.2f vs %.2f (most common split %s vs %s); ' % (
+            t.add('5_2_two_leaders (b) vs (a), %d trials each: distances to the leader within '
+                  '30 mm (standard errors: the %s-turning leader\'s, the larger difference)'
+                  % (n, k), ok, text, se=se, tol=0.030)
+            t.add('5_2_two_leaders (b) vs (a), %d trials each: followers with the left-turning '
+                  'leader within 0.3 per trial on average' % n,
+                  abs(mb['split_mean_left'] - ma['split_mean_left']) <= 0.3,
+                  '%.2f vs %.2f (most common split %s vs %s)' % (
                       mb['split_mean_left'], ma['split_mean_left'], mb['split_mode'],
-                      ma['split_mode']) +
-                  ', '.join('%s: %s vs %s (standard errors %s / %s)' % (
-                      k, mm(mb['dist_by_turn'].get(k)), mm(v), mm(mb['dist_by_turn_se'].get(k)),
-                      mm(ma['dist_by_turn_se'][k])) for k, v in ma['dist_by_turn'].items()))
+                      ma['split_mode']),
+                  se=(mb.get('split_mean_left_se'), ma.get('split_mean_left_se')), tol=0.3,
+                  unit='n')
     else:
         t.skip('5_2_two_leaders (b) vs (a)', 'column (b) or (a) missing')
+    # The shipped law against the paper's law in the same (shoal's) physics, column (m); and
+    # the same comparison against (b), the authors' simulator as shoal runs it, for information.
+    for col in ('c', 'd'):
+        for side in ('outside', 'inside'):
+            name = '5_1_%s_zones' % side
+            zones = summaries.get(name, {}).get(col)
+            for ref_col, target in (('m', True), ('b', False)):
+                law = summaries.get(name, {}).get(ref_col)
+                if not zones or not law:
+                    continue
+                add = t.add if target else t.add_info
+                add('%s (%s) vs (%s): mean of trial means within 15 mm' % (name, col, ref_col),
+                    abs(zones['mean_of_means'] - law['mean_of_means']) <= 0.015,
+                    '%s vs %s' % (mm(zones['mean_of_means']), mm(law['mean_of_means'])),
+                    se=(zones['se_mean_of_means'], law['se_mean_of_means']), tol=0.015)
+                tol = 0.3 * law['median_sd']
+                add('%s (%s) vs (%s): median trial sd within 30 %%' % (name, col, ref_col),
+                    abs(zones['median_sd'] - law['median_sd']) <= tol,
+                    '%s vs %s' % (mm(zones['median_sd']), mm(law['median_sd'])),
+                    se=(zones['se_median_sd'], law['se_median_sd']), tol=tol)
     for col in ('c', 'd'):
         for side in ('outside', 'inside'):
             tanh = summaries.get('5_1_%s_tanh' % side, {}).get(col)
@@ -573,7 +674,8 @@ def evaluate(summaries, runs, n_trials, open_loop_radius, open_loop_note,
                 n = tanh['n_followers']
                 t.add('5_1_%s_tanh (%s): converges %d/%d, median sd <= 15 mm' % (side, col, n, n),
                       tanh['converged'] == n and tanh['median_sd'] <= 0.015,
-                      '%d/%d, median sd %s' % (tanh['converged'], n, mm(tanh['median_sd'])))
+                      '%d/%d, median sd %s' % (tanh['converged'], n, mm(tanh['median_sd'])),
+                      se=(tanh['se_median_sd'], None), value=tanh['median_sd'], bound=0.015)
             if zones:
                 n = zones['n_followers']
                 need = math.ceil(0.9 * n)
@@ -583,24 +685,42 @@ def evaluate(summaries, runs, n_trials, open_loop_radius, open_loop_note,
                       % (side, col, need, n), met,
                       '%d/%d, median sd %s (tanh %s)' % (
                           zones['converged'], n, mm(zones['median_sd']),
-                          mm(tanh['median_sd']) if tanh else 'n/a'))
+                          mm(tanh['median_sd']) if tanh else 'n/a'),
+                      se=(zones['se_converged'], None), unit='n', value=zones['converged'],
+                      bound=need)
+            for law, s in (('zones', zones), ('tanh', tanh)):
+                if s and 'runs_near_leader' in s:
+                    n = s['n_runs']
+                    need = math.ceil(29 * n / 30)
+                    t.add('5_1_%s_%s (%s): in >= %d of %d trials every follower within 0.4 m of '
+                          'its leader from %g s on' % (side, law, col, need, n,
+                                                       runs[ '5_1_%s_%s' % (side, law)][col][0]
+                                                       ['metrics']['converge_by_s']),
+                          s['runs_near_leader'] >= need, '%d of %d' % (s['runs_near_leader'], n),
+                          se=(se_count(s['runs_near_leader'], n), None), unit='n',
+                          value=s['runs_near_leader'], bound=need)
     d = hx.get('d')
     if d:
         rruns = runs['5_2_hexagon']['d']
         n = len(rruns)
         good = hexagon_rendered_trials(rruns)
         strict = hexagon_rendered_trials(rruns, every_sample=True)
-        need = math.ceil(0.8 * n)
+        need = math.ceil(0.95 * n)
         t.add('5_2_hexagon (d): in >= %d of %d trials the five non-front slots hold within '
               '380-680 mm (steady mean) with sd <= 50 mm' % (need, n), good >= need,
-              '%d of %d (every sample within the band as well: %d of %d)' % (good, n, strict, n))
+              '%d of %d (every sample within the band as well: %d of %d)' % (good, n, strict, n),
+              se=(se_count(good, n), None), unit='n', value=good, bound=need)
         rad = list(d['radius'].values())[0]
         t.add('5_2_hexagon (d): leader circle radius within 10 %% of its open-loop radius (%s)'
               % open_loop_note, abs(rad - open_loop_radius) <= 0.1 * open_loop_radius,
               '%.3f m vs %.3f m' % (rad, open_loop_radius))
-        t.add('5_2_hexagon (d): no follower in contact with the leader longer than 2 s',
-              d['longest_leader_contact'] <= 2.0,
-              'longest %.2f s' % d['longest_leader_contact'])
+        contacts = sorted((r['metrics']['longest_contact_with_leader_s'], r['seed'])
+                          for r in rruns if 'metrics' in r)
+        t.add('5_2_hexagon (d): no follower in contact with the leader longer than 2 s, in any '
+              'of %d trials' % n, d['longest_leader_contact'] <= 2.0,
+              'longest %.2f s (seed %d); next %s' % (
+                  contacts[-1][0], contacts[-1][1],
+                  ', '.join('%.2f s (seed %d)' % c for c in contacts[-3:-1][::-1])))
     return t
 
 
@@ -855,8 +975,9 @@ def write_report(path, ctx):
              'commit %s' % (ctx['bin'], ctx['version'], ctx['commit']))
     L.append('- date: %s; the whole run took %.0f s with %d workers (%s)' % (
         ctx['date'], ctx['wall_s'], ctx['jobs'], ctx['timing']))
-    L.append('- trials: %d per experiment (trial i = `--seed i`; the hexagon rendered %d); '
-             'duration %g s' % (ctx['trials'], ctx['hex_trials'], ctx['duration']))
+    L.append('- trials: %d per experiment (trial i = `--seed i`; the shipped rendered hexagon, '
+             'column (d), %d; its rendered ablations %d); duration %g s' % (
+                 ctx['trials'], ctx['hex_trials'], ctx['hex_ablation_trials'], ctx['duration']))
     ref = ctx['reference_source']
     if ref:
         L.append('- reference: %s, branch %s, commit %s, %d trials, generated %s with `%s`' % (
@@ -875,14 +996,32 @@ def write_report(path, ctx):
     met = sum(1 for r in t.rows if r[1] is True)
     missed = sum(1 for r in t.rows if r[1] is False)
     skipped = sum(1 for r in t.rows if r[1] is None)
-    L.append('%d met, %d missed, %d not evaluated.' % (met, missed, skipped))
+    flagged = sum(1 for r in t.rows if r[5])
+    L.append('%d met, %d missed, %d not evaluated; %d flagged.' % (met, missed, skipped, flagged))
     L.append('')
-    L.append('| target | result | numbers (shoal vs reference where both) |')
-    L.append('|---|---|---|')
-    for name, ok, numbers in t.rows:
-        L.append('| %s | %s | %s |' % (name, {True: 'met', False: '**missed**',
-                                             None: 'not evaluated'}[ok], numbers))
+    L.append('Standard errors: of a mean, sample sd / sqrt(n) over trials (followers); of a '
+             'median, by bootstrap over the same (1000 resamples, fixed seed); of a count, '
+             'binomial. A comparison is flagged when its tolerance is below twice the combined '
+             'standard error sqrt(SE_shoal^2 + SE_ref^2) (the verdict is then a coin toss), a '
+             'bound when the value lies within two standard errors of it.')
     L.append('')
+    result = {True: 'met', False: '**missed**', None: 'not evaluated'}
+    L.append('| target | result | numbers (shoal vs reference where both) | standard error '
+             '(shoal / reference) | tolerance | flag |')
+    L.append('|---|---|---|---|---|---|')
+    for name, ok, numbers, se, tol, flag in t.rows:
+        L.append('| %s | %s | %s | %s | %s | %s |' % (name, result[ok], numbers, se, tol, flag))
+    L.append('')
+    if t.info:
+        L.append('Shown for information, not targets:')
+        L.append('')
+        L.append('| comparison | within | numbers | standard error (shoal / reference) | '
+                 'tolerance | flag |')
+        L.append('|---|---|---|---|---|---|')
+        for name, ok, numbers, se, tol, flag in t.info:
+            L.append('| %s | %s | %s | %s | %s | %s |' % (name, 'yes' if ok else 'no', numbers,
+                                                          se, tol, flag))
+        L.append('')
     L.append('## Section 5 experiments')
     L.append('')
     for name in ctx['experiments']:
@@ -981,7 +1120,10 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--bin', default=os.path.join(ROOT, 'build', 'bin'))
     ap.add_argument('--trials', type=int, default=30)
-    ap.add_argument('--hexagon-rendered-trials', type=int, default=10)
+    ap.add_argument('--hexagon-trials', type=int, default=60,
+                    help='trials of the shipped rendered hexagon, column (d)')
+    ap.add_argument('--hexagon-rendered-trials', type=int, default=10,
+                    help="trials of the hexagon's rendered ablation columns")
     ap.add_argument('-j', type=int, default=os.cpu_count() or 1)
     ap.add_argument('--experiments', default=','.join(SECTION5 + HARDWARE))
     ap.add_argument('--duration', type=float, default=500.0)
@@ -1026,15 +1168,16 @@ def main():
         if name not in SECTION5:
             continue
         cols = (['b'] if has_profile else []) + ['c', 'd'] + \
-            (list(ABLATIONS) if has_profile else [])
+            (['m'] + list(ABLATIONS) if has_profile else [])
         columns_run[name] = ['a'] + cols
         for col in cols:
-            n = args.hexagon_rendered_trials if (name == '5_2_hexagon' and col in RENDERED_COLUMNS) \
-                else args.trials
+            n = args.trials
+            if name == '5_2_hexagon' and col in RENDERED_COLUMNS:
+                n = args.hexagon_trials if col == 'd' else args.hexagon_rendered_trials
             for seed in range(n):
                 jobs.append({'exp': name, 'col': col, 'seed': seed, 'bin': bin_dir,
                              'scenario': scenario_path(name), 'duration': args.duration,
-                             'profile': col == 'b',
+                             'profile': PROFILES.get(col),
                              'sets': ABLATIONS.get(col, REFERENCE_SETS.get(name, [])
                                                    if col == 'b' else []),
                              'perception': 'rendered' if col in RENDERED_COLUMNS else 'analytic',
@@ -1050,7 +1193,7 @@ def main():
         for seed in range(args.trials, len(mr['runs'])):
             jobs.append({'exp': name, 'col': 'b_more', 'seed': seed, 'bin': bin_dir,
                          'scenario': scenario_path(name), 'duration': args.duration,
-                         'profile': True, 'sets': REFERENCE_SETS.get(name, []),
+                         'profile': PROFILES['b'], 'sets': REFERENCE_SETS.get(name, []),
                          'perception': 'analytic', 'traj': False, 'work': work,
                          'keep_logs': bool(args.keep_logs)})
     for name in experiments:
@@ -1065,7 +1208,7 @@ def main():
                      'duration': args.duration, 'perception': 'analytic', 'traj': True,
                      'work': work, 'keep_logs': bool(args.keep_logs)})
     # Longest first (rendered, many robots) so that the pool ends together.
-    cost = dict({c: 3 for c in RENDERED_COLUMNS}, hw=3, b=1, b_more=1, c=1, e=1, f=1, g=1)
+    cost = dict({c: 3 for c in RENDERED_COLUMNS}, hw=3, b=1, b_more=1, c=1, e=1, f=1, g=1, m=1)
     cost['open-loop'] = 1
     jobs.sort(key=lambda j: -cost[j['col']] * (4 if j['exp'].startswith('5_2') else 1))
     timing = collections.defaultdict(float)
@@ -1224,7 +1367,8 @@ def main():
         'wall_s': time.time() - t_start, 'jobs': args.j,
         'timing': 'runs and reduction %.0f s; summed per-run wall time: %s' % (
             sim_wall, ', '.join('%s %.0f s' % (k, v) for k, v in sorted(timing.items()))),
-        'trials': args.trials, 'hex_trials': args.hexagon_rendered_trials,
+        'trials': args.trials, 'hex_trials': args.hexagon_trials,
+        'hex_ablation_trials': args.hexagon_rendered_trials,
         'duration': args.duration, 'reference_source': reference_source, 'notes': notes,
         'targets': targets, 'experiments': experiments, 'summaries': summaries,
         'columns_run': columns_run, 'errors': errors, 'figures': figures,

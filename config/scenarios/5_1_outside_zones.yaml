@@ -23,5 +23,6 @@ followers:
       type: follower
       law: zones
       slot: {alpha_deg: -90, lateral_m: 0.20}
-      zones: {follow_law: constant, follow_constant_hz: 1.2}   # the authors' simulator: gain 0.4
+      zones: {follow_law: constant, follow_constant_hz: 1.2,   # the authors' simulator: gain 0.4
+              dead: back_up}                            # and both pectorals 0.1 when too close
       approach: {caudal_hz: 2.4}                              # and 0.8 in approach

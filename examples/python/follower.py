@@ -465,7 +465,7 @@ class FollowerParams:
         self.pectoral_full_rad = deg2rad(180.0)
         self.spot_turn = 'keep_direction'
         self.spot_turn_hz = 10.0
-        self.damping_s = 1.0
+        self.damping_s = DAMPING_S  # 0 under zones' constant follow speed (_load_follower)
         self.max_heading_rate_rad_s = deg2rad(90.0)
         self.avoid_radius_m = 0.15
         self.avoid_slot_frac = 0.7
@@ -611,6 +611,8 @@ def _load_follower(b, robot):
         n.fail('pectoral_min_hz', 'must not exceed pectoral_max_hz')
     p.pectoral_full_rad = n.get_deg('pectoral_full_deg', p.pectoral_full_rad,
                                     Range(0.0, 180.0, True, False))
+    # the default: 0 under the zones' constant follow speed
+    p.damping_s = 0.0 if p.law == 'zones' and p.follow_law == 'constant' else DAMPING_S
     p.damping_s = n.get('damping_s', p.damping_s, Range.closed(0.0, 10.0))
     p.spot_turn = n.get_enum('spot_turn', 'keep_direction', ('keep_direction', 'right_keep_other'))
     p.spot_turn_hz = p.pectoral_max_hz
@@ -739,6 +741,7 @@ def usable(o):
 # The controller (controller.cc).
 
 K_AVOID_PUSH = 2.0
+DAMPING_S = 1.0  # steering.damping_s but under zones' constant follow speed (kDampingS)
 
 MODE_IDLE, MODE_LEADER, MODE_APPROACH, MODE_FOLLOW, MODE_DEAD = (
     'idle', 'leader', 'approach', 'follow', 'dead')
@@ -1017,8 +1020,9 @@ class Controller:
                                          ty - f.leader_center_m[1])
             if around is not None:
                 self.mode = MODE_AVOID
+                # zones: the approach speed in whichever zone but the dead zone (stopped)
                 caudal = (f.tanh_caudal_max_hz * math.tanh(d / f.tanh_scale_m) if f.law == 'tanh'
-                          else f.approach_caudal_hz)
+                          else 0.0 if d < f.dead_m else f.approach_caudal_hz)
                 self._steer_to(around, cpp_min(caudal, f.avoid_caudal_hz))
                 if (norm2(cx, cy) < self._avoid_radius() and
                         abs(math.atan2(cy, cx)) > f.avoid_front_rad):

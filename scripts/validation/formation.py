@@ -158,6 +158,9 @@ def follower_metrics(traj, fid, lid, alpha_rad, lateral_m, steady_from_s, conver
         'dist_leader_min_m': float(dl.min()), 'dist_leader_max_m': float(dl.max()),
         'dist_slot_mean_m': float(ds.mean()), 'dist_slot_sd_m': float(ds.std()),
         'final_dist_slot_m': float(d_slot[-1]),
+        # The farthest from the leader once it should have converged (t >= converge_by_s).
+        'dist_leader_max_after_m': float(d_leader[traj.t >= converge_by_s].max())
+        if (traj.t >= converge_by_s).any() else float('nan'),
         't_last_s': t_last, 'converged': bool(t_last <= converge_by_s),
     }
 

@@ -121,8 +121,9 @@ TanhParams load_tanh(ConfigNode& n, const BluebotModel& robot) {
   return p;
 }
 
-SteeringParams load_steering(ConfigNode& n, const BluebotModel& robot) {
+SteeringParams load_steering(ConfigNode& n, const BluebotModel& robot, double damping_s) {
   SteeringParams p;
+  p.damping_s = damping_s;
   const Range deg = Range::closed(0.0, 180.0);
   n.get_deg("straight_deg", &p.straight_rad, deg);
   n.get_deg("caudal_below_deg", &p.caudal_below_rad, deg);
@@ -254,7 +255,13 @@ FollowerParams load_follower(ConfigNode& b, const BluebotModel& robot) {
   }
   {
     ConfigNode n = b.child("steering");
-    p.steering = load_steering(n, robot);
+    // Damping by default where the caudal follows the distance (tanh, the linear follow
+    // law), not under the zones' constant follow speed.
+    p.steering = load_steering(
+        n, robot,
+        p.law == FollowLaw::kZones && p.zones.follow_law == FollowSpeed::kConstant
+            ? 0.0
+            : kDampingS);
     n.finish();
   }
   {

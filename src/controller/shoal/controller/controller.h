@@ -79,7 +79,13 @@
 //                                  drag is small at low rates and steering on b alone weaves
 //                                  (+-20 deg, trailing the slot by ~0.5 m in the closed-loop
 //                                  test). shoal's addition; 0 = the paper's rule. Not applied to
-//                                  spot turns, nor when the heading is invalid or jumps
+//                                  spot turns, nor when the heading is invalid or jumps.
+//                                  Default 1.0, but 0 under zones with follow_law constant
+//                                  (analytic, 10-30 trials, damping 1.0 against 0: 5.1
+//                                  outside zones, constant, 297 mm, sd 65 mm against 281 mm,
+//                                  sd 46 mm (the paper's law: 271, sd 39); 4.1, linear, 250 mm
+//                                  sd 26 mm against 335 mm sd 64 mm; 5.1 inside tanh, median
+//                                  sd 1.0 mm against 21.5 mm)
 //                                  Order: 0 <= straight_deg <= caudal_below_deg <= spot_turn_deg <= 180
 //   avoid:                         keep clear of the leader followed (shoal's rule; the paper's
 //                                  law has none, and a follower whose slot lies beyond the leader
@@ -245,6 +251,9 @@ struct TanhParams {
   TanhDistance distance = TanhDistance::kSlot;  // d: to the slot or to the leader
 };
 
+// steering.damping_s's default, but under the zones law's constant follow speed: 0.
+inline constexpr double kDampingS = 1.0;
+
 // `steering:` pectorals by the target's bearing b.
 struct SteeringParams {
   double straight_rad = deg2rad(2.0);       // |b| below: caudal only
@@ -256,8 +265,9 @@ struct SteeringParams {
   SpotTurn spot_turn = SpotTurn::kKeepDirection;
   double spot_turn_hz = 10.0;  // set to pectoral_max_hz by load_controller_params unless given
   // Bearing used = b + damping_s * d(leader's relative heading)/dt; faster changes of that
-  // heading than max_heading_rate_rad_s are glitches: no damping.
-  double damping_s = 1.0;
+  // heading than max_heading_rate_rad_s are glitches: no damping. Default kDampingS, 0 under
+  // the zones law's constant follow speed (set by load_controller_params).
+  double damping_s = kDampingS;
   double max_heading_rate_rad_s = deg2rad(90.0);
 };
 
