@@ -19,4 +19,10 @@ if(SHOAL_BUILD_SIM)
            COMMAND bash ${validation}/check.sh ${SHOAL_PYTHON3} ${PROJECT_BINARY_DIR}/bin
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(validation_check PROPERTIES TIMEOUT 300 LABELS "validation")
+  # The rendered hexagon on the seeds nearest the edge (issue 34): slots hold, contacts <= 2 s.
+  add_test(NAME validation_hexagon_guard
+           COMMAND ${SHOAL_PYTHON3} ${validation}/hexagon_guard.py ${PROJECT_BINARY_DIR}/bin
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(validation_hexagon_guard PROPERTIES TIMEOUT 600 LABELS "validation"
+                       PROCESSORS 2)
 endif()
