@@ -10,7 +10,8 @@ docs/validation/*.png (generated; never edit them by hand).
 Columns: (a) the reference data in test/validation/reference/ (scripts/reference_data.py),
 (b) shoal --profile reference --perception analytic (skipped, with a note, while shoal-sim
 does not list --profile), (c) shoal as shipped, analytic, (d) shoal as shipped, rendered,
-(m) shoal's physics with the paper's law (--profile paper_law), analytic; then ablations.
+(m) shoal's physics and vision with the paper's law (--profile paper_law), analytic; then
+ablations.
 Trial i is --seed i. Every run's log is reduced with scripts/validation/formation.py (the same
 code that reduced the reference) and deleted. --check evaluates bounds meant for ctest's
 reduced run and exits 1 if one fails: on the 5.1 experiments, column (b) against the reference
@@ -891,7 +892,8 @@ quantities under the same names (with this window, threshold and time: `--from 2
 - **slot**: leader LED1 + l (cos(yaw_L + alpha), sin(yaw_L + alpha)), horizontal; alpha from the
   leader's heading, positive to the right. **distance to the slot**: horizontal.
 - **t_last** (convergence time): the last time the follower was farther than 0.4 m from its
-  slot (0 if never). **converged**: t_last <= 250 s (half the run).
+  slot (0 if never). **converged**: t_last <= 250 s (half the run). **near its leader from
+  250 s on**: the 3D distance to the leader at most 0.4 m at every sample from 250 s.
 - **leader** of a follower (two leaders): the one it is nearest to (3D) in most of the steady
   window. **split**: followers with the left-turning / right-turning leader (the leaders are
   named by the way they turn, so both simulators' numbering does not matter).

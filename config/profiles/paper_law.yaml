@@ -1,16 +1,10 @@
-# shoal's physics, cameras and scenarios with the paper's follower law: the controller and vision
-# keys of the `reference` profile (the authors' simulator, FastSim, branch Ko, commit 924230bd),
-# none of its physics or perception keys. docs/VALIDATION.md column (m): what the law alone does
-# in shoal's world, beside the shipped law (c, d) and the authors' simulator as shoal runs it (b).
+# shoal's robot, physics, cameras, vision and scenarios with the paper's follower law: the
+# follower controller keys of the `reference` profile (the authors' simulator, FastSim, branch Ko,
+# commit 924230bd), its steering gain held to the robot's pectoral range; none of its robot,
+# physics, perception or vision keys (its LED labelling by pitch order is its perception, not the
+# law). docs/VALIDATION.md column (m): what the law alone does in shoal's world, beside the
+# shipped law (c, d) and the authors' simulator as shoal runs it (b).
 description: shoal's physics with the paper's follower law
-robot:
-  fins:
-    # Its steering gain 0.5 + |bearing| / 155 reaches 1.5 (9 mN), beyond the hardware's 10 Hz.
-    pectoral_left: {max_hz: 15.0}
-    pectoral_right: {max_hz: 15.0}
-vision:
-  smoothing_alpha: 0              # no filtering of the distance
-  ray_parse: pitch_order          # its LED labelling: by pitch, then LED2's azimuth within 1 deg
 followers:
   "*":
     controller:
@@ -21,8 +15,8 @@ followers:
         caudal_below_deg: 20
         spot_turn_deg: 155
         pectoral_min_hz: 5.0      # far pectoral gain 0.5 + |b| / 155
-        pectoral_max_hz: 15.0
-        pectoral_full_deg: 155
+        pectoral_max_hz: 10.0     # the gain's 1.5 at 155 degrees is 15 Hz: held to the robot's
+        pectoral_full_deg: 155    # 10 Hz (the reference profile raises the robot's maximum)
         spot_turn: right_keep_other   # target behind: left pectoral 0.5, the right one as it was
         spot_turn_hz: 5.0
       depth:

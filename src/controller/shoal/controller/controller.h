@@ -80,12 +80,10 @@
 //                                  (+-20 deg, trailing the slot by ~0.5 m in the closed-loop
 //                                  test). shoal's addition; 0 = the paper's rule. Not applied to
 //                                  spot turns, nor when the heading is invalid or jumps.
-//                                  Default 1.0, but 0 under zones with follow_law constant
-//                                  (analytic, 10-30 trials, damping 1.0 against 0: 5.1
-//                                  outside zones, constant, 297 mm, sd 65 mm against 281 mm,
-//                                  sd 46 mm (the paper's law: 271, sd 39); 4.1, linear, 250 mm
-//                                  sd 26 mm against 335 mm sd 64 mm; 5.1 inside tanh, median
-//                                  sd 1.0 mm against 21.5 mm)
+//                                  Default 1.0, but 0 under zones with follow_law constant:
+//                                  where the caudal follows the distance it helps (tanh; the
+//                                  linear law in the closed-loop test), under the constant
+//                                  speed it costs (docs/VALIDATION.md, 5.1 outside zones)
 //                                  Order: 0 <= straight_deg <= caudal_below_deg <= spot_turn_deg <= 180
 //   avoid:                         keep clear of the leader followed (shoal's rule; the paper's
 //                                  law has none, and a follower whose slot lies beyond the leader
