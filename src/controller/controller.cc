@@ -299,9 +299,9 @@ bool Controller::avoid(const LeaderObservation& o, const Aim& aim) {
       // zone, where the law stops (swimming on at approach speed there, a follower inside the
       // circle beside a 0.25 m inside slot converged in 4 of 30 trials against 11).
       const double caudal =
-          f.law == FollowLaw::kTanh           ? TanhLaw{f.tanh}.caudal_hz(aim.distance_m)
-          : aim.distance_m < f.zones.dead_m ? 0.0
-                                            : f.approach.caudal_hz;
+          f.law == FollowLaw::kTanh ? TanhLaw{f.tanh}.caudal_hz(aim.distance_m)
+          : ZonesLaw{f.zones, f.approach}(aim.distance_m).mode == Mode::kDead ? 0.0
+                                                                             : f.approach.caudal_hz;
       steer_to(around, std::min(caudal, a.caudal_hz));
       // Inside the circle a turn on the spot leaves us in the leader's way (it swims on, open
       // loop): swim on at the law's speed while turning away, unless the leader is ahead of us.
