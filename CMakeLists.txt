@@ -68,6 +68,7 @@ add_subdirectory(src/analysis)
 add_subdirectory(src/launch)
 if(SHOAL_BUILD_SIM)
   add_subdirectory(src/sim)
+  add_subdirectory(src/python/ext)  # shoal.sim: the engine as a Python extension
 endif()
 add_subdirectory(apps)
 include(ShoalInstall)

@@ -23,8 +23,12 @@ common=(
   python3 python3-numpy python3-matplotlib python3-yaml
   # build/venv (scripts/install-venv.sh): LCM's Python wheel for shoal.node and the examples
   python3-venv
+  # the Python package's tests (ctest label python)
+  python3-pytest
 )
 sim=(libbullet-dev libosmesa6-dev libgl-dev libpng-dev
+  # shoal.sim, the engine as a Python extension (src/python/ext)
+  python3-dev pybind11-dev
   # shoal-sweep's Slurm backend and its test (a single-node Slurm started by test/sweep/slurm.sh)
   slurm-wlm munge
   # shoal-view's browser test (test/view/browser_test.py: headless Chromium over DevTools)
