@@ -8,6 +8,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -227,6 +228,12 @@ class Sim {
       d["name"] = r.name;
       d["role"] = r.role == Role::kLeader ? "leader" : "follower";
       d["external"] = is_external(r.id);
+      if (r.role == Role::kFollower) {
+        const controller::ControllerParams p =
+            controller::load_controller_params(r.controller, scenario_->robot, r.role);
+        d["slot_alpha_rad"] = p.follower.slot.alpha_rad;
+        d["slot_lateral_m"] = p.follower.slot.lateral_m;
+      }
       l.append(d);
     }
     return l;
@@ -245,6 +252,24 @@ class Sim {
   int64_t seed() const { return scenario_->seed; }
   double duration_s() const { return scenario_->duration_s; }
   double period_s() const { return scenario_->perception.period_s; }
+  py::tuple fin_max_hz() const {
+    const auto& f = scenario_->robot.fins;
+    return py::make_tuple(f[kCaudal].max_hz, f[kPectoralLeft].max_hz, f[kPectoralRight].max_hz,
+                          f[kDorsal].max_hz);
+  }
+  py::dict tank() const {
+    const TankSpec& t = scenario_->tank;
+    py::dict d;
+    d["type"] = t.type;
+    d["depth_m"] = t.depth_m;
+    if (t.type == "box") {
+      d["length_m"] = t.length_m;
+      d["width_m"] = t.width_m;
+    } else {
+      d["diameter_m"] = t.diameter_m;
+    }
+    return d;
+  }
   py::tuple image_size() const {
     return py::make_tuple(scenario_->robot.lens.width_px, scenario_->robot.lens.height_px);
   }
@@ -362,7 +387,39 @@ class Vision {
         scenario_->robot, vision::load_vision_params(ConfigNode(scenario_->vision)), vo, &held_);
   }
 
-  Estimate process(const RobotInputs& in) {
+  Estimate process(const RobotInputs& in) { return Estimate{run(in)}; }
+
+  // The estimate of the last cycle (process or observe).
+  Estimate last() const {
+    if (held_.estimate == nullptr) throw std::runtime_error("Vision.last: no cycle yet");
+    return Estimate{*held_.estimate};
+  }
+
+  // process() as the Gymnasium environments observe it: float32 [seen, bearing, pitch,
+  // distance, heading, distance_valid, heading_valid, depth_m], 0 where the vision has no
+  // reading (the flags say so).
+  py::array_t<float> observe(const RobotInputs& in) {
+    const leader_estimate_t& m = run(in);
+    py::array_t<float> a(8);
+    float* v = a.mutable_data();
+    std::fill(v, v + 8, 0.0f);
+    if (m.seen && !m.leaders.empty()) {
+      const leader_obs_t& o = m.leaders[0];
+      const auto num = [](double x) { return std::isfinite(x) ? static_cast<float>(x) : 0.0f; };
+      v[0] = 1.0f;
+      v[1] = num(o.bearing_rad);
+      v[2] = num(o.pitch_rad);
+      v[3] = num(o.distance_m);
+      v[4] = num(o.heading_rad);
+      v[5] = o.distance_valid ? 1.0f : 0.0f;
+      v[6] = o.heading_valid ? 1.0f : 0.0f;
+    }
+    v[7] = static_cast<float>(in.depth.depth_m);
+    return a;
+  }
+
+ private:
+  const leader_estimate_t& run(const RobotInputs& in) {
     held_.clear();
     const int64_t utime = in.depth.utime, tick = in.depth.tick;
     if (rendered_) {
@@ -379,10 +436,9 @@ class Vision {
       node_->on_rays(rays_.data(), static_cast<int>(rays_.size()), utime, tick);
     }
     if (held_.estimate == nullptr) throw std::logic_error("Vision.process: no estimate");
-    return Estimate{*held_.estimate};
+    return *held_.estimate;
   }
 
- private:
   std::shared_ptr<Scenario> scenario_;
   bool rendered_;
   HeldOutputs held_{false};
@@ -487,6 +543,9 @@ PYBIND11_MODULE(sim, m) {
       .def_property_readonly("duration_s", &Sim::duration_s)
       .def_property_readonly("period_s", &Sim::period_s)
       .def_property_readonly("image_size", &Sim::image_size)
+      .def_property_readonly("fin_max_hz", &Sim::fin_max_hz,
+                             "(caudal, pectoral_left, pectoral_right, dorsal): the robot's limits")
+      .def_property_readonly("tank", &Sim::tank)
       .def_property_readonly("robots", &Sim::robots)
       .def_property_readonly("scenario_text", &Sim::scenario_text)
       .def_property_readonly("perception", [](const Sim& s) {
@@ -505,7 +564,11 @@ PYBIND11_MODULE(sim, m) {
 
   py::class_<Vision>(m, "Vision", "A follower's vision node (the one it runs on board).")
       .def(py::init<const Sim&, int>(), py::arg("sim"), py::arg("robot_id"))
-      .def("process", &Vision::process, py::arg("inputs"));
+      .def("process", &Vision::process, py::arg("inputs"))
+      .def("last", &Vision::last, "The last cycle's estimate.")
+      .def("observe", &Vision::observe, py::arg("inputs"),
+           "process() as a float32 vector: [seen, bearing, pitch, distance, heading, "
+           "distance_valid, heading_valid, depth_m], 0 where there is no reading.");
 
   py::class_<Controller>(m, "Controller", "A robot's controller node (the one it runs on board).")
       .def(py::init<const Sim&, int>(), py::arg("sim"), py::arg("robot_id"))
