@@ -166,6 +166,22 @@ TEST(Metrics, CorruptEventIsNamedByOffset) {
   std::remove(path.c_str());
 }
 
+TEST(Metrics, NegativeCountIsMalformedNotFatal) {
+  truth_t m{};
+  m.utime = 1;
+  m.robots = {robot(0, 0.0, 0.0, 0.3, 0.0)};
+  m.num_robots = 1;
+  std::vector<uint8_t> buf(static_cast<size_t>(m.getEncodedSize()));
+  m.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  // num_robots follows the 8-byte fingerprint and the utime and tick: make it -1.
+  for (int i = 24; i < 28; ++i) buf[static_cast<size_t>(i)] = 0xff;
+  LogEvent ev;
+  ev.channel = channels::kTruth;
+  ev.data = buf;
+  truth_t out;
+  EXPECT_FALSE(decode_event(ev, &out));
+}
+
 TEST(Compare, IdenticalLogsAndFirstDifference) {
   const std::string path = make_log();
   const LogContents a = read_log(path);

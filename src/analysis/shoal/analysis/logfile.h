@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <exception>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -24,11 +25,17 @@ struct LogContents {
   bool complete() const { return error.empty(); }
 };
 
-// Decodes an event as message type M; false when the bytes are not an M.
+// Decodes an event as message type M; false when the bytes are not an M whole. lcm-gen's
+// decoders throw on a negative element count (and run out of memory on a huge one): such a
+// message is malformed like any other, counted and dropped by the caller.
 template <class M>
 bool decode_event(const LogEvent& ev, M* m) {
-  return m->decode(ev.data.data(), 0, static_cast<int>(ev.data.size())) ==
-         static_cast<int>(ev.data.size());
+  try {
+    return m->decode(ev.data.data(), 0, static_cast<int>(ev.data.size())) ==
+           static_cast<int>(ev.data.size());
+  } catch (const std::exception&) {
+    return false;
+  }
 }
 
 // Reads every event; stops at the first corrupt or truncated one and says where. Throws
