@@ -43,7 +43,8 @@ figures: build
 
 # shoal against the authors' simulator: docs/VALIDATION.md and docs/validation/*.png.
 validate: build
-	$(PYTHON3) scripts/validate.py --bin $(BUILD)/bin -j $(JOBS) $(VALIDATE_ARGS)
+	PYTHONPATH=$(abspath $(BUILD))/python $(PYTHON3) scripts/validate.py --bin $(BUILD)/bin \
+	  -j $(JOBS) $(VALIDATE_ARGS)
 
 # The viewer: `make view LOG=out/run.lcmlog` opens a recorded run (or a .rrd), `make view` joins
 # the running bus (shoal-view live). Then open the URL it prints.

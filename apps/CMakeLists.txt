@@ -23,8 +23,8 @@ configure_file(${PROJECT_SOURCE_DIR}/scripts/shoal_plot.py
 if(SHOAL_BUILD_SIM)
   shoal_app(shoal-sim shoal::sim shoal::launch)
 endif()
-# shoal-sweep: a Python tool (scripts/shoal_sweep/) run by Debian's python3 (numpy, matplotlib,
-# yaml), not whatever python3 comes first on PATH.
+# shoal-sweep: shoal.sweep (src/python/shoal/sweep/, built into build/python) run by Debian's
+# python3 (numpy, matplotlib, yaml), not whatever python3 comes first on PATH.
 find_program(SHOAL_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT SHOAL_PYTHON3)
   find_program(SHOAL_PYTHON3 python3 REQUIRED)
@@ -32,8 +32,8 @@ endif()
 configure_file(${PROJECT_SOURCE_DIR}/scripts/shoal-sweep.in ${PROJECT_BINARY_DIR}/bin/shoal-sweep
                @ONLY FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ
                GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
-# shoal-view: the viewer (scripts/shoal_view/), run by the project's venv (build/venv: LCM's and
-# Rerun's wheels, scripts/install-venv.sh).
+# shoal-view: the viewer, shoal.view (src/python/shoal/view/), run by the project's venv
+# (build/venv: LCM's and Rerun's wheels, scripts/install-venv.sh).
 configure_file(${PROJECT_SOURCE_DIR}/scripts/shoal-view.in ${PROJECT_BINARY_DIR}/bin/shoal-view
                @ONLY FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ
                GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)

@@ -29,8 +29,10 @@ import sys
 import tempfile
 import time
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), 'validation'))
-import formation  # noqa: E402
+# shoal.validation from the build tree's package: PYTHONPATH, else build/python.
+sys.path.append(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'build',
+                             'python'))
+from shoal.validation import formation  # noqa: E402
 
 REPOSITORY = 'https://github.com/Princeton-SSR/FastSim'
 BRANCH = 'Ko'

@@ -12,12 +12,13 @@ Columns: (a) the reference data in test/validation/reference/ (scripts/reference
 does not list --profile), (c) shoal as shipped, analytic, (d) shoal as shipped, rendered,
 (m) shoal's physics and vision with the paper's law (--profile paper_law), analytic; then
 ablations.
-Trial i is --seed i. Every run's log is reduced with scripts/validation/formation.py (the same
-code that reduced the reference) and deleted. --check evaluates bounds meant for ctest's
-reduced run and exits 1 if one fails: on the 5.1 experiments, column (b) against the reference
-data (the report's (b) vs (a) targets, the mean's bound widened by three standard errors for the
-few trials), shoal's tanh followers end within 0.4 m of their slot, formation.py and shoal-log
-metrics agree, and the reference files agree with themselves.
+Trial i is --seed i. Every run's log is reduced with shoal.validation.formation
+(src/python/shoal/validation/formation.py, from the build tree's package: PYTHONPATH=BUILD/python,
+else build/python; the same code that reduced the reference) and deleted. --check evaluates
+bounds meant for ctest's reduced run and exits 1 if one fails: on the 5.1 experiments, column (b)
+against the reference data (the report's (b) vs (a) targets, the mean's bound widened by three
+standard errors for the few trials), shoal's tanh followers end within 0.4 m of their slot,
+formation.py and shoal-log metrics agree, and the reference files agree with themselves.
 """
 import argparse
 import collections
@@ -39,8 +40,10 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-sys.path.insert(0, os.path.join(HERE, 'validation'))
-import formation  # noqa: E402
+# shoal.validation from the build tree's package: PYTHONPATH (make validate sets it), else
+# build/python.
+sys.path.append(os.path.join(ROOT, 'build', 'python'))
+from shoal.validation import formation  # noqa: E402
 
 import matplotlib  # noqa: E402
 matplotlib.use('Agg')
@@ -877,7 +880,7 @@ def fig_hardware(name, r, path):
 
 DEFINITIONS = """\
 All numbers, for the reference and for shoal, come from the same code,
-`scripts/validation/formation.py`, applied to ground-truth trajectories (the reference's
+`src/python/shoal/validation/formation.py`, applied to ground-truth trajectories (the reference's
 logfiles every 0.5 s; shoal's `SHOAL_TRUTH` via `shoal-log csv`, every perception tick). A
 robot's position is its LED1 (upper rear LED); z is down.
 

@@ -4,7 +4,8 @@
 set(sweep ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME sweep_spec COMMAND ${SHOAL_PYTHON3} ${sweep}/spec_test.py
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(sweep_spec PROPERTIES TIMEOUT 60 LABELS "sweep")
+set_tests_properties(sweep_spec PROPERTIES TIMEOUT 60 LABELS "sweep"
+                     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
 if(SHOAL_BUILD_SIM)
   foreach(t malformed resume)
     add_test(NAME sweep_${t} COMMAND bash ${sweep}/${t}.sh WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

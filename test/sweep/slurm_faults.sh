@@ -65,8 +65,8 @@ grep -q '4 runs at attempt 2' <<<"$("$SWEEP" status "$D")" || fail "status: $("$
 # A run left 'running' by a task that vanished without a word is marked killed by the driver.
 "$PY" - "$D" <<'PY' || fail "a vanished task's run was not marked killed"
 import json, os, sys, time
-sys.path.insert(0, 'scripts')
-from shoal_sweep import layout, slurm
+sys.path.insert(0, os.environ['SHOAL_BIN'] + '/../python')
+from shoal.sweep import layout, slurm
 d = sys.argv[1]
 run = {'run_id': 'vanished'}
 os.makedirs(layout.run_dir(d, 'vanished'))

@@ -6,9 +6,10 @@ import textwrap
 import unittest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, 'scripts'))
+# The build tree's package: PYTHONPATH (ctest sets it), else build/python.
+sys.path.append(os.path.join(ROOT, 'build', 'python'))
 os.environ.setdefault('SHOAL_SWEEP_SOURCE_DIR', ROOT)
-from shoal_sweep import results, runner, spec  # noqa: E402
+from shoal.sweep import results, runner, spec  # noqa: E402
 
 SCEN = os.path.join(ROOT, 'config', 'scenarios')
 

@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""Unit tests of scripts/validation/formation.py against numbers derived by hand."""
+"""Unit tests of shoal.validation.formation (src/python/shoal/validation/formation.py) against
+numbers derived by hand."""
 import math
 import os
 import sys
@@ -7,9 +8,10 @@ import unittest
 
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..',
-                                'scripts', 'validation'))
-import formation  # noqa: E402
+# The build tree's package: PYTHONPATH (ctest sets it), else build/python.
+sys.path.append(os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', 'build',
+                             'python'))
+from shoal.validation import formation  # noqa: E402
 
 DT = 0.5
 T = np.arange(0.0, 500.0 + 1e-9, DT)

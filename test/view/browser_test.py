@@ -30,11 +30,10 @@ import yaml
 from PIL import Image
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', 'scripts'))
 import shown  # noqa: E402
 from run_log import RunLog, upright  # noqa: E402
 from screenshot import Browser  # noqa: E402
-from shoal_view.scene import PALETTE  # noqa: E402
+from shoal.view.scene import PALETTE  # noqa: E402
 from viewer_page import PageError, ViewerPage  # noqa: E402
 
 W, H = 1600, 1000

@@ -13,7 +13,8 @@
 
 namespace shoal::analysis {
 
-// The definitions, shared with the validation (scripts/validation/formation.py): docs/METRICS.md.
+// The definitions, shared with the validation (src/python/shoal/validation/formation.py):
+// docs/METRICS.md.
 struct MetricsOptions {
   double from_s = -1.0;             // start of the steady window; < 0: 0.4 of the run
   double converge_threshold_m = 0.4;  // the slot distance "converged" keeps within, m

@@ -21,7 +21,6 @@ def need_rerun():
     try:
         import rerun  # noqa: F401
         import lcm  # noqa: F401
-        import shoal  # noqa: F401
     except ImportError as e:
         sys.stderr.write('shoal-view: error: %s: the viewer runs in the project\'s venv; make it '
                          'with `make venv` (scripts/install-venv.sh BUILD)\n' % e)

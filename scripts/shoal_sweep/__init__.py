@@ -1,2 +1,0 @@
-"""shoal-sweep: studies (parameter sweeps) of shoal runs, on this machine's cores or on a Slurm
-cluster as job arrays. See `shoal-sweep --help` and the README."""

@@ -1,0 +1,95 @@
+"""What the environments share: where the scenarios are, the observation a robot's vision and
+depth sensor give, the slot, contact and tank tests behind rewards and terminations."""
+import math
+import os
+import pathlib
+
+import numpy as np
+from gymnasium import spaces
+
+from shoal import sim as _sim
+
+# The observation vector: the nearest leader as the vision reports it, then the depth sensor.
+OBS_FIELDS = ("seen", "bearing_rad", "pitch_rad", "distance_m", "heading_rad",
+              "distance_valid", "heading_valid", "depth_m")
+_LOW = np.array([0, -math.pi, -math.pi / 2, 0, -math.pi, 0, 0, -1], np.float32)
+_HIGH = np.array([1, math.pi, math.pi / 2, np.inf, math.pi, 1, 1, np.inf], np.float32)
+
+CONTACT_M = 0.10      # LED1 to LED1, as the validation counts a contact
+WALL_MARGIN_M = 0.10  # a follower this close to the tank's wall or floor has left the formation
+
+
+def source_dir():
+    """The source tree: $SHOAL_SOURCE_DIR, else the one this build was made from."""
+    if os.environ.get("SHOAL_SOURCE_DIR"):
+        return pathlib.Path(os.environ["SHOAL_SOURCE_DIR"])
+    try:
+        from shoal import _build
+        return pathlib.Path(_build.SOURCE_DIR)
+    except ImportError:
+        return pathlib.Path(__file__).resolve().parents[3]  # src/python/shoal/gym
+
+
+def scenario_path(name_or_path):
+    p = pathlib.Path(name_or_path)
+    if p.suffix == ".yaml" or "/" in str(name_or_path):
+        return str(p)
+    return str(source_dir() / "config" / "scenarios" / f"{name_or_path}.yaml")
+
+
+def vision_space():
+    return spaces.Box(_LOW, _HIGH, dtype=np.float32)
+
+
+def fin_space(s):
+    return spaces.Box(np.zeros(4, np.float32), np.array(s.fin_max_hz, np.float32), dtype=np.float32)
+
+
+def image_spaces(s):
+    w, h = s.image_size
+    box = spaces.Box(0, 255, (h, w), np.uint8)
+    return {"left": box, "right": box}
+
+
+def observe(vision, inputs, images):
+    """The follower's observation at one of its stops."""
+    v = vision.observe(inputs)
+    if not images:
+        return v
+    return {"vision": v, "left": inputs.left.copy(), "right": inputs.right.copy()}
+
+
+class Judge:
+    """Slot distance, contacts and the tank's bounds, from the engine's truth."""
+
+    def __init__(self, s, leader_id):
+        self.leader = leader_id
+        self.slot = {r["id"]: (r["slot_alpha_rad"], r["slot_lateral_m"])
+                     for r in s.robots if r["role"] == "follower"}
+        t = s.tank
+        self.depth_m = t["depth_m"]
+        self.box = t["type"] == "box"
+        self.half = ((t["length_m"] / 2, t["width_m"] / 2) if self.box
+                     else (t["diameter_m"] / 2, t["diameter_m"] / 2))
+
+    def measure(self, truth, rid):
+        """(slot distance, leader distance, in contact, outside the tank) of follower rid."""
+        pos = truth["position_m"]
+        lead, me = pos[self.leader], pos[rid]
+        a = truth["yaw_rad"][self.leader] + self.slot[rid][0]
+        lateral = self.slot[rid][1]
+        dx = lead[0] + lateral * math.cos(a) - me[0]
+        dy = lead[1] + lateral * math.sin(a) - me[1]
+        slot_d = math.hypot(dx, dy)
+        lead_d = math.dist(lead, me)
+        if self.box:
+            wall = min(self.half[0] - abs(me[0]), self.half[1] - abs(me[1]))
+        else:
+            wall = self.half[0] - math.hypot(me[0], me[1])
+        out = wall < WALL_MARGIN_M or me[2] > self.depth_m - WALL_MARGIN_M
+        return slot_d, lead_d, lead_d < CONTACT_M, out
+
+
+def make_sim(scenario, seed, perception, profile, sets, external):
+    return _sim.Sim(scenario_path(scenario), seed=seed, perception=perception, profile=profile,
+                    set=list(sets), external=list(external))
