@@ -556,6 +556,27 @@ RobotState World::state(int id) const {
   return st;
 }
 
+void World::set_state(int id, const RobotState& st) {
+  Impl::Robot& r = impl_->robot(id);
+  if (!st.position_m.allFinite() || !std::isfinite(st.yaw_rad) || !st.velocity_mps.allFinite() ||
+      !std::isfinite(st.yaw_rate_rps)) {
+    throw std::invalid_argument("World::set_state: robot " + std::to_string(id) +
+                                ": every field must be finite");
+  }
+  const Eigen::Vector3d c = st.position_m + rot_z(st.yaw_rad) * impl_->model.hull_center_m;
+  impl_->check_start(id, c, st.yaw_rad);
+  r.body->setWorldTransform(
+      btTransform(btQuaternion(btVector3(0, 0, 1), st.yaw_rad), btVector3(c.x(), c.y(), c.z())));
+  // The centre's velocity: LED1's minus w z x (LED1 - centre), as state() adds it.
+  const Eigen::Vector3d d = st.position_m - c;
+  const double w = st.yaw_rate_rps;
+  r.body->setLinearVelocity(btVector3(st.velocity_mps.x() + w * d.y(),
+                                      st.velocity_mps.y() - w * d.x(), st.velocity_mps.z()));
+  r.body->setAngularVelocity(btVector3(0, 0, w));
+  r.yaw_before = st.yaw_rad;
+  r.depth_reading_m = impl_->read_depth(r);
+}
+
 double World::sample_depth(int id) {
   Impl::Robot& r = impl_->robot(id);
   r.depth_reading_m = impl_->read_depth(r);

@@ -327,6 +327,98 @@ class Sim {
   bool done_ = false;
 };
 
+// The robot model's physics alone, for replaying recorded fin commands (shoal-fit): the
+// scenario's World (the same Bullet world and forces as every run), one robot put at a recorded
+// state and driven by the commands in force at each moment, sampled at given times.
+class Replay {
+ public:
+  Replay(const std::string& scenario, std::optional<std::string> profile,
+         std::vector<std::string> sets, int64_t seed) {
+    Overrides o;
+    o.profile = profile.value_or("");
+    o.sets = std::move(sets);
+    scenario_ = std::make_unique<Scenario>(load_scenario_file(scenario, seed, o));
+    sim::load_physics_params(ConfigNode(scenario_->sim).child("physics"));
+  }
+
+  // start: [x, y, z, yaw, vx, vy, vz, yaw_rate] of LED1 at start_t (world frame, SI). fin_t
+  // (n), fins (n, 4): commands, each in force from its time to the next (the one at or before
+  // start_t is in force at the start; none: fins off). sample_t (m), increasing, >= start_t.
+  // Returns (m, 8) states in start's layout.
+  py::array_t<double> run(int robot, py::array_t<double, py::array::c_style | py::array::forcecast> start,
+                          double start_t,
+                          py::array_t<double, py::array::c_style | py::array::forcecast> fin_t,
+                          py::array_t<double, py::array::c_style | py::array::forcecast> fins,
+                          py::array_t<double, py::array::c_style | py::array::forcecast> sample_t) {
+    if (robot < 0 || robot >= static_cast<int>(scenario_->robots.size())) {
+      throw py::value_error("Replay.run: no robot " + std::to_string(robot));
+    }
+    if (start.size() != 8) throw py::value_error("Replay.run: start has 8 numbers");
+    const py::ssize_t n = fin_t.size(), m = sample_t.size();
+    if (fins.ndim() != 2 || fins.shape(0) != n || fins.shape(1) != 4) {
+      throw py::value_error("Replay.run: fins must be (len(fin_t), 4)");
+    }
+    const double* ft = fin_t.data();
+    const double* fv = fins.data();
+    const double* st = sample_t.data();
+    for (py::ssize_t i = 1; i < n; ++i) {
+      if (!(ft[i] >= ft[i - 1])) throw py::value_error("Replay.run: fin_t must be increasing");
+    }
+    for (py::ssize_t j = 0; j < m; ++j) {
+      if (!(st[j] >= (j ? st[j - 1] : start_t))) {
+        throw py::value_error("Replay.run: sample_t must be increasing, from start_t on");
+      }
+    }
+    py::array_t<double> out({m, py::ssize_t{8}});
+    double* o = out.mutable_data();
+    {
+      py::gil_scoped_release unlocked;
+      sim::World w = sim::World::from_scenario(*scenario_);
+      const double* s0 = start.data();
+      sim::RobotState init;
+      init.position_m = {s0[0], s0[1], s0[2]};
+      init.yaw_rad = s0[3];
+      init.velocity_mps = {s0[4], s0[5], s0[6]};
+      init.yaw_rate_rps = s0[7];
+      w.set_state(robot, init);
+      const auto command = [&](py::ssize_t i) {
+        FinCommand c;
+        for (int k = 0; k < kNumFins; ++k) c.hz[k] = i < 0 ? 0.0 : fv[i * 4 + k];
+        w.set_command(robot, c);
+      };
+      py::ssize_t i = 0;
+      while (i < n && ft[i] <= start_t) ++i;
+      command(i - 1);
+      double now = start_t;
+      for (py::ssize_t j = 0; j < m; ++j) {
+        for (; i < n && ft[i] <= st[j]; ++i) {
+          w.advance(ft[i] - now);
+          now = ft[i];
+          command(i);
+        }
+        w.advance(st[j] - now);
+        now = st[j];
+        const sim::RobotState r = w.state(robot);
+        double* row = o + j * 8;
+        row[0] = r.position_m.x();
+        row[1] = r.position_m.y();
+        row[2] = r.position_m.z();
+        row[3] = r.yaw_rad;
+        row[4] = r.velocity_mps.x();
+        row[5] = r.velocity_mps.y();
+        row[6] = r.velocity_mps.z();
+        row[7] = r.yaw_rate_rps;
+      }
+    }
+    return out;
+  }
+
+  std::string robot_model_text() const { return scenario_->robot_model_text; }
+
+ private:
+  std::unique_ptr<Scenario> scenario_;
+};
+
 // A leader estimate as the vision node said it.
 struct Estimate {
   leader_estimate_t msg;
@@ -551,6 +643,19 @@ PYBIND11_MODULE(sim, m) {
       .def_property_readonly("perception", [](const Sim& s) {
         return std::string(sh::perception_name(s.perception()));
       });
+
+  py::class_<Replay>(m, "Replay",
+                     "The scenario's physics for one robot under recorded fin commands (shoal-fit).")
+      .def(py::init<const std::string&, std::optional<std::string>, std::vector<std::string>,
+                    int64_t>(),
+           py::arg("scenario"), py::arg("profile") = py::none(),
+           py::arg("set") = std::vector<std::string>{}, py::arg("seed") = 0)
+      .def("run", &Replay::run, py::arg("robot"), py::arg("start"), py::arg("start_t"),
+           py::arg("fin_t"), py::arg("fins"), py::arg("sample_t"),
+           "Puts `robot` at start = [x, y, z, yaw, vx, vy, vz, yaw_rate] (LED1, world frame) at "
+           "start_t, applies each command of fins (n, 4) from its time in fin_t, and returns the "
+           "states at sample_t, (m, 8) in start's layout.")
+      .def_property_readonly("robot_model_text", &Replay::robot_model_text);
 
   py::class_<Estimate>(m, "Estimate", "A leader estimate, as the robot's vision reports it.")
       .def_property_readonly("seen", &Estimate::seen)

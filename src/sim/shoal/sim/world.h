@@ -100,6 +100,10 @@ class World {
   int64_t steps() const;        // internal steps taken
   int64_t free_flight_steps() const;  // of those, steps taken by the free-flight fast path
   RobotState state(int id) const;
+  // Puts robot `id` where `st` says (LED1's position and velocity, yaw, yaw rate; depth_reading_m
+  // is ignored): a replay that starts part way through a recorded run (shoal-fit's segments).
+  // Throws std::invalid_argument for a non-finite field, ConfigError for a hull out of the water.
+  void set_state(int id, const RobotState& st);
   // A fresh pressure reading of LED1's depth (noise from robot `id`'s own seeded stream); it
   // also becomes the robot's depth_reading_m. The world refreshes every reading once per step.
   double sample_depth(int id);
