@@ -27,7 +27,11 @@ def source_dir():
         from shoal import _build
         return pathlib.Path(_build.SOURCE_DIR)
     except ImportError:
-        return pathlib.Path(__file__).resolve().parents[3]  # src/python/shoal/gym
+        here = pathlib.Path(__file__).resolve().parents[3]  # run from src/python/shoal/gym
+        if (here / "config" / "scenarios").is_dir():
+            return here
+        raise RuntimeError("shoal.gym: no source tree known: set SHOAL_SOURCE_DIR, or give "
+                           "scenario= a path") from None
 
 
 def scenario_path(name_or_path):
