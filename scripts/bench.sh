@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # `make bench`: the Google Benchmark suites (repetitions, aggregates only, JSON into
 # bench-results/), shoal-sweep's studies (scripts/bench_sweep.py), the robot side's costs
-# (scripts/bench_robot.py), then the end-to-end runs
+# (scripts/bench_robot.py), the Gymnasium environments (scripts/bench_gym.py), then the
+# end-to-end runs
 # (scripts/bench_e2e.py), which regenerate
 # docs/BENCHMARKS.md. Builds nothing: `make bench` has built BUILD already.
 # Usage: scripts/bench.sh [BUILD] [--quick] [more bench_e2e.py flags]
@@ -52,6 +53,16 @@ robot_args=()
 [[ $quick == 1 ]] && robot_args=(--quick)
 /usr/bin/python3 "$root/scripts/bench_robot.py" --build "$build" --out "$out/robot.json" \
   "${robot_args[@]}" || echo "bench: scripts/bench_robot.py failed; its section says not measured" >&2
+
+# The Gymnasium environments' steps per second on one core (bench-results/gym.json, which
+# bench_e2e.py renders with its two goals): one environment and vectors of them, the same loop in
+# C++, the authors' simulator's cost per step. A failure leaves what it did not measure saying
+# "not measured".
+rm -f "$out/gym.json"
+gym_args=()
+[[ $quick == 1 ]] && gym_args=(--quick)
+/usr/bin/python3 "$root/scripts/bench_gym.py" --build "$build" --out "$out/gym.json" \
+  "${gym_args[@]}" || echo "bench: scripts/bench_gym.py failed; what it did not measure says not measured" >&2
 
 cmd="scripts/bench.sh${*:+ $*} (Google Benchmark: --benchmark_repetitions=$reps)"
 exec python3 "$root/scripts/bench_e2e.py" --build "$build" --gbench "$out" --command "$cmd" "$@"

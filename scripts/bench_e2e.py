@@ -5,7 +5,8 @@ multi-process lockstep; peak resident memory of every process of the multi-proce
 least-squares cost model per stage, its prediction at 50 robots beside the 50-robot swarm
 measured (config/scenarios/swarm_50.yaml, issue 17); the issues' goals. Writes bench-results/e2e.csv (medians),
 bench-results/e2e_runs.csv (every run) and regenerates docs/BENCHMARKS.md, with what the robot
-side costs on a robot (bench-results/robot.json, from scripts/bench_robot.py).
+side costs on a robot (bench-results/robot.json, from scripts/bench_robot.py) and the Gymnasium
+environments' steps per second (bench-results/gym.json, from scripts/bench_gym.py).
 
 Runs are interleaved: each repetition goes once through every configuration, so an in-process
 run and its multi-process twin are measured next to each other under the same load, and a ratio
@@ -343,6 +344,9 @@ def main():
     ap.add_argument("--robot", default=os.path.join(ROOT, "bench-results", "robot.json"),
                     help="the robot side's costs from scripts/bench_robot.py (a section; a "
                          "note that they were not measured if absent)")
+    ap.add_argument("--gym", default=os.path.join(ROOT, "bench-results", "gym.json"),
+                    help="the Gymnasium environments' figures from scripts/bench_gym.py (a "
+                         "section and two goals; not measured if absent)")
     a = ap.parse_args()
     if a.quick:
         a.reps, a.duration = 1, min(a.duration, 30.0)
@@ -659,7 +663,8 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     ovh, ovh_paper = ratio(6, "rendered"), ratio(6, "rendered", "paper")
     P("## Goals")
     P("")
-    P("Measured side by side in the same run (interleaved repetitions).")
+    P("Measured side by side in the same run (interleaved repetitions); the `shoal/Follow-v0` "
+      "rows by `scripts/bench_gym.py` before it (section `Python: Gymnasium environments`).")
     P("")
     P("| goal | target | measured (median) | result |")
     P("|---|---|---|---|")
@@ -690,6 +695,7 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
       + with_spread("swarm", 49))
     P(f"| lockstep overhead at the paper's clocks (`5_2_hexagon.yaml`, issue 17) | <= 1.3x | "
       + with_spread("paper", 6))
+    L += gym_goal_rows(a.gym)
     P("")
     P("The 1.3x rows give the median of the ratios of the pairs and, beside it, their first and "
       "third quartiles: on a shared machine a pair's ratio varies by about a tenth from one pair "
@@ -755,6 +761,8 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
         P(f"| {perc} | {med[i]['rtf']:.1f}x | {med[j]['rtf']:.1f}x | "
           + (f"{rat:.2f}x |" if rat is not None else "- |"))
     P("")
+
+    L += gym_section(a.gym)
 
     # RTF table
     P("## Real-time factor")
@@ -1059,6 +1067,251 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
               f"{'' if cv is None else f'{100 * cv:.0f} %'} |")
         P("")
     return "\n".join(L)
+
+
+GYM_HOW = ("(`/usr/bin/python3 scripts/bench_gym.py --build build --out bench-results/gym.json` "
+           "writes it; `scripts/bench.sh` runs it)")
+GYM_GOALS = {"analytic": 10000.0, "rendered": 500.0}  # Follow-v0 steps per second, one core
+
+
+def load_gym(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def gym_goal_rows(path):
+    """The Goals table's rows of issue 35: Follow-v0's steps per second on one core."""
+    g = load_gym(path)
+    label = {"analytic": "`shoal/Follow-v0`, analytic, one environment on one core, environment "
+                         "steps per second (`scripts/bench_gym.py`)",
+             "rendered": "the same, rendered (`perception=\"rendered\"`)"}
+    rows = []
+    for perc, target in GYM_GOALS.items():
+        head = f"| {label[perc]} | >= {target:,.0f} | "
+        try:
+            r = g["results"]
+            ship, rand = r[f"single/{perc}/shipped"], r[f"single/{perc}/random"]
+            cell = (f"{ship['steps_per_s']:,.0f} (`env.step`, the shipped controller as policy; "
+                    f"{ship['loop_steps_per_s']:,.0f} with its call, "
+                    f"{1e6 / ship['loop_cpu_us']:,.0f} per CPU s: the core was "
+                    f"{100 * ship['loop_cpu_us'] / ship['loop_us']:.0f} % this process's); "
+                    f"random actions {rand['steps_per_s']:,.0f}")
+            result = "PASS" if ship["steps_per_s"] >= target else "MISS"
+            if perc == "rendered":
+                img = r["single/rendered+images/shipped"], r["single/rendered+images/random"]
+                cell += (f"; with the images in the observation {img[0]['steps_per_s']:,.0f} and "
+                         f"{img[1]['steps_per_s']:,.0f}")
+                low = min(rand["steps_per_s"], img[0]["steps_per_s"], img[1]["steps_per_s"])
+            else:
+                low = rand["steps_per_s"]
+            if low < target and result == "PASS":
+                result += " (random actions or images: MISS)" if perc == "rendered" else \
+                    " (random actions: MISS)"
+            rows.append(head + cell + f" | {result} |")
+        except (TypeError, KeyError, ValueError):
+            rows.append(head + "not measured (no complete `bench-results/gym.json`) | - |")
+    return rows
+
+
+def gym_section(path):
+    """## Python: Gymnasium environments, from scripts/bench_gym.py (bench-results/gym.json); a
+    note that they were not measured when the file is missing or is not what this expects."""
+    head = ["## Python: Gymnasium environments", ""]
+    g = load_gym(path)
+    if g is None:
+        return head + [f"Not measured: no `bench-results/gym.json` {GYM_HOW}.", ""]
+    try:
+        return head + gym_body(g)
+    except (KeyError, TypeError, ValueError, IndexError, ZeroDivisionError) as e:
+        return head + [f"Not measured: `bench-results/gym.json` is incomplete ({e!r}) {GYM_HOW}.",
+                       ""]
+
+
+def gym_body(g):
+    L = []
+    P = L.append
+    r = g["results"]
+
+    def fig(e, k, fmt="{:,.0f}"):
+        return "not measured: " + e["error"] if "error" in e else \
+            ("-" if e.get(k) is None else fmt.format(e[k]))
+
+    def spread(xs, fmt="{:.1f}"):
+        if len(xs) < 2:
+            return fmt.format(median(xs))
+        return f"{fmt.format(median(xs))} ({fmt.format(min(xs))}-{fmt.format(max(xs))})"
+
+    an = r["single/analytic/shipped"]
+    ls, le = g["load_start"], g["load_end"]
+    P(f"Measured by `{g['command']}` (run by `scripts/bench.sh` before the end-to-end runs; "
+      f"{g['elapsed_s']:.0f} s, {g['date']}; gymnasium {g['gymnasium']}, Python {g['python']}; "
+      f"load average at start {ls[0]:.2f}, at end {le[0]:.2f}). `{g['env_id']}` as "
+      "`gymnasium.make` gives it (its wrappers included), in its default set-up "
+      f"(`setup=\"{g['setup']}\"`: `{g['scenario']}`, a circling leader and the follower outside "
+      "it at 0.20 m, 0.5 s perception clocks with 10 % jitter); one step is one of the "
+      "follower's perception cycles, about 0.5 s simulated"
+      + (f" ({an['steps']} in the 500 s episode)" if "steps" in an else "") + ". "
+      "Each measurement runs in a process of its own pinned to core 0 (`taskset -c 0`: the "
+      "renderer's threads and AsyncVectorEnv's workers with it), but for the AsyncVectorEnv rows "
+      "marked 2 cores (`taskset -c 0,1`); every figure is the median of "
+      f"{g['reps']} repetitions, interleaved (each repetition goes once through every "
+      "measurement), with the smallest and largest in brackets where given.")
+    P("")
+    if g.get("build_differs"):
+        P("**The build's copy of `shoal.gym` differs from `src/python/shoal/gym/`** ("
+          + ", ".join(f"`{f}`" for f in g["build_differs"]) + "): these figures are of the "
+          "build's copy.")
+        P("")
+
+    # One environment
+    P("**One environment.** Time in `env.step` only (`steps/s` is one over its median); `with "
+      "the policy` adds the policy's call (the shipped controller: `shoal.gym.ShippedController`, "
+      "shoal's own controller node); `CPU us` is the process's CPU time per step over the "
+      "episode, the policy's call included (less than the wall time when other processes had "
+      "the core for a while). Resets are timed apart: `reset` is its median once the "
+      "environment has run, and in brackets the first after `gymnasium.make`, which also starts "
+      "the engine (rendered: the renderer's GL context).")
+    P("")
+    P("| perception | observation | policy | steps (episodes) | `env.step` us | steps/s | with "
+      "the policy, steps/s | with the policy, CPU us | reset ms (first) |")
+    P("|---|---|---|---:|---:|---:|---:|---:|---:|")
+    for key, perc, obs in (("analytic", "analytic", "vision vector"),
+                           ("rendered", "rendered", "vision vector"),
+                           ("rendered+images", "rendered", "vector + both images (`images=True`)")):
+        for policy, name in (("shipped", "shipped controller"), ("random", "random actions")):
+            e = r[f"single/{key}/{policy}"]
+            if "error" in e:
+                P(f"| {perc} | {obs} | {name} | not measured: {e['error']} | | | | | |")
+                continue
+            P(f"| {perc} | {obs} | {name} | {e['steps']} ({e['episodes']:.0f}) | "
+              f"{spread(e['all_step_us'])} | {e['steps_per_s']:,.0f} | "
+              f"{fig(e, 'loop_steps_per_s')} | {fig(e, 'loop_cpu_us', '{:.1f}')} | "
+              f"{e['reset_ms']:.1f} ({e['first_reset_ms']:.0f}) |")
+    P("")
+    same = {p: o.get("same_final_state") for p, o in g.get("python_overhead", {}).items()}
+    if "error" not in an:
+        P(f"- shipped controller: the whole episode of seed {g['seed']}, the follower holding its "
+          f"slot ({an['slot_distance_m']:.2f} m from it at the end); its final state "
+          "(`sim.state_hash()`) is the one `shoal-sim --in-process` reports for the same "
+          "scenario and seed (" +
+          ", ".join(f"{p}: {'the same' if v else '**not the same**'}" for p, v in same.items()) +
+          "), so this loop is the C++ loop below, step for step. The policy's call takes "
+          f"{an['policy_us']:.1f} us.")
+    ra = r["single/analytic/random"]
+    if "error" not in ra and ra.get("near_step_us") and ra.get("away_step_us"):
+        P(f"- random actions: drawn beforehand with `env.action_space.sample()` "
+          f"({ra['sample_us']:.0f} us a draw, not in the figures); episodes of their own seeds "
+          f"until {ra['steps']} steps: a random follower's episode ends (at the wall or the "
+          f"floor) after about {ra['steps'] / ra['episodes']:.0f} steps. "
+          f"{100 * ra['near_share']:.0f} % of the steps have its LED1 within {ra['near_m']:.2f} m "
+          "of the tank's wall or floor (the episode ends at 0.10 m), and near a wall the physics "
+          "runs Bullet's full step instead of its free-flight fast path: analytic, "
+          f"{ra['near_step_us']:.0f} us a step there against {ra['away_step_us']:.0f} us "
+          f"elsewhere, {100 * ra['near_time_share']:.0f} % of their time.")
+    P("")
+
+    # Vectors
+    vsteps = g["vector_steps"]
+    ended = [e["episodes_ended_per_1000"] for k, e in r.items()
+             if k.startswith("vector/") and k.endswith("/random") and "error" not in e]
+    P(f"**`gymnasium.vector`**, analytic: all environments' steps per second over {vsteps} "
+      "vector steps after the vector's reset. `shipped controller`: each environment takes the "
+      "shipped controller's action in its own process (a wrapper ignores the action the vector "
+      "passes), so that its episode is the one above and none ends in the measurement; `random "
+      "actions`: drawn beforehand, and the vector resets an environment that has ended at its "
+      "next step (gymnasium's default autoreset, counted as a step)"
+      + (f": about {median(ended):.0f} episodes end per 1000 steps, and their resets are in "
+         "these figures" if ended else "") +
+      ". `cores busy`: the CPU time of the measuring process and of its workers over the wall "
+      "time (below 1 on one core: other processes of the machine had some of it).")
+    P("")
+    P("| vector | environments | cores (processes) | shipped controller, steps/s | us per step | "
+      "cores busy | random actions, steps/s |")
+    P("|---|---:|---|---:|---:|---:|---:|")
+    if "error" not in an and "error" not in ra:
+        with_resets = ra["steps_per_s"] / (1 + ra["steps_per_s"] * ra["reset_ms"] * 1e-3 *
+                                           ra["episodes"] / ra["steps"])
+        P(f"| none (the table above: `env.step` and the policy) | 1 | 1 (1) | "
+          f"{an['loop_steps_per_s']:,.0f} | {an['loop_us']:.0f} | - | {with_resets:,.0f} "
+          "(a reset per episode added) |")
+    for n in sorted({int(k.split("/")[2]) for k in r if k.startswith("vector/")}):
+        for kind, cores, name in (("sync", 1, "`SyncVectorEnv`"), ("async", 1, "`AsyncVectorEnv`"),
+                                  ("async", 2, "`AsyncVectorEnv`")):
+            ship = r.get(f"vector/{kind}/{n}/{cores}core/shipped")
+            rand = r.get(f"vector/{kind}/{n}/{cores}core/random")
+            if ship is None or rand is None:
+                continue
+            if "error" in ship:
+                P(f"| {name} | {n} | {cores} | not measured: {ship['error']} | | | "
+                  f"{fig(rand, 'steps_per_s')} |")
+                continue
+            P(f"| {name} | {n} | {cores} ({ship['processes']}) | {ship['steps_per_s']:,.0f} | "
+              f"{1e6 / ship['steps_per_s']:.0f} | {ship['cores_busy']:.2f} | "
+              f"{fig(rand, 'steps_per_s')} |")
+    P("")
+
+    # The same loop in C++
+    over = g.get("python_overhead", {})
+    P("**The same loop in C++**: `taskset -c 0 shoal-sim --scenario "
+      f"{g['scenario']} --in-process --perception M --seed {g['seed']} --quiet --report FILE`, "
+      "shoal's own vision and controller driving the follower, no Python: the follower's cycles "
+      "(its controller's, the run report's `cycles`) over the loop's wall time, and the run "
+      "report's stages per cycle. Python's cost per step is `env.step`'s time less the C++ "
+      "cycle's (with the policy's call: the whole Python loop's less it), and the same on CPU "
+      "time (the process's, over the loop: the run report's `loop_cpu_s` in C++).")
+    P("")
+    P("| perception | C++: follower cycles/s | us per cycle | stages, us per cycle | `Follow-v0` "
+      "`env.step` us | Python's cost per step, us (with the policy's call) | CPU us per cycle: "
+      "C++, Python with the policy, Python's cost |")
+    P("|---|---:|---:|---|---:|---:|---:|")
+    for perc in ("analytic", "rendered"):
+        c = r[f"cpp/{perc}"]
+        if "error" in c:
+            P(f"| {perc} | not measured: {c['error']} | | | | | |")
+            continue
+        st = ", ".join(f"{s} {v:.1f}" for s, v in
+                       sorted(c["stage_us"].items(), key=lambda kv: -kv[1]) if v >= 0.05)
+        o = over.get(perc)
+        P(f"| {perc} | {c['cycles_per_s']:,.0f} | {spread(c['all_cycle_us'])} | {st} | "
+          + (f"{o['python_step_us']:.1f} | {o['overhead_us']:.1f} ({o['loop_overhead_us']:.1f}) | "
+             f"{o['cpp_cycle_cpu_us']:.1f}, {o['python_loop_cpu_us']:.1f}, "
+             f"{o['cpu_overhead_us']:.1f} |" if o else "- | - | - |"))
+    P("")
+
+    # The authors' simulator
+    ref = g.get("reference", {"error": "not run"})
+    if "error" in ref:
+        P(f"**The authors' simulator** (FastSim, from `/work/shared/reference/fastsim` when "
+          f"present): not measured: {ref['error']}.")
+    else:
+        tick_s = 1.0 / ref["clock_hz"]
+        cmp_ = []
+        if "error" not in an:
+            cmp_.append(f"{ref['tick_us'] / an['step_us']:.0f}x `Follow-v0` analytic's `env.step` "
+                        f"({ref['tick_cpu_us'] / an['loop_cpu_us']:.0f}x on CPU time, the "
+                        "policy's call included)")
+        if "error" not in r["cpp/analytic"]:
+            cmp_.append(f"{ref['tick_us'] / r['cpp/analytic']['cycle_us']:.0f}x shoal's C++ cycle")
+        xs = ref["all_event_us"]
+        rng = f" ({min(xs):.0f}-{max(xs):.0f} over the repetitions)" if len(xs) > 1 else ""
+        P(f"**The authors' simulator** (FastSim, the simulator of the paper's section 5, run from "
+          "a temporary copy of `/work/shared/reference/fastsim`; not part of shoal): its "
+          f"experiment `{ref['experiment']}` (5.1, follower outside, tanh: {ref['robots']} "
+          "robots), "
+          f"trial {ref['trial']}, `taskset -c 0 /usr/bin/python3 simulation.py`, {ref['full_s']} s "
+          f"and {ref['short_s']} s simulated: the difference of the two wall times over the "
+          "difference of their events takes its start-up off. An event is one robot's clock tick "
+          f"({ref['clock_hz']} Hz each): its view of the other's LEDs by geometry (no images), its "
+          "controller and 10 Euler sub-steps of its dynamics. **"
+          f"{ref['event_us']:.0f} us per robot's tick**{rng}, {ref['event_cpu_us']:.0f} us of "
+          f"CPU; {ref['tick_us']:.0f} us for {tick_s:.1f} s of both robots, what one `Follow-v0` "
+          "step simulates" + (": " + ", ".join(cmp_) if cmp_ else "") +
+          f". Its whole 500 s trial takes {ref['full_wall_s']:.2f} s, start-up included.")
+    P("")
+    return L
 
 
 def robot_section(path):
