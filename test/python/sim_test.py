@@ -10,7 +10,7 @@ import lcm
 import numpy as np
 import pytest
 
-from shoal import protocol, sim
+from shoal import protocol, run_info_t, sim
 
 SRC = pathlib.Path(os.environ.get("SHOAL_SOURCE_DIR", ".")).resolve()
 BIN = pathlib.Path(os.environ.get("SHOAL_BIN_DIR", "build/bin"))
@@ -19,9 +19,20 @@ HEXAGON = str(SRC / "config/scenarios/5_2_hexagon.yaml")
 
 
 def events(path):
-    """(channel, data) of every event but the run summary (it carries the wall time)."""
-    return [(e.channel, e.data) for e in lcm.EventLog(str(path), "r")
-            if e.channel != protocol.RUN_SUMMARY]
+    """(channel, data) of every event but the run summary (it carries the wall time); the run
+    info decoded, without the version (the extension and shoal-sim may be builds of different
+    commits)."""
+    out = []
+    for e in lcm.EventLog(str(path), "r"):
+        if e.channel == protocol.RUN_SUMMARY:
+            continue
+        if e.channel == protocol.RUN_INFO:
+            info = run_info_t.decode(e.data)
+            info.version = ""
+            out.append((e.channel, info.encode()))
+        else:
+            out.append((e.channel, e.data))
+    return out
 
 
 def python_loop(s):
