@@ -55,6 +55,19 @@ def image_spaces(s):
     return {"left": box, "right": box}
 
 
+def observation_space(s, images):
+    """The vision vector, or with images a Dict of it and the two camera images."""
+    if images:
+        return spaces.Dict({"vision": vision_space(), **image_spaces(s)})
+    return vision_space()
+
+
+def set_fins(s, rid, action, high):
+    """An action, clipped to the fins' ranges, as robot rid's command until its next stop."""
+    a = np.clip(np.asarray(action, dtype=np.float64), 0.0, high)
+    s.set_fins(rid, a[0], a[1], a[2], a[3])
+
+
 def observe(vision, inputs, images):
     """The follower's observation at one of its stops."""
     v = vision.observe(inputs)
@@ -92,6 +105,32 @@ class Judge:
             wall = self.half[0] - math.hypot(me[0], me[1])
         out = wall < WALL_MARGIN_M or me[2] > self.depth_m - WALL_MARGIN_M
         return slot_d, lead_d, lead_d < CONTACT_M, out
+
+
+class Scoring:
+    """Each follower's step as the environments score it (shoal/Follow-v0's docstring): its info,
+    reward and termination from the engine's truth."""
+
+    def __init__(self, s, leader_id, contact_penalty, terminal_penalty, lost_m):
+        self.judge = Judge(s, leader_id)
+        self.contact_penalty = contact_penalty
+        self.terminal_penalty = terminal_penalty
+        self.lost_m = lost_m
+
+    def info(self, truth, rid, time_s):
+        slot_d, lead_d, contact, outside = self.judge.measure(truth, rid)
+        return {"time_s": time_s, "slot_distance_m": slot_d, "leader_distance_m": lead_d,
+                "contact": contact, "outside": outside}
+
+    def reward(self, info):
+        return -info["slot_distance_m"] - (self.contact_penalty if info["contact"] else 0.0)
+
+    def score(self, info):
+        """(reward, terminated) of a step that reached a new stop."""
+        lost = self.lost_m is not None and info["leader_distance_m"] > self.lost_m
+        terminated = info["outside"] or lost
+        reward = self.reward(info) - (self.terminal_penalty if terminated else 0.0)
+        return reward, terminated
 
 
 def make_sim(scenario, seed, perception, profile, sets, external):

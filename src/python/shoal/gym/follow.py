@@ -23,7 +23,6 @@ info: time_s, slot_distance_m, leader_distance_m, contact.
 """
 import gymnasium
 import numpy as np
-from gymnasium import spaces
 
 from . import common
 from shoal import sim as _sim
@@ -61,20 +60,14 @@ class FollowEnv(gymnasium.Env):
         self.follower = follower
         self.leader = next(r["id"] for r in robots if r["role"] == "leader")
         self._images = images
-        self._judge = common.Judge(self._sim, self.leader)
+        self._scoring = common.Scoring(self._sim, self.leader, contact_penalty, terminal_penalty,
+                                       lost_m)
         self._vision = None
         self._inputs = None
-        self._contact_penalty = contact_penalty
-        self._terminal_penalty = terminal_penalty
-        self._lost_m = lost_m
         self._last_obs = None
         self.action_space = common.fin_space(self._sim)
         self._high = self.action_space.high.astype(np.float64)
-        if images:
-            self.observation_space = spaces.Dict(
-                {"vision": common.vision_space(), **common.image_spaces(self._sim)})
-        else:
-            self.observation_space = common.vision_space()
+        self.observation_space = common.observation_space(self._sim, images)
 
     @property
     def sim(self):
@@ -105,27 +98,17 @@ class FollowEnv(gymnasium.Env):
         return obs, self._info(stop.time_s)
 
     def step(self, action):
-        a = np.clip(np.asarray(action, dtype=np.float64), 0.0, self._high)
-        self._sim.set_fins(self.follower, a[0], a[1], a[2], a[3])
+        common.set_fins(self._sim, self.follower, action, self._high)
         stop = self._sim.step()
         if stop is None:
             info = self._info(self._sim.time_s)
-            return self._last_obs, self._reward(info), False, True, info
+            return self._last_obs, self._scoring.reward(info), False, True, info
         self._inputs = stop.inputs[self.follower]
         obs = common.observe(self._vision, self._inputs, self._images)
         self._last_obs = obs
         info = self._info(stop.time_s)
-        reward = self._reward(info)
-        lost = self._lost_m is not None and info["leader_distance_m"] > self._lost_m
-        terminated = info["outside"] or lost
-        if terminated:
-            reward -= self._terminal_penalty
+        reward, terminated = self._scoring.score(info)
         return obs, reward, terminated, False, info
 
     def _info(self, time_s):
-        slot_d, lead_d, contact, outside = self._judge.measure(self._sim.truth(), self.follower)
-        return {"time_s": time_s, "slot_distance_m": slot_d, "leader_distance_m": lead_d,
-                "contact": contact, "outside": outside}
-
-    def _reward(self, info):
-        return -info["slot_distance_m"] - (self._contact_penalty if info["contact"] else 0.0)
+        return self._scoring.info(self._sim.truth(), self.follower, time_s)

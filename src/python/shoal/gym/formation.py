@@ -11,7 +11,6 @@ list with its fins stopped; truncation is the scenario's duration for all.
 import functools
 
 import numpy as np
-from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from . import common
@@ -38,18 +37,12 @@ class FormationEnv(ParallelEnv):
         self.agents = []
         self._sim = common.make_sim(scenario, 0, perception, profile, sets, self._ids.values())
         self.leader = next(r["id"] for r in self._sim.robots if r["role"] == "leader")
-        self._judge = common.Judge(self._sim, self.leader)
+        self._scoring = common.Scoring(self._sim, self.leader, contact_penalty, terminal_penalty,
+                                       lost_m)
         self._images = images
-        self._contact_penalty = contact_penalty
-        self._terminal_penalty = terminal_penalty
-        self._lost_m = lost_m
         self._action_space = common.fin_space(self._sim)
         self._high = self._action_space.high.astype(np.float64)
-        if images:
-            self._obs_space = spaces.Dict(
-                {"vision": common.vision_space(), **common.image_spaces(self._sim)})
-        else:
-            self._obs_space = common.vision_space()
+        self._obs_space = common.observation_space(self._sim, images)
         self._vision = {}
         self.render_mode = None
 
@@ -74,25 +67,23 @@ class FormationEnv(ParallelEnv):
         stop = self._sim.step()
         obs = self._observe(stop)
         truth = self._sim.truth()
-        infos = {a: self._info(truth, a, stop.time_s) for a in self.agents}
+        infos = {a: self._scoring.info(truth, self._ids[a], stop.time_s) for a in self.agents}
         return obs, infos
 
     def step(self, actions):
         for agent in self.agents:
-            a = np.clip(np.asarray(actions[agent], dtype=np.float64), 0.0, self._high)
-            self._sim.set_fins(self._ids[agent], a[0], a[1], a[2], a[3])
+            common.set_fins(self._sim, self._ids[agent], actions[agent], self._high)
         stop = self._sim.step()
         truth = self._sim.truth()
         time_s = stop.time_s if stop is not None else self._sim.time_s
         obs = self._observe(stop) if stop is not None else dict(self._last_obs)
         rewards, terms, truncs, infos = {}, {}, {}, {}
         for agent in self.agents:
-            info = self._info(truth, agent, time_s)
-            reward = -info["slot_distance_m"] - (self._contact_penalty if info["contact"] else 0.0)
-            lost = self._lost_m is not None and info["leader_distance_m"] > self._lost_m
-            term = info["outside"] or lost
-            if term:
-                reward -= self._terminal_penalty
+            info = self._scoring.info(truth, self._ids[agent], time_s)
+            if stop is None:
+                reward, term = self._scoring.reward(info), False
+            else:
+                reward, term = self._scoring.score(info)
             rewards[agent], terms[agent], truncs[agent], infos[agent] = (
                 reward, term, stop is None, info)
         obs = {a: obs[a] for a in self.agents}
@@ -114,8 +105,3 @@ class FormationEnv(ParallelEnv):
                for a in self.agents}
         self._last_obs = obs
         return obs
-
-    def _info(self, truth, agent, time_s):
-        slot_d, lead_d, contact, outside = self._judge.measure(truth, self._ids[agent])
-        return {"time_s": time_s, "slot_distance_m": slot_d, "leader_distance_m": lead_d,
-                "contact": contact, "outside": outside}
