@@ -37,3 +37,11 @@ configure_file(${PROJECT_SOURCE_DIR}/scripts/shoal-sweep.in ${PROJECT_BINARY_DIR
 configure_file(${PROJECT_SOURCE_DIR}/scripts/shoal-view.in ${PROJECT_BINARY_DIR}/bin/shoal-view
                @ONLY FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ
                GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+# shoal-fit: the robot model fitted to a lab's tracked runs, shoal.fit (src/python/shoal/fit/), in
+# the venv like shoal-view; it simulates with the in-process engine (shoal.sim), so only with the
+# simulator.
+if(SHOAL_BUILD_SIM)
+  configure_file(${PROJECT_SOURCE_DIR}/scripts/shoal-fit.in ${PROJECT_BINARY_DIR}/bin/shoal-fit
+                 @ONLY FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ
+                 GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+endif()

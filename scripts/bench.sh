@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
 # `make bench`: the Google Benchmark suites (repetitions, aggregates only, JSON into
 # bench-results/), shoal-sweep's studies (scripts/bench_sweep.py), the robot side's costs
-# (scripts/bench_robot.py), the Gymnasium environments (scripts/bench_gym.py), then the
-# end-to-end runs
-# (scripts/bench_e2e.py), which regenerate
+# (scripts/bench_robot.py), the Gymnasium environments (scripts/bench_gym.py), shoal-fit's time
+# (scripts/bench_fit.py), then the end-to-end runs (scripts/bench_e2e.py), which regenerate
 # docs/BENCHMARKS.md. Builds nothing: `make bench` has built BUILD already.
 # Usage: scripts/bench.sh [BUILD] [--quick] [more bench_e2e.py flags]
 set -euo pipefail
@@ -63,6 +62,13 @@ gym_args=()
 [[ $quick == 1 ]] && gym_args=(--quick)
 /usr/bin/python3 "$root/scripts/bench_gym.py" --build "$build" --out "$out/gym.json" \
   "${gym_args[@]}" || echo "bench: scripts/bench_gym.py failed; what it did not measure says not measured" >&2
+
+# shoal-fit's time for about 10 minutes of tracks (bench-results/fit.json: a section and a goal).
+rm -f "$out/fit.json"
+fit_args=()
+[[ $quick == 1 ]] && fit_args=(--quick)
+/usr/bin/python3 "$root/scripts/bench_fit.py" --build "$build" --out "$out/fit.json" \
+  "${fit_args[@]}" || echo "bench: scripts/bench_fit.py failed; its section says not measured" >&2
 
 cmd="scripts/bench.sh${*:+ $*} (Google Benchmark: --benchmark_repetitions=$reps)"
 exec python3 "$root/scripts/bench_e2e.py" --build "$build" --gbench "$out" --command "$cmd" "$@"

@@ -347,6 +347,9 @@ def main():
     ap.add_argument("--gym", default=os.path.join(ROOT, "bench-results", "gym.json"),
                     help="the Gymnasium environments' figures from scripts/bench_gym.py (a "
                          "section and two goals; not measured if absent)")
+    ap.add_argument("--fit", default=os.path.join(ROOT, "bench-results", "fit.json"),
+                    help="shoal-fit's time from scripts/bench_fit.py (a section and a goal; not "
+                         "measured if absent)")
     a = ap.parse_args()
     if a.quick:
         a.reps, a.duration = 1, min(a.duration, 30.0)
@@ -696,6 +699,7 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     P(f"| lockstep overhead at the paper's clocks (`5_2_hexagon.yaml`, issue 17) | <= 1.3x | "
       + with_spread("paper", 6))
     L += gym_goal_rows(a.gym)
+    L += fit_goal_rows(a.fit)
     P("")
     P("The 1.3x rows give the median of the ratios of the pairs and, beside it, their first and "
       "third quartiles: on a shared machine a pair's ratio varies by about a tenth from one pair "
@@ -763,6 +767,7 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
     P("")
 
     L += gym_section(a.gym)
+    L += fit_section(a.fit)
 
     # RTF table
     P("## Real-time factor")
@@ -1067,6 +1072,59 @@ def render_doc(a, info, elapsed, configs, med, ratio, memory, gbench, runs):
               f"{'' if cv is None else f'{100 * cv:.0f} %'} |")
         P("")
     return "\n".join(L)
+
+
+FIT_HOW = ("(`/usr/bin/python3 scripts/bench_fit.py --build build --out bench-results/fit.json` "
+           "writes it; `scripts/bench.sh` runs it)")
+FIT_GOAL_S = 60.0  # 10 minutes of tracks fitted on this machine's 2 cores
+
+
+def fit_goal_rows(path):
+    """The Goals table's row of issue 36: shoal-fit's time for 10 minutes of tracks."""
+    g = load_gym(path)
+    head = (f"| `shoal-fit`, about 10 minutes of tracks (the synthetic calibration run), 2 "
+            f"cores, wall time (`scripts/bench_fit.py`) | < {FIT_GOAL_S:.0f} s | ")
+    try:
+        return [head + f"{g['fit_wall_s']:.1f} s fit, {g['process_wall_s']:.1f} s whole process "
+                f"({g['tracks_s']:.0f} s of tracks) | "
+                f"{'PASS' if g['process_wall_s'] < FIT_GOAL_S else 'MISS'} |"]
+    except (TypeError, KeyError, ValueError):
+        return [head + "not measured (no complete `bench-results/fit.json`) | - |"]
+
+
+def fit_section(path):
+    """## Calibration: shoal-fit, from scripts/bench_fit.py (bench-results/fit.json)."""
+    head = ["## Calibration: `shoal-fit`", ""]
+    g = load_gym(path)
+    if g is None:
+        return head + [f"Not measured: no `bench-results/fit.json` {FIT_HOW}.", ""]
+    try:
+        fits = ", ".join(f"{x:.1f}" for x in g["all_fit_wall_s"])
+        return head + [
+            f"Measured by `{g['command']}` (run by `scripts/bench.sh`; {g['elapsed_s']:.0f} s, "
+            f"{g['date']}; load average at start {g['load_start'][0]:.2f}, at end "
+            f"{g['load_end'][0]:.2f}). The synthetic calibration run of `test/python/fit_test.py` "
+            f"(`shoal.fit.synthetic`, seed {g['seed']}: `config/bluebot.yaml`'s model perturbed by "
+            f"10-40 % per parameter, the manoeuvres of `{g['scenario']}`): {g['tracks_s']:.0f} s of "
+            f"tracks, {g['positions']} positions at 10 Hz and {g['depths']} depths, fitted by "
+            f"`build/bin/shoal-fit --jobs {g['jobs']} --no-plots` in its default set of "
+            f"{g['parameters']} parameters on {g['cores']} cores, {g['reps']} times.",
+            "",
+            "| figure | median |",
+            "|---|---:|",
+            f"| the fit (`fit.json`'s `fit_wall_s`: inputs read to result) | {g['fit_wall_s']:.1f} s "
+            f"({fits}) |",
+            f"| the whole `shoal-fit` process, wall | {g['process_wall_s']:.1f} s |",
+            f"| the whole `shoal-fit` process, CPU (its workers included) | "
+            f"{g['process_cpu_s']:.1f} s |",
+            f"| Gauss-Newton steps on the parameters | {g['steps']} |",
+            f"| RMS horizontal position error after the fit | {1e3 * g['rms_position_m']:.1f} mm |",
+            f"| largest parameter error against the truth | "
+            f"{100 * g['max_abs_rel_error']:.2f} % |",
+            ""]
+    except (KeyError, TypeError, ValueError, IndexError) as e:
+        return head + [f"Not measured: `bench-results/fit.json` is incomplete ({e!r}) {FIT_HOW}.",
+                       ""]
 
 
 GYM_HOW = ("(`/usr/bin/python3 scripts/bench_gym.py --build build --out bench-results/gym.json` "

@@ -29,6 +29,8 @@ common=(
 sim=(libbullet-dev libosmesa6-dev libgl-dev libpng-dev
   # shoal.sim, the engine as a Python extension (src/python/ext)
   python3-dev pybind11-dev
+  # shoal-fit's least squares (scipy.optimize.least_squares)
+  python3-scipy
   # shoal-sweep's Slurm backend and its test (a single-node Slurm started by test/sweep/slurm.sh)
   slurm-wlm munge
   # shoal-view's browser test (test/view/browser_test.py: headless Chromium over DevTools)

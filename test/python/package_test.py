@@ -10,7 +10,7 @@ BIN = pathlib.Path(os.environ.get("SHOAL_BIN_DIR", "build/bin")).resolve()
 BUILD = BIN.parent
 VENV_PY = BUILD / "venv" / "bin" / "python3"
 SUBPACKAGES = ["node", "protocol", "sweep", "view", "validation", "validation.formation", "log",
-               "sim", "gym"]
+               "sim", "gym", "fit"]
 
 
 def clean_env():
@@ -39,7 +39,8 @@ def test_import_shoal_is_light():
 
 
 def test_entry_points_are_the_package():
-    for tool, module in (("shoal-sweep", "shoal.sweep"), ("shoal-view", "shoal.view")):
+    for tool, module in (("shoal-sweep", "shoal.sweep"), ("shoal-view", "shoal.view"),
+                         ("shoal-fit", "shoal.fit")):
         text = (BIN / tool).read_text()
         assert f"-m {module}" in text
         r = subprocess.run([str(BIN / tool), "--help"], env=clean_env(), capture_output=True,
