@@ -1264,9 +1264,10 @@ def gym_body(g):
           f"({ra['sample_us']:.0f} us a draw, not in the figures); episodes of their own seeds "
           f"until {ra['steps']} steps: a random follower's episode ends (at the wall or the "
           f"floor) after about {ra['steps'] / ra['episodes']:.0f} steps. "
-          f"{100 * ra['near_share']:.0f} % of the steps have its LED1 within {ra['near_m']:.2f} m "
-          "of the tank's wall or floor (the episode ends at 0.10 m), and near a wall the physics "
-          "runs Bullet's full step instead of its free-flight fast path: analytic, "
+          f"{100 * ra['near_share']:.0f} % of the steps end with its hull within "
+          f"{ra['near_m']:.2f} m of the tank's wall or floor (the episode ends at 0.05 m), and "
+          "near a wall the physics runs Bullet's full step instead of its free-flight fast path: "
+          "analytic, "
           f"{ra['near_step_us']:.0f} us a step there against {ra['away_step_us']:.0f} us "
           f"elsewhere, {100 * ra['near_time_share']:.0f} % of their time.")
     P("")

@@ -40,10 +40,11 @@ REFERENCE = "/work/shared/reference/fastsim"
 REFERENCE_EXPERIMENT = "exp3"  # the authors' 5.1, outside, tanh: 1 leader and 1 follower
 REFERENCE_SHORT_S = 50  # the short run whose wall time is taken off the full run's (start-up)
 VECTOR_SIZES = (2, 4)
-# Random actions take the follower to the tank's wall, and near a wall the physics runs
-# Bullet's full step instead of its free-flight fast path (src/sim/world.cc): the steps with
-# LED1 this near the wall or floor are counted apart (the episode ends at 0.10 m).
-NEAR_M = 0.15
+# Near the wall or the floor the physics runs Bullet's full step instead of its free-flight fast
+# path (src/sim/world.cc: a hull within 0.02 m of either): the steps that end with the follower's
+# hull this near the wall or floor are counted apart (the episode ends at 0.05 m; a step's 0.5 s
+# can take a robot from there into the wall).
+NEAR_M = 0.10
 
 
 def log(msg):
@@ -74,15 +75,11 @@ def cpu_of(pid):
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def clearance_m(sim):
-    """The follower's distance to the tank's wall or floor, whichever is nearer."""
-    x, y, z = sim.truth()["position_m"][FOLLOWER]
-    t = sim.tank
-    if t["type"] == "box":
-        wall = min(t["length_m"] / 2 - abs(x), t["width_m"] / 2 - abs(y))
-    else:
-        wall = t["diameter_m"] / 2 - (x * x + y * y) ** 0.5
-    return min(wall, t["depth_m"] - z)
+def clearance_m(env):
+    """The follower's hull's distance to the tank's wall or floor, whichever is nearer, as the
+    environment measures it for its termination (shoal.gym.common.Judge)."""
+    u = env.unwrapped
+    return min(u._scoring.judge.clearance(u.sim.truth(), u.follower))
 
 
 def timed_reset(env, seed):
@@ -136,7 +133,6 @@ def measure_single(cfg):
         env.action_space.seed(cfg["rep"])
         # Drawn beforehand: what drawing costs is the user's (measured apart below).
         actions = [env.action_space.sample() for _ in range(cfg["steps"])]
-        sim = env.unwrapped.sim
         n, t_step, first = 0, 0.0, True
         near_n, near_s = 0, 0.0
         while n < cfg["steps"]:
@@ -153,7 +149,7 @@ def measure_single(cfg):
                 dt = perf() - t0
                 t_step += dt
                 n += 1
-                if clearance_m(sim) < NEAR_M:  # (after the clock: not in the figures)
+                if clearance_m(env) < NEAR_M:  # (after the clock: not in the figures)
                     near_n, near_s = near_n + 1, near_s + dt
                 if term or trunc:
                     break

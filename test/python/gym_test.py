@@ -146,3 +146,25 @@ def test_formation_same_seed_same_episode():
         return trace
     assert run(5) == run(5)
     assert run(5) != run(6)
+
+
+def test_a_follower_nosing_into_the_wall_is_terminated():
+    """Full caudal and nothing else takes the follower straight into the tank's wall, nose first:
+    the episode ends with its hull within 0.05 m of the wall, where its LED1 (at the hull's upper
+    rear) is still more than 0.10 m from it (the rule before counted LED1: such a follower
+    pressed on against the wall until the episode's end)."""
+    env = gymnasium.make("shoal/Follow-v0")
+    env.reset(seed=4)
+    u = env.unwrapped
+    high = env.action_space.high
+    action = np.array([high[0], 0, 0, 0], np.float32)
+    for _ in range(2000):
+        _, reward, term, trunc, info = env.step(action)
+        if term or trunc:
+            break
+    assert term and not trunc and info["outside"] and reward < -5
+    truth = u.sim.truth()
+    wall, floor = u._scoring.judge.clearance(truth, u.follower)
+    assert -0.005 < wall < shoal.gym.common.WALL_MARGIN_M and floor > 0.05
+    x, y, _ = truth["position_m"][u.follower]
+    assert u.sim.tank["diameter_m"] / 2 - np.hypot(x, y) > 0.10

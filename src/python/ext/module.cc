@@ -270,6 +270,16 @@ class Sim {
     }
     return d;
   }
+  // The hull's box in the body frame (LED1 at the origin; x forward, y right, z down).
+  py::dict hull() const {
+    const BluebotModel& m = scenario_->robot;
+    py::dict d;
+    d["length_m"] = m.hull_length_m;
+    d["width_m"] = m.hull_width_m;
+    d["height_m"] = m.hull_height_m;
+    d["center_m"] = py::make_tuple(m.hull_center_m.x(), m.hull_center_m.y(), m.hull_center_m.z());
+    return d;
+  }
   py::tuple image_size() const {
     return py::make_tuple(scenario_->robot.lens.width_px, scenario_->robot.lens.height_px);
   }
@@ -638,6 +648,9 @@ PYBIND11_MODULE(sim, m) {
       .def_property_readonly("fin_max_hz", &Sim::fin_max_hz,
                              "(caudal, pectoral_left, pectoral_right, dorsal): the robot's limits")
       .def_property_readonly("tank", &Sim::tank)
+      .def_property_readonly("hull", &Sim::hull,
+                             "The hull's box: length_m, width_m, height_m and center_m, its centre "
+                             "in the body frame (LED1 at the origin).")
       .def_property_readonly("robots", &Sim::robots)
       .def_property_readonly("scenario_text", &Sim::scenario_text)
       .def_property_readonly("perception", [](const Sim& s) {

@@ -16,7 +16,10 @@ _LOW = np.array([0, -math.pi, -math.pi / 2, 0, -math.pi, 0, 0, -1], np.float32)
 _HIGH = np.array([1, math.pi, math.pi / 2, np.inf, math.pi, 1, 1, np.inf], np.float32)
 
 CONTACT_M = 0.10      # LED1 to LED1, as the validation counts a contact
-WALL_MARGIN_M = 0.10  # a follower this close to the tank's wall or floor has left the formation
+# A follower whose hull comes this close to the tank's wall or floor is about to hit it: it has
+# left the formation. Measured from the hull's box, not from LED1 (at the hull's upper rear): a
+# robot nosing into the wall has its LED1 0.125 m from it.
+WALL_MARGIN_M = 0.05
 
 
 def source_dir():
@@ -88,6 +91,28 @@ class Judge:
         self.box = t["type"] == "box"
         self.half = ((t["length_m"] / 2, t["width_m"] / 2) if self.box
                      else (t["diameter_m"] / 2, t["diameter_m"] / 2))
+        h = s.hull
+        self.hull_center = h["center_m"]
+        self.hull_half = (h["length_m"] / 2, h["width_m"] / 2, h["height_m"] / 2)
+
+    def clearance(self, truth, rid):
+        """How far robot rid's hull (the upright box the physics collides) is from the tank's
+        wall and from its floor, m: its nearest corner's distance to the wall, its bottom's to
+        the floor."""
+        x, y, z = truth["position_m"][rid]
+        yaw = truth["yaw_rad"][rid]
+        c, s = math.cos(yaw), math.sin(yaw)
+        cx, cy, cz = self.hull_center
+        px, py = x + c * cx - s * cy, y + s * cx + c * cy
+        hl, hw, hh = self.hull_half
+        if self.box:
+            wall = min(self.half[0] - abs(px) - hl * abs(c) - hw * abs(s),
+                       self.half[1] - abs(py) - hl * abs(s) - hw * abs(c))
+        else:
+            pu, pv = px * c + py * s, py * c - px * s
+            far2 = px * px + py * py + hl * hl + hw * hw + 2 * (hl * abs(pu) + hw * abs(pv))
+            wall = self.half[0] - math.sqrt(far2)
+        return wall, self.depth_m - (z + cz + hh)
 
     def measure(self, truth, rid):
         """(slot distance, leader distance, in contact, outside the tank) of follower rid."""
@@ -99,11 +124,8 @@ class Judge:
         dy = lead[1] + lateral * math.sin(a) - me[1]
         slot_d = math.hypot(dx, dy)
         lead_d = math.dist(lead, me)
-        if self.box:
-            wall = min(self.half[0] - abs(me[0]), self.half[1] - abs(me[1]))
-        else:
-            wall = self.half[0] - math.hypot(me[0], me[1])
-        out = wall < WALL_MARGIN_M or me[2] > self.depth_m - WALL_MARGIN_M
+        wall, floor = self.clearance(truth, rid)
+        out = wall < WALL_MARGIN_M or floor < WALL_MARGIN_M
         return slot_d, lead_d, lead_d < CONTACT_M, out
 
 

@@ -15,8 +15,9 @@ robot's maximum (config/bluebot.yaml); values outside are clipped.
 
 Reward per step: -(horizontal distance of the follower's LED1 to its slot, m) - contact_penalty
 while within 0.10 m of the leader (LED1 to LED1, the validation's contact).
-Terminated: the follower comes within 0.10 m of the tank's wall or floor, or (lost_m set) farther
-than lost_m from the leader; reward -terminal_penalty that step.
+Terminated: the follower's hull (the box the physics collides, not LED1) comes within 0.05 m of
+the tank's wall or floor, or (lost_m set) the follower is farther than lost_m from the leader;
+reward -terminal_penalty that step.
 Truncated: the scenario's duration (duration_s) has passed.
 
 info: time_s, slot_distance_m, leader_distance_m, contact.
