@@ -13,3 +13,7 @@ foreach(t ${python_tests})
     LABELS python TIMEOUT 600
     ENVIRONMENT "SHOAL_BIN_DIR=${PROJECT_BINARY_DIR}/bin;SHOAL_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONPATH=${PROJECT_BINARY_DIR}/python")
 endforeach()
+# shoal-fit's recovery over five seeded perturbations: some 5 x 30-50 s of fitting on 2 cores.
+if(TEST python_fit)
+  set_tests_properties(python_fit PROPERTIES TIMEOUT 1800)
+endif()

@@ -1,10 +1,10 @@
 """shoal-fit (shoal.fit): bad input is refused with the file and line, and the fit recovers a
 perturbed robot model from synthetic calibration tracks (shoal.fit.synthetic).
 
-The recovery runs, by default, for seed 1 only (some 30-60 s of fitting on 2 cores); the issue's
-check over five perturbations is SHOAL_FIT_SEEDS=1,2,3,4,5 (4-6 minutes; long, not in CI):
+The recovery runs over the issue's five seeded perturbations (seeds 1-5, some 30-50 s of
+fitting each on 2 cores; the fits' table is printed with -s); SHOAL_FIT_SEEDS=1 runs one:
 
-    SHOAL_FIT_SEEDS=1,2,3,4,5 build/venv/bin/python3 -m pytest -q test/python/fit_test.py
+    SHOAL_FIT_SEEDS=1 build/venv/bin/python3 -m pytest -q -s test/python/fit_test.py
 """
 import json
 import math
@@ -19,7 +19,8 @@ SOURCE = os.environ.get('SHOAL_SOURCE_DIR', os.getcwd())
 BIN = os.environ.get('SHOAL_BIN_DIR', os.path.join(SOURCE, 'build', 'bin'))
 FIT = os.path.join(BIN, 'shoal-fit')
 SCENARIO = os.path.join(SOURCE, 'config', 'scenarios', 'calibration.yaml')
-SEEDS = [int(s) for s in os.environ.get('SHOAL_FIT_SEEDS', '1').split(',') if s.strip()]
+SEEDS = [int(s) for s in os.environ.get('SHOAL_FIT_SEEDS', '1,2,3,4,5').split(',')
+         if s.strip()]
 
 TRACKS = 't_s,robot,x_m,y_m,z_m,yaw_rad'
 FINS = 't_s,robot,caudal_hz,pectoral_left_hz,pectoral_right_hz,dorsal_hz'
