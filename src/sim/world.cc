@@ -358,7 +358,6 @@ struct World::Impl {
   // other.
   bool in_free_flight() {
     const double c = kFreeFlightClearance_m, rxy = hull_radius_xy;
-    const double hl = 0.5 * model.hull_length_m, hw = 0.5 * model.hull_width_m;
     const double hh = 0.5 * model.hull_height_m;
     const size_t n = robots.size();
     auto x_of = [&](int i) {
@@ -378,29 +377,15 @@ struct World::Impl {
     const double gap = 2.0 * rxy + c;
     for (size_t k = 0; k < n; ++k) {
       const size_t i = static_cast<size_t>(by_x[k]);
-      const btTransform& tf = robots[i].body->getWorldTransform();
-      const btVector3& p = tf.getOrigin();
+      const btVector3& p = robots[i].body->getWorldTransform().getOrigin();
       if (!(p.z() + hh < tank.depth_m - c)) return false;
-      // The walls against the upright hull's footprint, a rectangle: its half-length hl along
-      // the body's x axis u, its half-width hw along v (u turned by +90 degrees).
-      const double ux = tf.getBasis()[0][0], uy = tf.getBasis()[1][0];
       if (tank_is_box) {
-        // The footprint's reach along x and along y.
-        if (!(std::fabs(p.x()) + hl * std::fabs(ux) + hw * std::fabs(uy) < 0.5 * tank.length_m - c)) {
-          return false;
-        }
-        if (!(std::fabs(p.y()) + hl * std::fabs(uy) + hw * std::fabs(ux) < 0.5 * tank.width_m - c)) {
-          return false;
-        }
+        if (!(std::fabs(p.x()) + rxy < 0.5 * tank.length_m - c)) return false;
+        if (!(std::fabs(p.y()) + rxy < 0.5 * tank.width_m - c)) return false;
       } else {
-        // The panels are tangent to the circle of the tank's radius, outside it everywhere else,
-        // and the disc within reach of the centre is convex: the footprint is clear when its
-        // farthest corner is, at |p|^2 + hl^2 + hw^2 + 2 (hl |p.u| + hw |p.v|) squared.
-        const double reach = 0.5 * tank.diameter_m - c;
-        const double pu = p.x() * ux + p.y() * uy, pv = p.y() * ux - p.x() * uy;
-        const double far2 = p.x() * p.x() + p.y() * p.y() + hl * hl + hw * hw +
-                            2.0 * (hl * std::fabs(pu) + hw * std::fabs(pv));
-        if (!(reach > 0.0 && far2 < reach * reach)) return false;
+        // The panels are tangent to the circle of the tank's radius, outside it everywhere else.
+        const double reach = 0.5 * tank.diameter_m - c - rxy;
+        if (!(reach > 0.0 && p.x() * p.x() + p.y() * p.y() < reach * reach)) return false;
       }
       for (size_t l = k + 1; l < n && params.robot_contacts; ++l) {
         const size_t j = static_cast<size_t>(by_x[l]);
