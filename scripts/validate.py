@@ -11,7 +11,8 @@ Columns: (a) the reference data in test/validation/reference/ (scripts/reference
 (b) shoal --profile reference --perception analytic (skipped, with a note, while shoal-sim
 does not list --profile), (c) shoal as shipped, analytic, (d) shoal as shipped, rendered,
 (m) shoal's physics and vision with the paper's law (--profile paper_law), analytic; then
-ablations.
+ablations: of the shipped law's rules (e-l) and of the world (n, o: the shipped law and the
+paper's law in shoal's physics without sideslip, as the authors' simulator integrates).
 Trial i is --seed i. Every run's log is reduced with shoal.validation.formation
 (src/python/shoal/validation/formation.py, from the build tree's package: PYTHONPATH=BUILD/python,
 else build/python; the same code that reduced the reference) and deleted. --check evaluates
@@ -69,6 +70,9 @@ COLUMNS = collections.OrderedDict([
           'is no leader; any two blobs may pair)'),
     ('l', "shipped, rendered, lost.heading_resolve none (the vision's heading guess as it is, "
           'never its mirror)'),
+    ('n', "shipped, analytic, sim.physics.sideslip false (the authors' simulator's kinematics: "
+          'the velocity turns with the body, no sideslip in a turn)'),
+    ('o', "the paper's law (`--profile paper_law`), analytic, sim.physics.sideslip false"),
 ])
 # Each default of shoal's that goes beyond the paper's law, switched back to the paper's rule
 # one at a time on the shipped analytic runs: the default stays only where it does as well.
@@ -82,10 +86,18 @@ ABLATIONS = {
     'j': ['followers.*.controller.avoid.slot_frac=0', 'followers.*.controller.avoid.escape_frac=0'],
     'k': ['vision.lone_blob=ignore', 'vision.pair_min_area_frac=0'],
     'l': ['followers.*.controller.lost.heading_resolve=none'],
+    # Not the law but the world: the one term of the authors' simulator's physics that moves
+    # the 5.1 zones followers (the body turning about LED1 or robots passing through each other
+    # move the inside follower less, each alone).
+    'n': ['sim.physics.sideslip=false'],
+    'o': ['sim.physics.sideslip=false'],
 }
+# Columns run on some experiments only (the world ablations: the 5.1 zones comparison).
+ONLY = {'n': ('5_1_outside_zones', '5_1_inside_zones', '5_1_outside_tanh', '5_1_inside_tanh'),
+        'o': ('5_1_outside_zones', '5_1_inside_zones', '5_1_outside_tanh', '5_1_inside_tanh')}
 RENDERED_COLUMNS = ('d', 'h', 'i', 'j', 'k', 'l')
 # Columns run with a profile, by name.
-PROFILES = {'b': 'reference', 'm': 'paper_law'}
+PROFILES = {'b': 'reference', 'm': 'paper_law', 'o': 'paper_law'}
 # The reference's two-leader experiment turns right at once when it sees no leader (caudal 0.1,
 # left pectoral 0.1, the dorsal as it was) where its other experiments keep the last commands.
 # It fixes only the first leader's heading (+x): the second keeps the heading drawn at random
@@ -670,6 +682,24 @@ def evaluate(summaries, runs, n_trials, open_loop_radius, open_loop_note,
                     abs(zones['median_sd'] - law['median_sd']) <= tol,
                     '%s vs %s' % (mm(zones['median_sd']), mm(law['median_sd'])),
                     se=(zones['se_median_sd'], law['se_median_sd']), tol=tol)
+    # The world's share of (b) against (m): the shipped law (n) and the paper's law (o) in
+    # shoal's physics without sideslip, against (b), for information.
+    for col in ('n', 'o'):
+        for side in ('outside', 'inside'):
+            name = '5_1_%s_zones' % side
+            zones = summaries.get(name, {}).get(col)
+            law = summaries.get(name, {}).get('b')
+            if not zones or not law:
+                continue
+            t.add_info('%s (%s) vs (b): mean of trial means within 15 mm' % (name, col),
+                       abs(zones['mean_of_means'] - law['mean_of_means']) <= 0.015,
+                       '%s vs %s' % (mm(zones['mean_of_means']), mm(law['mean_of_means'])),
+                       se=(zones['se_mean_of_means'], law['se_mean_of_means']), tol=0.015)
+            tol = 0.3 * law['median_sd']
+            t.add_info('%s (%s) vs (b): median trial sd within 30 %%' % (name, col),
+                       abs(zones['median_sd'] - law['median_sd']) <= tol,
+                       '%s vs %s' % (mm(zones['median_sd']), mm(law['median_sd'])),
+                       se=(zones['se_median_sd'], law['se_median_sd']), tol=tol)
     for col in ('c', 'd'):
         for side in ('outside', 'inside'):
             tanh = summaries.get('5_1_%s_tanh' % side, {}).get(col)
@@ -1174,6 +1204,7 @@ def main():
             continue
         cols = (['b'] if has_profile else []) + ['c', 'd'] + \
             (['m'] + list(ABLATIONS) if has_profile else [])
+        cols = [c for c in cols if name in ONLY.get(c, (name,))]
         columns_run[name] = ['a'] + cols
         for col in cols:
             n = args.trials
@@ -1213,7 +1244,8 @@ def main():
                      'duration': args.duration, 'perception': 'analytic', 'traj': True,
                      'work': work, 'keep_logs': bool(args.keep_logs)})
     # Longest first (rendered, many robots) so that the pool ends together.
-    cost = dict({c: 3 for c in RENDERED_COLUMNS}, hw=3, b=1, b_more=1, c=1, e=1, f=1, g=1, m=1)
+    cost = dict({c: 3 for c in RENDERED_COLUMNS}, hw=3, b=1, b_more=1, c=1, e=1, f=1, g=1, m=1,
+                n=1, o=1)
     cost['open-loop'] = 1
     jobs.sort(key=lambda j: -cost[j['col']] * (4 if j['exp'].startswith('5_2') else 1))
     timing = collections.defaultdict(float)
