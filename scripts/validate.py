@@ -3,7 +3,7 @@
 experiments, and runs the section 4 hardware scenarios: writes docs/VALIDATION.md and
 docs/validation/*.png (generated; never edit them by hand).
 
-  scripts/validate.py [--bin DIR] [--trials 30] [--hexagon-trials 60]
+  scripts/validate.py [--bin DIR] [--trials 30] [--hexagon-trials 60] [--hexagon-more-trials 60]
                       [--hexagon-rendered-trials 10] [-j N] [--experiments A,B,...]
                       [--duration 500] [--out docs] [--check]
 
@@ -567,7 +567,7 @@ def mm(x):
 
 
 def evaluate(summaries, runs, n_trials, open_loop_radius, open_loop_note,
-             more_samples=None):
+             more_samples=None, hexagon_more=None):
     t = Targets()
     for name in SECTION5[:4]:
         if name not in summaries:
@@ -755,6 +755,29 @@ def evaluate(summaries, runs, n_trials, open_loop_radius, open_loop_note,
               'longest %.2f s (seed %d); next %s' % (
                   contacts[-1][0], contacts[-1][1],
                   ', '.join('%.2f s (seed %d)' % c for c in contacts[-3:-1][::-1])))
+    # The same two bounds on a second sample of seeds, which no change was tuned on: how far
+    # the first sample's verdicts carry.
+    more = [r for r in (hexagon_more or []) if 'metrics' in r]
+    if more:
+        n = len(hexagon_more)
+        seeds = '%d-%d' % (hexagon_more[0]['seed'], hexagon_more[-1]['seed'])
+        good = hexagon_rendered_trials(more)
+        failing = [r['seed'] for r in hexagon_more
+                   if 'metrics' not in r or not hexagon_holds(r['metrics'])]
+        need = math.ceil(0.95 * n)
+        t.add_info('5_2_hexagon (d), a second sample (seeds %s): in >= %d of %d trials the five '
+                   'non-front slots hold' % (seeds, need, n), good >= need,
+                   '%d of %d (not holding: %s)' % (good, n, ', '.join(map(str, failing)) or
+                                                   'none'),
+                   se=(se_count(good, n), None), unit='n')
+        contacts = sorted((r['metrics']['longest_contact_with_leader_s'], r['seed'])
+                          for r in more)
+        over = [c for c in contacts if c[0] > 2.0]
+        t.add_info('5_2_hexagon (d), a second sample (seeds %s): no follower in contact with the '
+                   'leader longer than 2 s, in any of %d trials' % (seeds, n), not over,
+                   'longest %s; %d trial(s) over 2 s' % (
+                       ', '.join('%.2f s (seed %d)' % c for c in contacts[-3:][::-1]),
+                       len(over)))
     return t
 
 
@@ -1011,8 +1034,10 @@ def write_report(path, ctx):
     L.append('- date: %s; the whole run took %.0f s with %d workers (%s)' % (
         ctx['date'], ctx['wall_s'], ctx['jobs'], ctx['timing']))
     L.append('- trials: %d per experiment (trial i = `--seed i`; the shipped rendered hexagon, '
-             'column (d), %d; its rendered ablations %d); duration %g s' % (
-                 ctx['trials'], ctx['hex_trials'], ctx['hex_ablation_trials'], ctx['duration']))
+             'column (d), %d, and a second sample of %d for information; its rendered '
+             'ablations %d); duration %g s' % (
+                 ctx['trials'], ctx['hex_trials'], ctx['hex_more_trials'],
+                 ctx['hex_ablation_trials'], ctx['duration']))
     ref = ctx['reference_source']
     if ref:
         L.append('- reference: %s, branch %s, commit %s, %d trials, generated %s with `%s`' % (
@@ -1157,6 +1182,9 @@ def main():
     ap.add_argument('--trials', type=int, default=30)
     ap.add_argument('--hexagon-trials', type=int, default=60,
                     help='trials of the shipped rendered hexagon, column (d)')
+    ap.add_argument('--hexagon-more-trials', type=int, default=60,
+                    help='a second sample of the shipped rendered hexagon, the seeds after '
+                         "column (d)'s, shown for information")
     ap.add_argument('--hexagon-rendered-trials', type=int, default=10,
                     help="trials of the hexagon's rendered ablation columns")
     ap.add_argument('-j', type=int, default=os.cpu_count() or 1)
@@ -1232,6 +1260,12 @@ def main():
                          'profile': PROFILES['b'], 'sets': REFERENCE_SETS.get(name, []),
                          'perception': 'analytic', 'traj': False, 'work': work,
                          'keep_logs': bool(args.keep_logs)})
+    if '5_2_hexagon' in experiments and not args.check:
+        for seed in range(args.hexagon_trials, args.hexagon_trials + args.hexagon_more_trials):
+            jobs.append({'exp': '5_2_hexagon', 'col': 'd_more', 'seed': seed, 'bin': bin_dir,
+                         'scenario': scenario_path('5_2_hexagon'), 'duration': args.duration,
+                         'perception': 'rendered', 'traj': False, 'work': work,
+                         'keep_logs': bool(args.keep_logs)})
     for name in experiments:
         if name in HARDWARE:
             jobs.append({'exp': name, 'col': 'hw', 'seed': 0, 'bin': bin_dir,
@@ -1244,7 +1278,7 @@ def main():
                      'duration': args.duration, 'perception': 'analytic', 'traj': True,
                      'work': work, 'keep_logs': bool(args.keep_logs)})
     # Longest first (rendered, many robots) so that the pool ends together.
-    cost = dict({c: 3 for c in RENDERED_COLUMNS}, hw=3, b=1, b_more=1, c=1, e=1, f=1, g=1, m=1,
+    cost = dict({c: 3 for c in RENDERED_COLUMNS}, hw=3, b=1, b_more=1, d_more=3, c=1, e=1, f=1, g=1, m=1,
                 n=1, o=1)
     cost['open-loop'] = 1
     jobs.sort(key=lambda j: -cost[j['col']] * (4 if j['exp'].startswith('5_2') else 1))
@@ -1334,7 +1368,7 @@ def main():
         open_loop_radius = list(ol[0]['metrics']['leader_radius_m'].values())[0]
         open_loop_note = 'the leader alone, analytic, %.3f m' % open_loop_radius
     targets = evaluate(summaries, runs, args.trials, open_loop_radius, open_loop_note,
-                       more_samples)
+                       more_samples, results.get('5_2_hexagon', {}).get('d_more'))
 
     hardware = collections.OrderedDict()
     for name in HARDWARE:
@@ -1405,6 +1439,7 @@ def main():
         'timing': 'runs and reduction %.0f s; summed per-run wall time: %s' % (
             sim_wall, ', '.join('%s %.0f s' % (k, v) for k, v in sorted(timing.items()))),
         'trials': args.trials, 'hex_trials': args.hexagon_trials,
+        'hex_more_trials': args.hexagon_more_trials if not args.check else 0,
         'hex_ablation_trials': args.hexagon_rendered_trials,
         'duration': args.duration, 'reference_source': reference_source, 'notes': notes,
         'targets': targets, 'experiments': experiments, 'summaries': summaries,
