@@ -93,8 +93,7 @@ ABLATIONS = {
     'o': ['sim.physics.sideslip=false'],
 }
 # Columns run on some experiments only (the world ablations: the 5.1 zones comparison).
-ONLY = {'n': ('5_1_outside_zones', '5_1_inside_zones', '5_1_outside_tanh', '5_1_inside_tanh'),
-        'o': ('5_1_outside_zones', '5_1_inside_zones', '5_1_outside_tanh', '5_1_inside_tanh')}
+ONLY = {'n': tuple(SECTION5[:4]), 'o': tuple(SECTION5[:4])}
 RENDERED_COLUMNS = ('d', 'h', 'i', 'j', 'k', 'l')
 # Columns run with a profile, by name.
 PROFILES = {'b': 'reference', 'm': 'paper_law', 'o': 'paper_law'}
@@ -511,6 +510,12 @@ def hexagon_holds(metrics, lo=0.38, hi=0.68, sd_max=0.05, every_sample=False):
     return ok and all(f['dist_leader_sd_m'] <= sd_max for f in fs)
 
 
+def longest_contacts(runs):
+    """(longest contact with the leader, seed) of each trial, shortest first."""
+    return sorted((r['metrics']['longest_contact_with_leader_s'], r['seed'])
+                  for r in runs if 'metrics' in r)
+
+
 def hexagon_rendered_trials(runs, every_sample=False):
     """How many trials hold (hexagon_holds)."""
     return sum(1 for r in runs if 'metrics' in r and hexagon_holds(r['metrics'],
@@ -663,12 +668,15 @@ def evaluate(summaries, runs, n_trials, open_loop_radius, open_loop_note,
     else:
         t.skip('5_2_two_leaders (b) vs (a)', 'column (b) or (a) missing')
     # The shipped law against the paper's law in the same (shoal's) physics, column (m); and
-    # the same comparison against (b), the authors' simulator as shoal runs it, for information.
-    for col in ('c', 'd'):
+    # the same comparison against (b), the authors' simulator as shoal runs it, for information;
+    # and the world's share of (b) against (m): the shipped law (n) and the paper's law (o) in
+    # shoal's physics without sideslip, against (b), for information.
+    law_vs = (('m', True), ('b', False))
+    for col, refs in (('c', law_vs), ('d', law_vs), ('n', (('b', False),)), ('o', (('b', False),))):
         for side in ('outside', 'inside'):
             name = '5_1_%s_zones' % side
             zones = summaries.get(name, {}).get(col)
-            for ref_col, target in (('m', True), ('b', False)):
+            for ref_col, target in refs:
                 law = summaries.get(name, {}).get(ref_col)
                 if not zones or not law:
                     continue
@@ -682,24 +690,6 @@ def evaluate(summaries, runs, n_trials, open_loop_radius, open_loop_note,
                     abs(zones['median_sd'] - law['median_sd']) <= tol,
                     '%s vs %s' % (mm(zones['median_sd']), mm(law['median_sd'])),
                     se=(zones['se_median_sd'], law['se_median_sd']), tol=tol)
-    # The world's share of (b) against (m): the shipped law (n) and the paper's law (o) in
-    # shoal's physics without sideslip, against (b), for information.
-    for col in ('n', 'o'):
-        for side in ('outside', 'inside'):
-            name = '5_1_%s_zones' % side
-            zones = summaries.get(name, {}).get(col)
-            law = summaries.get(name, {}).get('b')
-            if not zones or not law:
-                continue
-            t.add_info('%s (%s) vs (b): mean of trial means within 15 mm' % (name, col),
-                       abs(zones['mean_of_means'] - law['mean_of_means']) <= 0.015,
-                       '%s vs %s' % (mm(zones['mean_of_means']), mm(law['mean_of_means'])),
-                       se=(zones['se_mean_of_means'], law['se_mean_of_means']), tol=0.015)
-            tol = 0.3 * law['median_sd']
-            t.add_info('%s (%s) vs (b): median trial sd within 30 %%' % (name, col),
-                       abs(zones['median_sd'] - law['median_sd']) <= tol,
-                       '%s vs %s' % (mm(zones['median_sd']), mm(law['median_sd'])),
-                       se=(zones['se_median_sd'], law['se_median_sd']), tol=tol)
     for col in ('c', 'd'):
         for side in ('outside', 'inside'):
             tanh = summaries.get('5_1_%s_tanh' % side, {}).get(col)
@@ -748,8 +738,7 @@ def evaluate(summaries, runs, n_trials, open_loop_radius, open_loop_note,
         t.add('5_2_hexagon (d): leader circle radius within 10 %% of its open-loop radius (%s)'
               % open_loop_note, abs(rad - open_loop_radius) <= 0.1 * open_loop_radius,
               '%.3f m vs %.3f m' % (rad, open_loop_radius))
-        contacts = sorted((r['metrics']['longest_contact_with_leader_s'], r['seed'])
-                          for r in rruns if 'metrics' in r)
+        contacts = longest_contacts(rruns)
         t.add('5_2_hexagon (d): no follower in contact with the leader longer than 2 s, in any '
               'of %d trials' % n, d['longest_leader_contact'] <= 2.0,
               'longest %.2f s (seed %d); next %s' % (
@@ -770,8 +759,7 @@ def evaluate(summaries, runs, n_trials, open_loop_radius, open_loop_note,
                    '%d of %d (not holding: %s)' % (good, n, ', '.join(map(str, failing)) or
                                                    'none'),
                    se=(se_count(good, n), None), unit='n')
-        contacts = sorted((r['metrics']['longest_contact_with_leader_s'], r['seed'])
-                          for r in more)
+        contacts = longest_contacts(more)
         over = [c for c in contacts if c[0] > 2.0]
         t.add_info('5_2_hexagon (d), a second sample (seeds %s): no follower in contact with the '
                    'leader longer than 2 s, in any of %d trials' % (seeds, n), not over,
@@ -1278,8 +1266,8 @@ def main():
                      'duration': args.duration, 'perception': 'analytic', 'traj': True,
                      'work': work, 'keep_logs': bool(args.keep_logs)})
     # Longest first (rendered, many robots) so that the pool ends together.
-    cost = dict({c: 3 for c in RENDERED_COLUMNS}, hw=3, b=1, b_more=1, d_more=3, c=1, e=1, f=1, g=1, m=1,
-                n=1, o=1)
+    cost = dict({c: 3 for c in RENDERED_COLUMNS}, hw=3, b=1, b_more=1, d_more=3, c=1, e=1, f=1,
+                g=1, m=1, n=1, o=1)
     cost['open-loop'] = 1
     jobs.sort(key=lambda j: -cost[j['col']] * (4 if j['exp'].startswith('5_2') else 1))
     timing = collections.defaultdict(float)
@@ -1439,7 +1427,7 @@ def main():
         'timing': 'runs and reduction %.0f s; summed per-run wall time: %s' % (
             sim_wall, ', '.join('%s %.0f s' % (k, v) for k, v in sorted(timing.items()))),
         'trials': args.trials, 'hex_trials': args.hexagon_trials,
-        'hex_more_trials': args.hexagon_more_trials if not args.check else 0,
+        'hex_more_trials': len(results.get('5_2_hexagon', {}).get('d_more', [])),
         'hex_ablation_trials': args.hexagon_rendered_trials,
         'duration': args.duration, 'reference_source': reference_source, 'notes': notes,
         'targets': targets, 'experiments': experiments, 'summaries': summaries,
